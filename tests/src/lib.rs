@@ -1,0 +1,1 @@
+//! Cross-crate and paper-reproduction tests live in `tests/tests/`.
