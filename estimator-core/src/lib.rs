@@ -26,4 +26,5 @@
     clippy::unimplemented
 )]
 
+pub mod biquad;
 pub mod kinematics;
