@@ -27,4 +27,6 @@
 )]
 
 pub mod biquad;
+pub mod envelope;
+pub mod goertzel;
 pub mod kinematics;
