@@ -156,6 +156,11 @@ impl SquareLawEnvelope {
         })
     }
 
+    /// Detector with a given power low-pass (e.g. [`Coeffs::IDENTITY`] for raw `x²`).
+    pub const fn with_lowpass(c: Coeffs) -> Self {
+        Self { lp: Biquad::new(c) }
+    }
+
     /// Clear the state.
     pub fn reset(&mut self) {
         self.lp.reset();

@@ -29,4 +29,5 @@
 pub mod biquad;
 pub mod envelope;
 pub mod goertzel;
+pub mod kurtosis;
 pub mod kinematics;

@@ -1,0 +1,316 @@
+//! Band selection by envelope kurtosis: a fixed-memory kurtogram.
+//!
+//! A bank of `B` overlapping band-pass bands spans `[low_hz, high_hz]` on a geometric grid:
+//! with `r = (high/low)^(1/(B+1))`, band `i` is `[low·rⁱ, low·rⁱ⁺²]` (each band is `r²` wide
+//! and overlaps its neighbours by half, so a resonance is never only at a band edge).
+//! Every band runs a 4th-order Butterworth band-pass (2 HP + 2 LP sections) and a square-law
+//! envelope (power low-pass at half the band's lower edge). Over a learning window the bank
+//! accumulates the first two moments of the squared envelope `p = e²` (no buffers; block
+//! sums of [`MOMENT_BLOCK`] samples folded into running means keep `f32` precise) and
+//! reports the band with the largest envelope kurtosis `E[e⁴]/E[e²]² = E[p²]/E[p]²`
+//! (scale-free: a stationary tone scores ≈ 1, Gaussian noise ≈ 1–2, repetitive impulses far
+//! more).
+//!
+//! Cost while learning: `B` × 5 biquads + a few flops per sample; after the
+//! window closes the bank does nothing and can be dropped from the per-sample path.
+
+use crate::biquad::{butterworth_bandpass4, Cascade, Coeffs, DesignError};
+use crate::envelope::{EnvelopeError, SquareLawEnvelope};
+use core::fmt;
+
+/// Samples summed in `f32` before being folded into the running means.
+pub const MOMENT_BLOCK: u32 = 256;
+
+/// Why a band bank could not be built.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum BankError {
+    /// `B` is zero.
+    NoBands,
+    /// The learning window is empty.
+    NoLearning,
+    /// A band filter could not be designed (range above Nyquist, non-finite, …).
+    Design(DesignError),
+}
+
+impl fmt::Display for BankError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::NoBands => f.write_str("band bank needs at least one band"),
+            Self::NoLearning => f.write_str("band selection needs a non-empty learning window"),
+            Self::Design(e) => write!(f, "band filter: {e}"),
+        }
+    }
+}
+
+impl From<DesignError> for BankError {
+    fn from(e: DesignError) -> Self {
+        Self::Design(e)
+    }
+}
+
+impl From<EnvelopeError> for BankError {
+    fn from(e: EnvelopeError) -> Self {
+        match e {
+            EnvelopeError::Design(d) => Self::Design(d),
+            EnvelopeError::BadLength => Self::Design(DesignError::NonPositive),
+        }
+    }
+}
+
+/// Streaming raw moments `E[p]`, `E[p²]` of a non-negative quantity.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Moments {
+    block_p: f32,
+    block_p2: f32,
+    block_n: u32,
+    mean_p: f32,
+    mean_p2: f32,
+    blocks: u32,
+}
+
+impl Moments {
+    /// Add one value (non-finite values are ignored).
+    #[inline]
+    pub fn push(&mut self, p: f32) {
+        if !p.is_finite() {
+            return;
+        }
+        self.block_p += p;
+        self.block_p2 += p * p;
+        self.block_n += 1;
+        if self.block_n >= MOMENT_BLOCK {
+            let n = MOMENT_BLOCK as f32;
+            self.blocks += 1;
+            let k = 1.0 / self.blocks as f32;
+            self.mean_p += (self.block_p / n - self.mean_p) * k;
+            self.mean_p2 += (self.block_p2 / n - self.mean_p2) * k;
+            self.block_p = 0.0;
+            self.block_p2 = 0.0;
+            self.block_n = 0;
+        }
+    }
+
+    /// `E[p²]/E[p]²` over the complete blocks so far (`None` before the first block or if
+    /// the mean is zero).
+    pub fn kurtosis(&self) -> Option<f32> {
+        let k = self.mean_p2 / (self.mean_p * self.mean_p);
+        (self.blocks > 0 && self.mean_p > 0.0 && k.is_finite()).then_some(k)
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Band {
+    filter: Cascade<4>,
+    env: SquareLawEnvelope,
+    low_hz: f32,
+    high_hz: f32,
+    moments: Moments,
+}
+
+/// `B` candidate bands with streaming kurtosis over a learning window.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BandBank<const B: usize> {
+    bands: [Band; B],
+    remaining: u32,
+    selected: Option<usize>,
+}
+
+/// The outcome of band selection.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Selection {
+    /// Index of the band in the bank.
+    pub index: usize,
+    /// Band lower edge, Hz.
+    pub low_hz: f32,
+    /// Band upper edge, Hz.
+    pub high_hz: f32,
+    /// Its envelope kurtosis `E[e⁴]/E[e²]²`.
+    pub kurtosis: f32,
+}
+
+impl<const B: usize> BandBank<B> {
+    /// A bank spanning `[low_hz, high_hz]` at `fs_hz` that learns for `learning_samples`.
+    pub fn new(
+        fs_hz: f32,
+        low_hz: f32,
+        high_hz: f32,
+        learning_samples: u32,
+    ) -> Result<Self, BankError> {
+        if B == 0 {
+            return Err(BankError::NoBands);
+        }
+        if learning_samples == 0 {
+            return Err(BankError::NoLearning);
+        }
+        // Validates finiteness, ordering and Nyquist for the whole span.
+        butterworth_bandpass4(fs_hz, low_hz, high_hz)?;
+        let r = libm::powf(high_hz / low_hz, 1.0 / (B as f32 + 1.0));
+        let placeholder = Band {
+            filter: Cascade::new([Coeffs::IDENTITY; 4]),
+            env: SquareLawEnvelope::with_lowpass(Coeffs::IDENTITY),
+            low_hz,
+            high_hz,
+            moments: Moments::default(),
+        };
+        let mut bands = [placeholder; B];
+        for (i, b) in bands.iter_mut().enumerate() {
+            let lo = low_hz * libm::powf(r, i as f32);
+            let hi = (lo * r * r).min(high_hz);
+            b.filter = Cascade::new(butterworth_bandpass4(fs_hz, lo, hi)?);
+            b.env = SquareLawEnvelope::new(fs_hz, 0.5 * lo)?;
+            b.low_hz = lo;
+            b.high_hz = hi;
+        }
+        Ok(Self {
+            bands,
+            remaining: learning_samples,
+            selected: None,
+        })
+    }
+
+    /// Feed one sample. Returns the selection once, on the sample that closes the learning
+    /// window; afterwards the bank ignores its input. Non-finite samples are ignored.
+    #[inline]
+    pub fn process(&mut self, x: f32) -> Option<Selection> {
+        if self.remaining == 0 || !x.is_finite() {
+            return None;
+        }
+        for b in self.bands.iter_mut() {
+            let y = b.filter.process(x);
+            b.moments.push(b.env.power(y));
+        }
+        self.remaining -= 1;
+        if self.remaining == 0 {
+            self.selected = self.best();
+            return self.selection();
+        }
+        None
+    }
+
+    fn best(&self) -> Option<usize> {
+        let mut best: Option<(usize, f32)> = None;
+        for (i, b) in self.bands.iter().enumerate() {
+            if let Some(k) = b.moments.kurtosis() {
+                if best.is_none_or(|(_, bk)| k > bk) {
+                    best = Some((i, k));
+                }
+            }
+        }
+        best.map(|(i, _)| i)
+    }
+
+    /// True once the learning window is over.
+    pub fn is_done(&self) -> bool {
+        self.remaining == 0
+    }
+
+    /// The selected band (after the learning window, if any band had data).
+    pub fn selection(&self) -> Option<Selection> {
+        let i = self.selected?;
+        let b = self.bands.get(i)?;
+        Some(Selection {
+            index: i,
+            low_hz: b.low_hz,
+            high_hz: b.high_hz,
+            kurtosis: b.moments.kurtosis()?,
+        })
+    }
+
+    /// Edges `(low_hz, high_hz)` of band `i`.
+    pub fn band_hz(&self, i: usize) -> Option<(f32, f32)> {
+        self.bands.get(i).map(|b| (b.low_hz, b.high_hz))
+    }
+
+    /// Envelope kurtosis of band `i` so far.
+    pub fn kurtosis(&self, i: usize) -> Option<f32> {
+        self.bands.get(i).and_then(|b| b.moments.kurtosis())
+    }
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used, clippy::indexing_slicing)]
+mod tests {
+    use super::*;
+    use core::f32::consts::PI;
+
+    /// Uniform noise in [-0.5, 0.5) from a fixed LCG.
+    struct Lcg(u32);
+    impl Lcg {
+        fn next(&mut self) -> f32 {
+            self.0 = self.0.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+            (self.0 >> 8) as f32 / (1u32 << 24) as f32 - 0.5
+        }
+        /// Roughly Gaussian (sum of 4 uniforms), unit variance.
+        fn gauss(&mut self) -> f32 {
+            (self.next() + self.next() + self.next() + self.next()) * 1.732
+        }
+    }
+
+    #[test]
+    fn picks_the_band_of_the_3_khz_ringing() {
+        let fs = 20_000.0f32;
+        let mut bank = BandBank::<6>::new(fs, 1000.0, 0.45 * fs, (2.0 * fs) as u32).unwrap();
+        let mut rng = Lcg(7);
+        let period = (fs / 27.7) as usize;
+        let mut sel = None;
+        for n in 0..(2.0 * fs) as usize {
+            let t = (n % period) as f32 / fs;
+            let ring = 2.0 * libm::expf(-t / 0.6e-3) * libm::sinf(2.0 * PI * 3000.0 * t);
+            // Broadband noise plus a strong stationary tone at 6.5 kHz (more energy than the
+            // impulses, but no impulsiveness).
+            let tone = 1.5 * libm::sinf(2.0 * PI * 6500.0 * n as f32 / fs);
+            if let Some(s) = bank.process(ring + 0.5 * rng.gauss() + tone) {
+                sel = Some(s);
+            }
+        }
+        let s = sel.unwrap();
+        assert!(bank.is_done());
+        assert_eq!(bank.selection(), Some(s));
+        assert!(s.low_hz < 3000.0 && s.high_hz > 3000.0, "{s:?}");
+        for i in 0..6 {
+            let (lo, hi) = bank.band_hz(i).unwrap();
+            assert!(lo < hi);
+            assert!(bank.kurtosis(i).unwrap() <= s.kurtosis);
+        }
+        // After learning the bank ignores input.
+        assert_eq!(bank.process(1.0), None);
+    }
+
+    #[test]
+    fn tone_and_noise_have_low_kurtosis() {
+        let fs = 48_000.0f32;
+        let mut bank = BandBank::<4>::new(fs, 1000.0, 0.45 * fs, 48_000).unwrap();
+        let mut rng = Lcg(3);
+        for n in 0..48_000 {
+            let x = libm::sinf(2.0 * PI * 2000.0 * n as f32 / fs) + 0.1 * rng.gauss();
+            bank.process(x);
+        }
+        for i in 0..4 {
+            let k = bank.kurtosis(i).unwrap();
+            assert!(k < 2.5, "band {i}: {k}");
+        }
+    }
+
+    #[test]
+    fn errors() {
+        assert_eq!(
+            BandBank::<0>::new(20_000.0, 1000.0, 9000.0, 10).err(),
+            Some(BankError::NoBands)
+        );
+        assert_eq!(
+            BandBank::<4>::new(20_000.0, 1000.0, 9000.0, 0).err(),
+            Some(BankError::NoLearning)
+        );
+        assert_eq!(
+            BandBank::<4>::new(20_000.0, 1000.0, 11_000.0, 10).err(),
+            Some(BankError::Design(DesignError::AboveNyquist))
+        );
+        let mut m = Moments::default();
+        assert_eq!(m.kurtosis(), None);
+        m.push(f32::NAN);
+        for _ in 0..MOMENT_BLOCK {
+            m.push(2.0);
+        }
+        assert!((m.kurtosis().unwrap() - 1.0).abs() < 1e-6);
+    }
+}
