@@ -1,1 +1,42 @@
-fn main() {}
+//! `table-gen`: simulate the bearing local-fault model, and build, inspect and plot the
+//! calibration tables the estimator uses.
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+mod cmd;
+
+/// The bearing local-fault model and its calibration tables.
+#[derive(Parser, Debug)]
+#[command(name = "table-gen", version, about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Simulate one operating point: a passage window or a full record; print, write, plot.
+    Simulate(Box<cmd::simulate::Args>),
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match run(cli) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("table-gen: error: {e}");
+            for cause in e.chain().skip(1) {
+                eprintln!("  caused by: {cause}");
+            }
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn run(cli: Cli) -> anyhow::Result<()> {
+    match cli.command {
+        Command::Simulate(a) => cmd::simulate::run(&a),
+    }
+}

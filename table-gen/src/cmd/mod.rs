@@ -1,0 +1,3 @@
+//! The subcommands of `table-gen`, one module each.
+
+pub mod simulate;

@@ -1,0 +1,322 @@
+//! `table-gen simulate`: run the model at one operating point and show the result.
+
+use std::path::PathBuf;
+
+use anyhow::{bail, Context, Result};
+use clap::ValueEnum;
+use estimator_core::table::FaultKind;
+use serde_json::json;
+use table_gen::bearing::Bearing;
+use table_gen::model::{quasistatic, Excitation, FaultPath, FaultSpec, Model, Outcome, Scenario};
+use table_gen::{plot, signal, signal_out};
+
+/// Which ring carries the fault.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum FaultArg {
+    /// Outer ring (stationary, at the load-zone centre).
+    Outer,
+    /// Inner ring (rotating with the shaft).
+    Inner,
+    /// Healthy bearing.
+    None,
+}
+
+/// The fault's excitation law.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum ExcitationArg {
+    /// The paper's pivot path about the fault edges.
+    Paper,
+    /// Rectangular step (traditional).
+    Step,
+    /// Half sine (traditional).
+    HalfSine,
+}
+
+/// Arguments of `table-gen simulate`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// Bearing definition (TOML).
+    #[arg(long, default_value = "tables/NU1007.toml")]
+    pub bearing: PathBuf,
+    /// Fault location.
+    #[arg(long, value_enum, default_value_t = FaultArg::Outer)]
+    pub fault: FaultArg,
+    /// Fault length along the raceway, mm.
+    #[arg(long, default_value_t = 0.48)]
+    pub size_mm: f64,
+    /// Radial load, N (default: the bearing definition's rig load, else 1000).
+    #[arg(long)]
+    pub load_n: Option<f64>,
+    /// Shaft speed, Hz.
+    #[arg(long, default_value_t = 4.0)]
+    pub speed_hz: f64,
+    /// Excitation law of the fault.
+    #[arg(long, value_enum, default_value_t = ExcitationArg::Paper)]
+    pub excitation: ExcitationArg,
+    /// Amplitude of the half-sine excitation, µm (default: the pivot path's geometric depth).
+    #[arg(long)]
+    pub half_sine_amplitude_um: Option<f64>,
+    /// Depth of the step excitation, µm (default: the pivot path's geometric depth).
+    #[arg(long)]
+    pub step_amplitude_um: Option<f64>,
+    /// Add the back-edge impact force.
+    #[arg(long)]
+    pub impact: bool,
+    /// Simulated time, s (default: one passage window).
+    #[arg(long)]
+    pub duration_s: Option<f64>,
+    /// Sample rate of the written signal, Hz.
+    #[arg(long, default_value_t = 20_000.0)]
+    pub fs_hz: f64,
+    /// RK4 step, s (the paper's is 1e-5).
+    #[arg(long, default_value_t = 1e-5)]
+    pub dt_s: f64,
+    /// Add white noise at this SNR (signal power over noise power in the written signal), dB.
+    #[arg(long)]
+    pub noise_snr_db: Option<f64>,
+    /// Seed of the noise generator.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Write the seat acceleration (m/s², at --fs-hz) to FILE: .wav (float), .csv or .npy.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Draw the fault pulse (like the paper's Figure 5(b)) to a PNG.
+    #[arg(long)]
+    pub plot: Option<PathBuf>,
+    /// Sweep the interval over these loads (N, comma separated) instead of one run; with
+    /// --plot draws interval against load (like Figure 14(d)).
+    #[arg(long, value_delimiter = ',')]
+    pub sweep_load_n: Option<Vec<f64>>,
+    /// Print one JSON object on stdout instead of text.
+    #[arg(long)]
+    pub json: bool,
+}
+
+fn scenario(args: &Args, bearing: &Bearing, load_n: f64) -> Result<Scenario> {
+    let kind = match args.fault {
+        FaultArg::Outer => Some(FaultKind::Outer),
+        FaultArg::Inner => Some(FaultKind::Inner),
+        FaultArg::None => None,
+    };
+    if !(args.size_mm.is_finite() && args.size_mm > 0.0) {
+        bail!("--size-mm must be a positive number, got {}", args.size_mm);
+    }
+    let size_m = args.size_mm * 1e-3;
+    let amplitude = |given_um: Option<f64>, kind: FaultKind| -> Result<f64> {
+        match given_um {
+            Some(a) if a.is_finite() && a > 0.0 => Ok(a * 1e-6),
+            Some(a) => bail!("excitation amplitude must be positive, got {a} µm"),
+            None => Ok(FaultPath::new(&bearing.geometry, kind, size_m, bearing.fault_depth_m, Excitation::Paper)
+                .max_drop_m()),
+        }
+    };
+    let fault = match kind {
+        None => None,
+        Some(kind) => Some(FaultSpec {
+            kind,
+            size_m,
+            excitation: match args.excitation {
+                ExcitationArg::Paper => Excitation::Paper,
+                ExcitationArg::Step => Excitation::Step {
+                    amplitude_m: amplitude(args.step_amplitude_um, kind)?,
+                },
+                ExcitationArg::HalfSine => Excitation::HalfSine {
+                    amplitude_m: amplitude(args.half_sine_amplitude_um, kind)?,
+                },
+            },
+        }),
+    };
+    Ok(Scenario {
+        fault,
+        load_n,
+        speed_hz: args.speed_hz,
+        impact: args.impact,
+        dt_s: args.dt_s,
+    })
+}
+
+/// Run `table-gen simulate`.
+pub fn run(args: &Args) -> Result<()> {
+    let bearing = Bearing::load(&args.bearing)
+        .with_context(|| format!("reading bearing definition {}", args.bearing.display()))?;
+    if !(args.fs_hz.is_finite() && args.fs_hz >= 100.0 && args.fs_hz <= 10e6) {
+        bail!("--fs-hz must be between 100 Hz and 10 MHz, got {}", args.fs_hz);
+    }
+    let model = Model::new(&bearing);
+    if let Some(loads) = &args.sweep_load_n {
+        return sweep(args, &model, loads);
+    }
+    let load_n = args.load_n.or(bearing.rig_load_n).unwrap_or(1000.0);
+    let sc = scenario(args, &bearing, load_n)?;
+    let want_trace = args.out.is_some() || args.plot.is_some() || args.duration_s.is_some_and(|d| d >= 0.1);
+    let out = match args.duration_s {
+        None => model.passage(&sc, want_trace)?,
+        Some(d) => {
+            let (lead, _, _) = model.window(&sc);
+            model.simulate(&sc, lead, d, want_trace)?
+        }
+    };
+    let trace = out.trace.as_ref();
+    let mut written = trace.map(|t| signal::resample(&t.seat_accel_y_m_s2[..n], t.dt_s, args.fs_hz));
+    let dominant = match (&written, out.duration_s >= 0.1) {
+        (Some(x), true) => signal::dominant_frequency_hz(x, args.fs_hz, 200.0),
+        _ => None,
+    };
+    if let (Some(x), Some(snr)) = (written.as_mut(), args.noise_snr_db) {
+        if !snr.is_finite() {
+            bail!("--noise-snr-db must be finite");
+        }
+        signal::add_noise(x, snr, args.seed);
+    }
+    if let (Some(path), Some(x)) = (&args.out, &written) {
+        signal_out::write_signal(path, args.fs_hz, x).with_context(|| format!("writing {}", path.display()))?;
+    }
+    if let (Some(path), Some(t)) = (&args.plot, trace) {
+        let title = title(&bearing, &sc);
+        // A long record is plotted over its first passage window only.
+        let (lead, tail, span) = model.window(&sc);
+        let n = ((lead + span + tail) / t.dt_s).ceil() as usize + 1;
+        let n = n.min(t.t_s.len());
+        plot::plot_pulse(
+            path,
+            &plot::PulseTrace {
+                title: &title,
+                t_s: &t.t_s[..n],
+                seat_accel_m_s2: &t.seat_accel_y_m_s2[..n],
+                additional_displacement_m: &t.additional_displacement_m[..n],
+                compression_m: &t.compression_m[..n],
+                events: plot::EventMarks {
+                    enter: out.events.enter,
+                    lose: out.events.lose,
+                    regain: out.events.regain,
+                    leave: out.events.leave,
+                },
+            },
+        )
+        .with_context(|| format!("plotting {}", path.display()))?;
+    }
+    report(args, &bearing, &sc, &out, dominant);
+    Ok(())
+}
+
+fn title(b: &Bearing, sc: &Scenario) -> String {
+    match sc.fault {
+        Some(f) => format!(
+            "{} {} fault {:.2} mm, {:.0} N, {} Hz",
+            b.name,
+            f.kind,
+            f.size_m * 1e3,
+            sc.load_n,
+            sc.speed_hz
+        ),
+        None => format!("{} healthy, {:.0} N, {} Hz", b.name, sc.load_n, sc.speed_hz),
+    }
+}
+
+fn report(args: &Args, b: &Bearing, sc: &Scenario, out: &Outcome, dominant: Option<f64>) {
+    let f = b.geometry.frequencies(sc.speed_hz);
+    let v = b.geometry.surface_speed_m_s(sc.speed_hz);
+    let qs = sc
+        .fault
+        .and_then(|fs| quasistatic::interval_s(b, fs.kind, fs.size_m, sc.load_n, sc.speed_hz));
+    let e = out.events;
+    if args.json {
+        let mut obj = json!({
+            "bearing": b.name,
+            "fault": sc.fault.map(|f| f.kind.to_string()),
+            "size_mm": sc.fault.map(|f| f.size_m * 1e3),
+            "load_n": sc.load_n,
+            "speed_hz": sc.speed_hz,
+            "bpfo_hz": f.bpfo_hz,
+            "bpfi_hz": f.bpfi_hz,
+            "ftf_hz": f.ftf_hz,
+            "bsf_hz": f.bsf_hz,
+            "surface_speed_m_s": v,
+            "events_s": { "enter": e.enter, "lose": e.lose, "regain": e.regain, "leave": e.leave },
+            "interval_s": e.interval_s(),
+            "quasi_static_interval_s": qs,
+            "arc_length_of_interval_mm": e.interval_s().map(|t| t * v * 1e3),
+            "static_compression_m": out.static_compression_m,
+            "passages": out.passages.len(),
+            "duration_s": out.duration_s,
+            "dt_s": sc.dt_s,
+        });
+        if let Some(d) = dominant {
+            obj["dominant_frequency_hz"] = json!(d);
+        }
+        println!("{obj}");
+        return;
+    }
+    println!("{}", title(b, sc));
+    println!(
+        "  BPFO {:.3} Hz  BPFI {:.3} Hz  FTF {:.3} Hz  BSF {:.3} Hz  surface speed {:.2} mm/s",
+        f.bpfo_hz,
+        f.bpfi_hz,
+        f.ftf_hz,
+        f.bsf_hz,
+        v * 1e3
+    );
+    println!("  static compression of the element at the fault: {:.3} µm", out.static_compression_m * 1e6);
+    let ms = |t: Option<f64>| t.map_or("-".to_string(), |t| format!("{:.4} ms", t * 1e3));
+    println!(
+        "  events: enter {}  lose {}  regain {}  leave {}",
+        ms(e.enter),
+        ms(e.lose),
+        ms(e.regain),
+        ms(e.leave)
+    );
+    match e.interval_s() {
+        Some(t) => println!(
+            "  dual-impulse interval {:.4} ms (quasi-static {}), as arc length {:.3} mm",
+            t * 1e3,
+            ms(qs),
+            t * v * 1e3
+        ),
+        None if sc.fault.is_some() => println!("  the element never unloads: fault below the detection limit at this load"),
+        None => {}
+    }
+    if let Some(d) = dominant {
+        println!("  dominant frequency of the seat acceleration: {d:.1} Hz");
+    }
+}
+
+fn sweep(args: &Args, model: &Model, loads: &[f64]) -> Result<()> {
+    if loads.is_empty() {
+        bail!("--sweep-load-n needs at least one load");
+    }
+    let b = model.bearing();
+    let mut points = Vec::new();
+    let mut rows = Vec::new();
+    for &q in loads {
+        let sc = scenario(args, b, q)?;
+        let out = model.passage(&sc, false).with_context(|| format!("at {q} N"))?;
+        let t = out.events.interval_s();
+        if let Some(t) = t {
+            points.push((q, t * 1e3));
+        }
+        rows.push(json!({ "load_n": q, "interval_s": t, "events_s": {
+            "enter": out.events.enter, "lose": out.events.lose, "regain": out.events.regain, "leave": out.events.leave } }));
+        if !args.json {
+            match t {
+                Some(t) => println!("{q:>8.1} N  interval {:.4} ms", t * 1e3),
+                None => println!("{q:>8.1} N  never unloads"),
+            }
+        }
+    }
+    if args.json {
+        println!("{}", json!({ "bearing": b.name, "sweep": rows }));
+    }
+    if let Some(path) = &args.plot {
+        let label = format!("model, {:.2} mm", args.size_mm);
+        plot::plot_interval_vs_load(
+            path,
+            &format!("{}: dual-impulse interval against load, {} Hz", b.name, args.speed_hz),
+            &[plot::Series {
+                label: &label,
+                points: &points,
+            }],
+        )
+        .with_context(|| format!("plotting {}", path.display()))?;
+    }
+    Ok(())
+}
