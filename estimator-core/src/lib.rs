@@ -30,4 +30,6 @@ pub mod biquad;
 pub mod envelope;
 pub mod goertzel;
 pub mod kurtosis;
+pub mod impulse;
+pub mod stats;
 pub mod kinematics;

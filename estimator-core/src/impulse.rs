@@ -1,0 +1,577 @@
+//! Fault-pulse detection on the envelope and dual-impulse timing inside a captured pulse.
+//!
+//! (a) [`PulseDetector`] tracks a robust level and spread of the envelope (Huber-clipped
+//! EWMAs: a pulse can move them by at most `HUBER_C` spreads per time constant, so they
+//! follow the noise floor and not the pulses), triggers when the envelope exceeds
+//! `level + k·spread`, holds off for a refractory period (e.g. `0.5 / BPF`), and captures
+//! `W` envelope samples around each trigger (`W/4` before it, from a ring buffer that
+//! always holds the last `W` samples). Cost: ~15 flops per sample; the copy is per pulse.
+//!
+//! (b) [`dual_impulse`] finds, inside a capture, the largest envelope maximum and the
+//! largest other maximum at least `min_gap_s` (and at most `max_gap_s`) away from it, and
+//! refines each to a fraction of a sample (see [`Refine`]). The interval is their separation;
+//! the envelope's group delay is common to both and cancels.
+
+use core::f32::consts::PI;
+use core::fmt;
+
+/// Huber clipping of the level/spread trackers, in spreads.
+pub const HUBER_C: f32 = 3.0;
+
+/// Why a detector could not be configured.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum DetectorError {
+    /// A parameter is NaN, infinite, zero or negative.
+    BadParameter,
+    /// The capture length `W` is below 16 samples.
+    WindowTooShort,
+}
+
+impl fmt::Display for DetectorError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Self::BadParameter => "pulse detector parameters must be finite and positive",
+            Self::WindowTooShort => "pulse capture window must be at least 16 samples",
+        })
+    }
+}
+
+/// Pulse detector settings.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DetectorConfig {
+    /// Envelope sample rate, Hz.
+    pub fs_hz: f32,
+    /// Trigger at `level + threshold_k · spread` (spread ≈ mean absolute deviation).
+    pub threshold_k: f32,
+    /// Minimum time between two triggers, s (e.g. `0.5 / BPF`).
+    pub refractory_s: f32,
+    /// Time constant of the level and spread trackers, s; also the warm-up time.
+    pub adapt_s: f32,
+}
+
+impl DetectorConfig {
+    /// Defaults for fault rate `bpf_hz`: `k = 8`, refractory `0.5/BPF`, adaptation `0.5 s`.
+    pub fn new(fs_hz: f32, bpf_hz: f32) -> Self {
+        Self {
+            fs_hz,
+            threshold_k: 8.0,
+            refractory_s: 0.5 / bpf_hz,
+            adapt_s: 0.5,
+        }
+    }
+}
+
+/// A completed capture.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PulseEvent {
+    /// Sample index (since start) of the first sample of the capture window.
+    pub start_index: u64,
+    /// Sample index of the trigger (threshold crossing).
+    pub trigger_index: u64,
+    /// Largest envelope value in the capture.
+    pub peak: f32,
+    /// Threshold at the trigger.
+    pub threshold: f32,
+}
+
+/// Adaptive-threshold pulse detector with a `W`-sample capture.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PulseDetector<const W: usize> {
+    cfg: DetectorConfig,
+    alpha: f32,
+    warmup: u32,
+    refractory: u32,
+    history: [f32; W],
+    pos: usize,
+    capture: [f32; W],
+    level: f32,
+    spread: f32,
+    index: u64,
+    hold: u32,
+    countdown: Option<(u32, u64, f32)>,
+    seen: u32,
+}
+
+impl<const W: usize> PulseDetector<W> {
+    /// Samples kept before the trigger (`W/4`).
+    pub const PRE: usize = W / 4;
+
+    /// A detector with the given settings.
+    pub fn new(cfg: DetectorConfig) -> Result<Self, DetectorError> {
+        if W < 16 {
+            return Err(DetectorError::WindowTooShort);
+        }
+        let ok = |x: f32| x.is_finite() && x > 0.0;
+        if !(ok(cfg.fs_hz) && ok(cfg.threshold_k) && ok(cfg.refractory_s) && ok(cfg.adapt_s)) {
+            return Err(DetectorError::BadParameter);
+        }
+        let warm = (cfg.adapt_s * cfg.fs_hz).clamp(1.0, 1e9);
+        Ok(Self {
+            cfg,
+            alpha: 1.0 / warm,
+            warmup: warm as u32,
+            refractory: (cfg.refractory_s * cfg.fs_hz).clamp(1.0, 1e9) as u32,
+            history: [0.0; W],
+            pos: 0,
+            capture: [0.0; W],
+            level: 0.0,
+            spread: 0.0,
+            index: 0,
+            hold: 0,
+            countdown: None,
+            seen: 0,
+        })
+    }
+
+    /// The settings.
+    pub fn config(&self) -> DetectorConfig {
+        self.cfg
+    }
+
+    /// Change the refractory period (e.g. after a speed change), s.
+    pub fn set_refractory_s(&mut self, refractory_s: f32) {
+        if refractory_s.is_finite() && refractory_s > 0.0 {
+            self.cfg.refractory_s = refractory_s;
+            self.refractory = (refractory_s * self.cfg.fs_hz).clamp(1.0, 1e9) as u32;
+        }
+    }
+
+    /// Current level and spread estimates of the envelope.
+    pub fn level_spread(&self) -> (f32, f32) {
+        (self.level, self.spread)
+    }
+
+    /// Current trigger threshold.
+    pub fn threshold(&self) -> f32 {
+        self.level + self.cfg.threshold_k * self.spread
+    }
+
+    /// Samples processed so far (non-finite samples are not counted).
+    pub fn samples(&self) -> u64 {
+        self.index
+    }
+
+    /// The last completed capture, oldest sample first.
+    pub fn capture(&self) -> &[f32; W] {
+        &self.capture
+    }
+
+    /// Push one envelope sample; returns an event when a capture has just completed (then
+    /// [`PulseDetector::capture`] holds it until the next one).
+    #[inline]
+    pub fn process(&mut self, e: f32) -> Option<PulseEvent> {
+        if !e.is_finite() {
+            return None;
+        }
+        self.pos = if self.pos + 1 >= W { 0 } else { self.pos + 1 };
+        if let Some(slot) = self.history.get_mut(self.pos) {
+            *slot = e;
+        }
+        let idx = self.index;
+        self.index += 1;
+        self.track(e);
+        self.hold = self.hold.saturating_sub(1);
+        if let Some((left, trig, thr)) = self.countdown {
+            if left <= 1 {
+                self.countdown = None;
+                return Some(self.finish(trig, thr));
+            }
+            self.countdown = Some((left - 1, trig, thr));
+        } else if self.seen >= self.warmup && self.hold == 0 {
+            let thr = self.threshold();
+            if e > thr {
+                self.hold = self.refractory;
+                self.countdown = Some(((W - Self::PRE - 1) as u32, idx, thr));
+            }
+        }
+        None
+    }
+
+    fn track(&mut self, e: f32) {
+        if self.seen < self.warmup {
+            // Plain running mean / mean absolute deviation to start.
+            self.seen += 1;
+            let k = 1.0 / self.seen as f32;
+            self.level += (e - self.level) * k;
+            self.spread += ((e - self.level).abs() - self.spread) * k;
+            return;
+        }
+        let c = HUBER_C * self.spread;
+        let r = (e - self.level).clamp(-c, c);
+        self.level += self.alpha * r;
+        self.spread += self.alpha * (r.abs() - self.spread);
+        if !(self.level.is_finite() && self.spread.is_finite()) {
+            self.level = 0.0;
+            self.spread = 0.0;
+            self.seen = 0;
+        }
+    }
+
+    fn finish(&mut self, trigger_index: u64, threshold: f32) -> PulseEvent {
+        // Oldest sample is the one after `pos` in the ring.
+        let mut peak = 0.0f32;
+        let (newer, older) = self.history.split_at(self.pos + 1);
+        for (dst, &src) in self
+            .capture
+            .iter_mut()
+            .zip(older.iter().chain(newer.iter()))
+        {
+            *dst = src;
+            peak = peak.max(src);
+        }
+        PulseEvent {
+            start_index: self.index.saturating_sub(W as u64),
+            trigger_index,
+            peak,
+            threshold,
+        }
+    }
+}
+
+/// Sub-sample refinement of an envelope maximum.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Refine {
+    /// Parabola through the 3 samples around the maximum.
+    Parabolic,
+    /// Parabola through the logarithm of the 3 samples (exact for a Gaussian peak).
+    LogParabolic,
+    /// Maximum of the band-limited interpolation of the squared envelope `e²` (which is
+    /// band-limited to the band's width when `e` is an analytic envelope), found by golden
+    /// section search over ±1 sample on a windowed-sinc kernel of ±[`SINC_HALF`] samples.
+    Sinc,
+}
+
+/// Half-length of the interpolation kernel of [`Refine::Sinc`], samples.
+pub const SINC_HALF: usize = 8;
+
+/// Dual-impulse search settings.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TimingConfig {
+    /// Envelope sample rate, Hz.
+    pub fs_hz: f32,
+    /// The two maxima must be more than this apart, s (MODEL.md §6: 0.15 ms).
+    pub min_gap_s: f32,
+    /// … and at most this apart, s.
+    pub max_gap_s: f32,
+    /// Refinement method.
+    pub refine: Refine,
+}
+
+/// Why no dual impulse was found.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum TimingError {
+    /// The capture has no local maximum.
+    NoPeak,
+    /// No second maximum lies between `min_gap_s` and `max_gap_s` from the largest.
+    NoSecondPeak,
+    /// A parameter is not finite and positive.
+    BadParameter,
+}
+
+impl fmt::Display for TimingError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Self::NoPeak => "no envelope maximum in the capture",
+            Self::NoSecondPeak => "no second envelope maximum at an admissible distance",
+            Self::BadParameter => "timing parameters must be finite and positive",
+        })
+    }
+}
+
+/// Two impulses found in a capture.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DualImpulse {
+    /// Time of the earlier maximum from the start of the capture, s.
+    pub first_s: f32,
+    /// Time of the later maximum from the start of the capture, s.
+    pub second_s: f32,
+    /// `second_s − first_s`, s.
+    pub interval_s: f32,
+    /// Envelope at the earlier maximum.
+    pub first_amp: f32,
+    /// Envelope at the later maximum.
+    pub second_amp: f32,
+}
+
+/// Find and time the dual impulse in envelope capture `env`.
+pub fn dual_impulse(env: &[f32], cfg: &TimingConfig) -> Result<DualImpulse, TimingError> {
+    let ok = |x: f32| x.is_finite() && x > 0.0;
+    if !(ok(cfg.fs_hz) && cfg.min_gap_s.is_finite() && cfg.min_gap_s >= 0.0 && ok(cfg.max_gap_s)) {
+        return Err(TimingError::BadParameter);
+    }
+    let min_gap = cfg.min_gap_s * cfg.fs_hz;
+    let max_gap = cfg.max_gap_s * cfg.fs_hz;
+    let maxima = || {
+        env.windows(3).enumerate().filter_map(|(i, w)| match *w {
+            [a, b, c] if b > a && b >= c => Some((i + 1, b)),
+            _ => None,
+        })
+    };
+    let (p1, a1) = maxima()
+        .fold(None, |best: Option<(usize, f32)>, (i, v)| match best {
+            Some((_, bv)) if bv >= v => best,
+            _ => Some((i, v)),
+        })
+        .ok_or(TimingError::NoPeak)?;
+    let (p2, a2) = maxima()
+        .filter(|&(i, _)| {
+            let d = i.abs_diff(p1) as f32;
+            d > min_gap && d <= max_gap
+        })
+        .fold(None, |best: Option<(usize, f32)>, (i, v)| match best {
+            Some((_, bv)) if bv >= v => best,
+            _ => Some((i, v)),
+        })
+        .ok_or(TimingError::NoSecondPeak)?;
+    let t1 = refine(env, p1, cfg.refine);
+    let t2 = refine(env, p2, cfg.refine);
+    let ((ta, aa), (tb, ab)) = if t1 <= t2 {
+        ((t1, a1), (t2, a2))
+    } else {
+        ((t2, a2), (t1, a1))
+    };
+    Ok(DualImpulse {
+        first_s: ta / cfg.fs_hz,
+        second_s: tb / cfg.fs_hz,
+        interval_s: (tb - ta) / cfg.fs_hz,
+        first_amp: aa,
+        second_amp: ab,
+    })
+}
+
+/// Vertex offset of the parabola through `(−1, a), (0, b), (1, c)`, clamped to ±0.5.
+fn vertex(a: f32, b: f32, c: f32) -> f32 {
+    let den = a - 2.0 * b + c;
+    let d = if den < 0.0 { 0.5 * (a - c) / den } else { 0.0 };
+    if d.is_finite() {
+        d.clamp(-0.5, 0.5)
+    } else {
+        0.0
+    }
+}
+
+/// Refined position (in samples) of the local maximum of `env` at `i`.
+pub fn refine(env: &[f32], i: usize, how: Refine) -> f32 {
+    let at = |k: usize| env.get(k).copied().unwrap_or(0.0);
+    let (a, b, c) = (at(i.wrapping_sub(1)), at(i), at(i + 1));
+    let x = i as f32;
+    match how {
+        Refine::Parabolic => x + vertex(a, b, c),
+        Refine::LogParabolic if a > 0.0 && b > 0.0 && c > 0.0 => {
+            x + vertex(libm::logf(a), libm::logf(b), libm::logf(c))
+        }
+        Refine::LogParabolic => x + vertex(a, b, c),
+        Refine::Sinc => {
+            // Golden-section search for the maximum of the interpolated e² on [x−1, x+1].
+            let f = |t: f32| interpolate_sq(env, t);
+            let g = 0.618_034f32;
+            let (mut lo, mut hi) = (x - 1.0, x + 1.0);
+            let mut m1 = hi - g * (hi - lo);
+            let mut m2 = lo + g * (hi - lo);
+            let (mut f1, mut f2) = (f(m1), f(m2));
+            for _ in 0..24 {
+                if f1 < f2 {
+                    lo = m1;
+                    m1 = m2;
+                    f1 = f2;
+                    m2 = lo + g * (hi - lo);
+                    f2 = f(m2);
+                } else {
+                    hi = m2;
+                    m2 = m1;
+                    f2 = f1;
+                    m1 = hi - g * (hi - lo);
+                    f1 = f(m1);
+                }
+            }
+            0.5 * (lo + hi)
+        }
+    }
+}
+
+/// Band-limited interpolation of `env²` at fractional sample position `t`
+/// (sinc × `(1 − (d/H)²)²` window, `H = SINC_HALF + 1`, samples outside `env` taken as 0).
+pub fn interpolate_sq(env: &[f32], t: f32) -> f32 {
+    let base = libm::floorf(t);
+    let frac = t - base;
+    let h = (SINC_HALF + 1) as f32;
+    // sin(π(t − k)) = ±sin(π·frac), sign alternating with k.
+    let s = libm::sinf(PI * frac);
+    let mut acc = 0.0f32;
+    let centre = base as i64;
+    for j in -(SINC_HALF as i64 - 1)..=(SINC_HALF as i64) {
+        let k = centre + j;
+        let v = usize::try_from(k)
+            .ok()
+            .and_then(|k| env.get(k))
+            .copied()
+            .unwrap_or(0.0);
+        let d = t - k as f32;
+        let sinc = if d.abs() < 1e-6 {
+            1.0
+        } else {
+            let sign = if j % 2 == 0 { 1.0 } else { -1.0 };
+            sign * s / (PI * d)
+        };
+        let w = 1.0 - (d / h) * (d / h);
+        acc += v * v * sinc * w * w;
+    }
+    acc
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used, clippy::indexing_slicing)]
+mod tests {
+    extern crate std;
+    use super::*;
+    use crate::biquad::{butterworth_bandpass4, Cascade};
+    use crate::envelope::HilbertEnvelope;
+
+    const FS: f32 = 20_000.0;
+    const TAU: f64 = 0.2e-3;
+
+    /// Damped 2.8 kHz sinusoid starting at `t0_s`, decay time constant `tau_s`.
+    fn ring(t_s: f64, t0_s: f64, tau_s: f64) -> f64 {
+        if t_s < t0_s {
+            return 0.0;
+        }
+        let d = t_s - t0_s;
+        libm::exp(-d / tau_s) * libm::sin(2.0 * core::f64::consts::PI * 2800.0 * d)
+    }
+
+    /// Envelope (band-pass 1.5–5 kHz + Hilbert) of two impulses `interval_s` apart.
+    fn envelope_of_pair(t0_s: f64, interval_s: f64, second_amp: f64) -> [f32; 256] {
+        let mut bp = Cascade::new(butterworth_bandpass4(FS, 1500.0, 5000.0).unwrap());
+        let mut h = HilbertEnvelope::<63>::new().unwrap();
+        let mut out = [0.0f32; 256];
+        let d = HilbertEnvelope::<63>::delay_samples();
+        for n in 0..(256 + d) {
+            let t = n as f64 / f64::from(FS);
+            let x = ring(t, t0_s, TAU) + second_amp * ring(t, t0_s + interval_s, TAU);
+            let e = h.process(bp.process(x as f32));
+            if n >= d {
+                out[n - d] = e;
+            }
+        }
+        out
+    }
+
+    /// Worst |interval error| in samples, per refinement method, over 10 sub-sample
+    /// offsets of the pair.
+    fn worst_errors(interval_ms: f64) -> [f64; 3] {
+        let mut worst = [0.0f64; 3];
+        let methods = [Refine::Parabolic, Refine::LogParabolic, Refine::Sinc];
+        for k in 0..10 {
+            let t0 = 2e-3 + f64::from(k) * 0.1 / f64::from(FS);
+            let env = envelope_of_pair(t0, interval_ms * 1e-3, 0.8);
+            for (m, w) in methods.iter().zip(worst.iter_mut()) {
+                let cfg = TimingConfig {
+                    fs_hz: FS,
+                    min_gap_s: 0.15e-3,
+                    max_gap_s: 2e-3,
+                    refine: *m,
+                };
+                let d = dual_impulse(&env, &cfg).unwrap();
+                let err = (f64::from(d.interval_s) - interval_ms * 1e-3) * f64::from(FS);
+                *w = w.max(err.abs());
+            }
+        }
+        std::println!(
+            "interval {interval_ms} ms: worst error (samples) parabolic {:.3}, \
+             log-parabolic {:.3}, sinc {:.3}",
+            worst[0],
+            worst[1],
+            worst[2]
+        );
+        worst
+    }
+
+    /// Two damped 2.8 kHz sinusoids (τ = 0.2 ms, second at 0.8 amplitude) at 20 kHz, after
+    /// the causal 1.5–5 kHz Butterworth band-pass and the 63-tap Hilbert envelope: once the
+    /// two envelope responses no longer overlap (interval ≳ 1.2 ms) the interval is timed to
+    /// better than 0.1 sample (5 µs); the group delay is common and cancels.
+    #[test]
+    fn dual_impulse_timed_to_a_tenth_of_a_sample() {
+        for interval_ms in [1.2f64, 1.35, 1.5, 1.604] {
+            let w = worst_errors(interval_ms);
+            assert!(w[2] < 0.1 && w[1] < 0.12, "{interval_ms}: {w:?}");
+        }
+    }
+
+    /// Documented limitation: closer pairs overlap inside the (causal) band-pass response and
+    /// the magnitude-only peak positions are biased by the interference of the two
+    /// responses (phase dependent). The bias is deterministic for a given band and
+    /// resonance, so a table built with the same extraction chain absorbs it.
+    #[test]
+    fn overlapping_pairs_have_bounded_bias() {
+        for (interval_ms, bound) in [
+            (0.41f64, 1.3),
+            (0.5, 0.3),
+            (0.7337, 0.4),
+            (0.906, 0.15),
+            (1.013, 0.3),
+        ] {
+            let w = worst_errors(interval_ms);
+            assert!(w[2] < bound, "{interval_ms}: {w:?}");
+        }
+    }
+
+    #[test]
+    fn timing_errors() {
+        let cfg = TimingConfig {
+            fs_hz: FS,
+            min_gap_s: 0.15e-3,
+            max_gap_s: 2e-3,
+            refine: Refine::Sinc,
+        };
+        assert_eq!(dual_impulse(&[1.0; 32], &cfg), Err(TimingError::NoPeak));
+        let mut one = [0.0f32; 64];
+        one[10] = 1.0;
+        assert_eq!(dual_impulse(&one, &cfg), Err(TimingError::NoSecondPeak));
+        let bad = TimingConfig {
+            fs_hz: f32::NAN,
+            ..cfg
+        };
+        assert_eq!(dual_impulse(&one, &bad), Err(TimingError::BadParameter));
+    }
+
+    #[test]
+    fn detector_captures_each_pulse_once() {
+        let fs = 20_000.0f32;
+        let bpf = 27.7f32;
+        let mut det = PulseDetector::<256>::new(DetectorConfig::new(fs, bpf)).unwrap();
+        let period = (fs / bpf) as u64;
+        let mut seed = 1u32;
+        let mut events = 0;
+        for n in 0..(3.0 * fs) as u64 {
+            seed = seed.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+            let noise = 0.1 + 0.05 * ((seed >> 8) as f32 / (1u32 << 24) as f32);
+            let ph = n % period;
+            let pulse = if (100..140).contains(&ph) { 1.0 } else { 0.0 };
+            if n % 5000 == 0 {
+                assert_eq!(det.process(f32::NAN), None);
+            }
+            if let Some(ev) = det.process(noise + pulse) {
+                events += 1;
+                // The trigger sits at W/4 in the capture, on the pulse's rising edge.
+                assert_eq!(ev.trigger_index - ev.start_index, 64);
+                assert_eq!(ev.trigger_index % period, 100);
+                assert!(det.capture()[64] > 1.0 && det.capture()[63] < 0.2);
+                assert!(ev.peak > 1.0);
+            }
+        }
+        // 3 s of pulses, minus the 0.5 s warm-up.
+        let expected = ((3.0 - 0.5) * bpf) as i32;
+        assert!((events - expected).abs() <= 1, "{events} vs {expected}");
+        let (level, spread) = det.level_spread();
+        assert!(level < 0.2 && spread < 0.05, "{level} {spread}");
+        assert_eq!(
+            PulseDetector::<8>::new(DetectorConfig::new(fs, bpf)).err(),
+            Some(DetectorError::WindowTooShort)
+        );
+        assert_eq!(
+            PulseDetector::<256>::new(DetectorConfig::new(fs, 0.0)).err(),
+            Some(DetectorError::BadParameter)
+        );
+    }
+}

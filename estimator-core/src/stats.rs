@@ -1,0 +1,196 @@
+//! Robust aggregation of measured intervals: a fixed-capacity history (oldest dropped when
+//! full), median, MAD and outlier rejection beyond `k·MAD`.
+//!
+//! Sorting copies the history into a fixed array and insertion-sorts it (O(N²) on ≤ 64
+//! items): this runs per pulse, never per sample.
+
+use heapless::Vec;
+
+/// Scale factor from MAD to a Gaussian standard deviation (`1 / Φ⁻¹(3/4)`).
+pub const MAD_TO_SIGMA: f32 = 1.482_6;
+
+/// Median, spread and count after outlier rejection.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Summary {
+    /// Median of the kept values.
+    pub median: f32,
+    /// Median absolute deviation of the kept values from their median (unscaled).
+    pub mad: f32,
+    /// Values kept after rejection.
+    pub used: usize,
+    /// Values rejected as outliers.
+    pub rejected: usize,
+}
+
+/// The last `N` finite values.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct History<const N: usize> {
+    values: Vec<f32, N>,
+}
+
+impl<const N: usize> History<N> {
+    /// An empty history.
+    pub const fn new() -> Self {
+        Self { values: Vec::new() }
+    }
+
+    /// Add a value, dropping the oldest when full. Non-finite values are ignored.
+    pub fn push(&mut self, v: f32) {
+        if !v.is_finite() || N == 0 {
+            return;
+        }
+        if self.values.is_full() {
+            self.values.remove(0);
+        }
+        // Cannot fail: there is room now.
+        let _ = self.values.push(v);
+    }
+
+    /// Forget everything.
+    pub fn clear(&mut self) {
+        self.values.clear();
+    }
+
+    /// Number of values held.
+    pub fn len(&self) -> usize {
+        self.values.len()
+    }
+
+    /// True if no value is held.
+    pub fn is_empty(&self) -> bool {
+        self.values.is_empty()
+    }
+
+    /// The values, oldest first.
+    pub fn values(&self) -> &[f32] {
+        &self.values
+    }
+
+    /// Median of the values.
+    pub fn median(&self) -> Option<f32> {
+        let mut buf = [0.0f32; N];
+        let s = sorted_copy(&self.values, &mut buf);
+        median_sorted(s)
+    }
+
+    /// Median and MAD without rejection.
+    pub fn median_mad(&self) -> Option<(f32, f32)> {
+        median_mad_n::<N>(&self.values)
+    }
+
+    /// Median and MAD after rejecting values farther than `k·MAD` from the median (one pass;
+    /// if the MAD is zero only values equal to the median are kept).
+    pub fn robust(&self, k: f32) -> Option<Summary> {
+        let (m, mad) = median_mad_n::<N>(&self.values)?;
+        let mut kept = [0.0f32; N];
+        let mut used = 0;
+        for (&v, slot) in self
+            .values
+            .iter()
+            .filter(|&&v| (v - m).abs() <= k * mad)
+            .zip(kept.iter_mut())
+        {
+            *slot = v;
+            used += 1;
+        }
+        let (median, mad) = median_mad_n::<N>(kept.get(..used)?)?;
+        Some(Summary {
+            median,
+            mad,
+            used,
+            rejected: self.values.len() - used,
+        })
+    }
+}
+
+/// Copy `src` into `buf` (up to its length) and insertion-sort; returns the sorted prefix.
+pub fn sorted_copy<'b>(src: &[f32], buf: &'b mut [f32]) -> &'b mut [f32] {
+    let n = src.len().min(buf.len());
+    let s = buf.get_mut(..n).unwrap_or_default();
+    for (d, &v) in s.iter_mut().zip(src) {
+        *d = v;
+    }
+    for i in 1..s.len() {
+        let mut j = i;
+        while j > 0 {
+            match (s.get(j - 1).copied(), s.get(j).copied()) {
+                (Some(a), Some(b)) if a > b => s.swap(j - 1, j),
+                _ => break,
+            }
+            j -= 1;
+        }
+    }
+    s
+}
+
+/// Median of sorted values.
+pub fn median_sorted(s: &[f32]) -> Option<f32> {
+    let n = s.len();
+    if n == 0 {
+        return None;
+    }
+    if n % 2 == 1 {
+        s.get(n / 2).copied()
+    } else {
+        Some(0.5 * (s.get(n / 2 - 1)? + s.get(n / 2)?))
+    }
+}
+
+/// Median and MAD of at most 64 values (`None` if empty; values past 64 are ignored).
+pub fn median_mad(values: &[f32]) -> Option<(f32, f32)> {
+    median_mad_n::<64>(values)
+}
+
+/// Median and MAD of at most `N` values, with `N`-element scratch arrays on the stack.
+pub fn median_mad_n<const N: usize>(values: &[f32]) -> Option<(f32, f32)> {
+    let mut buf = [0.0f32; N];
+    let s = sorted_copy(values, &mut buf);
+    let m = median_sorted(s)?;
+    for v in s.iter_mut() {
+        *v = (*v - m).abs();
+    }
+    let mut buf2 = [0.0f32; N];
+    let d = sorted_copy(s, &mut buf2);
+    Some((m, median_sorted(d)?))
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used, clippy::indexing_slicing)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn median_mad_and_rejection() {
+        let mut h = History::<16>::new();
+        assert_eq!(h.median(), None);
+        assert_eq!(h.robust(3.0), None);
+        for v in [1.0, 1.1, 0.9, 1.05, 0.95, 10.0, f32::NAN, 1.0] {
+            h.push(v);
+        }
+        assert_eq!(h.len(), 7);
+        assert_eq!(h.median(), Some(1.0));
+        let (m, mad) = h.median_mad().unwrap();
+        assert_eq!(m, 1.0);
+        assert!((mad - 0.05).abs() < 1e-6);
+        let s = h.robust(3.0).unwrap();
+        assert_eq!((s.used, s.rejected), (6, 1));
+        assert!((s.median - 1.0).abs() < 1e-6);
+        // Oldest values drop out when full.
+        for i in 0..20 {
+            h.push(i as f32);
+        }
+        assert_eq!(h.len(), 16);
+        assert_eq!(h.values()[0], 4.0);
+        assert_eq!(h.median(), Some(11.5));
+        h.clear();
+        assert!(h.is_empty());
+    }
+
+    #[test]
+    fn sorting() {
+        let mut buf = [0.0f32; 8];
+        let s = sorted_copy(&[3.0, -1.0, 2.0, 2.0, 0.5], &mut buf);
+        assert_eq!(s, &[-1.0, 0.5, 2.0, 2.0, 3.0]);
+        assert_eq!(median_sorted(&[1.0, 2.0]), Some(1.5));
+    }
+}
