@@ -257,6 +257,19 @@ pub struct TimingConfig {
     pub refine: Refine,
 }
 
+impl TimingConfig {
+    /// Defaults at `fs_hz`: gap in `(0.15 ms, 2.5 ms]`, [`Refine::LogParabolic`] (as accurate
+    /// as [`Refine::Sinc`] in the tests, and cheaper).
+    pub fn new(fs_hz: f32) -> Self {
+        Self {
+            fs_hz,
+            min_gap_s: 0.15e-3,
+            max_gap_s: 2.5e-3,
+            refine: Refine::LogParabolic,
+        }
+    }
+}
+
 /// Why no dual impulse was found.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum TimingError {

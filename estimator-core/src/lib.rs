@@ -32,4 +32,5 @@ pub mod goertzel;
 pub mod kurtosis;
 pub mod impulse;
 pub mod stats;
+pub mod fault;
 pub mod kinematics;

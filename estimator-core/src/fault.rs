@@ -1,0 +1,346 @@
+//! Fault-kind decision from the envelope spectrum (Goertzel bins).
+//!
+//! The full-rate envelope is box-car decimated by `D` (chosen so that the decimated rate is
+//! at least 4× the highest bin), its running mean is removed, and blocks of
+//! `≈ 4 / f_shaft` seconds (bin spacing `f_shaft/4`, capped at [`MAX_BLOCK`] samples) are
+//! Hann-windowed into Goertzel bins at
+//!
+//! * outer: `h·BPFO`, `h = 1..=3` (3 lines);
+//! * inner: `h·BPFI + s·f_shaft`, `h = 1..=3`, `s ∈ {−1, 0, +1}` (9 lines);
+//! * noise: every line centre (`h·BPFO`, `h·BPFI`) `± 0.5` and `± 1.5 f_shaft` (24 bins,
+//!   between the shaft-rate sidebands), combined by their **median** so that a few bins that
+//!   happen to land on another line do not raise the floor.
+//!
+//! Powers are summed over blocks. `SNR_kind = 10 log10(mean line power / median noise
+//! power)`, in dB. Decision: the kind with the larger SNR if it exceeds the threshold
+//! (default [`DEFAULT_SNR_THRESHOLD_DB`]), else no fault found.
+//!
+//! Cost: 36 Goertzel updates per *decimated* sample (≈ 3 flops each) plus the window.
+
+use crate::goertzel::{Goertzel, GoertzelError, Window};
+use crate::kinematics::Frequencies;
+use crate::stats::median_mad_n;
+use core::fmt;
+
+/// Harmonics of each fault frequency used.
+pub const HARMONICS: usize = 3;
+/// Noise-bin offsets from each line centre, in units of the shaft frequency.
+pub const NOISE_OFFSETS: [f32; 4] = [-1.5, -0.5, 0.5, 1.5];
+/// Largest block, decimated samples.
+pub const MAX_BLOCK: u32 = 16_384;
+/// Default decision threshold, dB.
+pub const DEFAULT_SNR_THRESHOLD_DB: f32 = 6.0;
+
+const OUTER_BINS: usize = HARMONICS;
+const INNER_BINS: usize = 3 * HARMONICS;
+const NOISE_BINS: usize = 2 * HARMONICS * NOISE_OFFSETS.len();
+
+/// Why the fault analyser could not be configured.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FaultError {
+    /// Sample rate or a frequency is not finite and positive.
+    BadFrequency,
+    /// The highest bin is at or above the envelope's Nyquist frequency.
+    SampleRateTooLow,
+    /// A bin could not be set up.
+    Bin(GoertzelError),
+}
+
+impl fmt::Display for FaultError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::BadFrequency => f.write_str("sample rate and fault frequencies must be positive"),
+            Self::SampleRateTooLow => f.write_str("sample rate too low for the fault harmonics"),
+            Self::Bin(e) => write!(f, "envelope-spectrum bin: {e}"),
+        }
+    }
+}
+
+impl From<GoertzelError> for FaultError {
+    fn from(e: GoertzelError) -> Self {
+        Self::Bin(e)
+    }
+}
+
+/// Which fault the envelope spectrum points to.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Verdict {
+    /// Outer-race lines dominate and exceed the threshold.
+    Outer,
+    /// Inner-race lines (with shaft sidebands) dominate and exceed the threshold.
+    Inner,
+    /// Neither kind exceeds the threshold.
+    NoFault,
+}
+
+/// Envelope-spectrum evidence.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Evidence {
+    /// Outer-race SNR, dB (`None` before the first complete block).
+    pub outer_snr_db: Option<f32>,
+    /// Inner-race SNR, dB.
+    pub inner_snr_db: Option<f32>,
+    /// Complete blocks accumulated.
+    pub blocks: u32,
+}
+
+/// Streaming envelope-spectrum analyser.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FaultAnalyzer {
+    fs_hz: f32,
+    decimation: u32,
+    threshold_db: f32,
+    dec_sum: f32,
+    dec_n: u32,
+    mean: f32,
+    mean_alpha: f32,
+    window: Window,
+    outer: [Goertzel; OUTER_BINS],
+    inner: [Goertzel; INNER_BINS],
+    noise: [Goertzel; NOISE_BINS],
+    outer_acc: f32,
+    inner_acc: f32,
+    noise_acc: f32,
+    blocks: u32,
+}
+
+impl FaultAnalyzer {
+    /// Analyser for a full-rate envelope at `fs_hz` and the bearing's frequencies.
+    pub fn new(fs_hz: f32, freqs: &Frequencies, threshold_db: f32) -> Result<Self, FaultError> {
+        let idle = Goertzel::new(2.0, 0.0)?;
+        let mut a = Self {
+            fs_hz,
+            decimation: 1,
+            threshold_db,
+            dec_sum: 0.0,
+            dec_n: 0,
+            mean: 0.0,
+            mean_alpha: 0.0,
+            window: Window::new(2, true)?,
+            outer: [idle; OUTER_BINS],
+            inner: [idle; INNER_BINS],
+            noise: [idle; NOISE_BINS],
+            outer_acc: 0.0,
+            inner_acc: 0.0,
+            noise_acc: 0.0,
+            blocks: 0,
+        };
+        a.set_frequencies(freqs)?;
+        Ok(a)
+    }
+
+    /// Retune to new frequencies (e.g. after a speed change); clears the accumulated
+    /// evidence. On error the analyser is left unchanged.
+    pub fn set_frequencies(&mut self, freqs: &Frequencies) -> Result<(), FaultError> {
+        let fr = freqs.shaft_hz as f32;
+        let (bpfo, bpfi) = (freqs.bpfo_hz as f32, freqs.bpfi_hz as f32);
+        let ok = |x: f32| x.is_finite() && x > 0.0;
+        if !(ok(self.fs_hz) && ok(fr) && ok(bpfo) && ok(bpfi)) {
+            return Err(FaultError::BadFrequency);
+        }
+        let f_max = HARMONICS as f32 * bpfo.max(bpfi) + 1.5 * fr;
+        if f_max >= 0.5 * self.fs_hz {
+            return Err(FaultError::SampleRateTooLow);
+        }
+        let decimation = libm::floorf(self.fs_hz / (4.0 * f_max)).clamp(1.0, 4096.0) as u32;
+        let fs_dec = self.fs_hz / decimation as f32;
+        let block = libm::ceilf(4.0 * fs_dec / fr).clamp(16.0, MAX_BLOCK as f32) as u32;
+        let mut next = *self;
+        next.decimation = decimation;
+        next.window = Window::new(block, true)?;
+        next.mean_alpha = 1.0 / block as f32;
+        for (h, g) in next.outer.iter_mut().enumerate() {
+            g.retune(fs_dec, (h + 1) as f32 * bpfo)?;
+        }
+        for (i, g) in next.inner.iter_mut().enumerate() {
+            let (h, s) = (i / 3 + 1, i % 3);
+            g.retune(fs_dec, h as f32 * bpfi + (s as f32 - 1.0) * fr)?;
+        }
+        let n_off = NOISE_OFFSETS.len();
+        for (i, g) in next.noise.iter_mut().enumerate() {
+            let line = i / n_off;
+            let off = NOISE_OFFSETS.get(i % n_off).copied().unwrap_or(0.5);
+            let (h, base) = if line < HARMONICS {
+                (line + 1, bpfo)
+            } else {
+                (line - HARMONICS + 1, bpfi)
+            };
+            g.retune(fs_dec, h as f32 * base + off * fr)?;
+        }
+        next.clear();
+        *self = next;
+        Ok(())
+    }
+
+    /// Forget the accumulated evidence and the current block.
+    pub fn clear(&mut self) {
+        self.outer.iter_mut().for_each(Goertzel::reset);
+        self.inner.iter_mut().for_each(Goertzel::reset);
+        self.noise.iter_mut().for_each(Goertzel::reset);
+        self.window.reset();
+        self.outer_acc = 0.0;
+        self.inner_acc = 0.0;
+        self.noise_acc = 0.0;
+        self.blocks = 0;
+        self.dec_sum = 0.0;
+        self.dec_n = 0;
+    }
+
+    /// Decimation factor from the full-rate envelope.
+    pub fn decimation(&self) -> u32 {
+        self.decimation
+    }
+
+    /// Block length, decimated samples.
+    pub fn block_len(&self) -> u32 {
+        self.window.len()
+    }
+
+    /// Push one full-rate envelope sample (non-finite samples are ignored).
+    #[inline]
+    pub fn push(&mut self, e: f32) {
+        if !e.is_finite() {
+            return;
+        }
+        self.dec_sum += e;
+        self.dec_n += 1;
+        if self.dec_n < self.decimation {
+            return;
+        }
+        let x = self.dec_sum / self.dec_n as f32;
+        self.dec_sum = 0.0;
+        self.dec_n = 0;
+        if self.blocks == 0 && self.window.position() == 0 && self.mean == 0.0 {
+            self.mean = x;
+        }
+        self.mean += self.mean_alpha * (x - self.mean);
+        let (w, last) = self.window.advance();
+        let v = w * (x - self.mean);
+        self.outer
+            .iter_mut()
+            .chain(self.inner.iter_mut())
+            .chain(self.noise.iter_mut())
+            .for_each(|g| g.push(v));
+        if last {
+            self.close_block();
+        }
+    }
+
+    fn close_block(&mut self) {
+        let sum = |gs: &mut [Goertzel]| {
+            gs.iter_mut().fold(0.0f32, |acc, g| {
+                let p = g.power();
+                g.reset();
+                acc + p
+            })
+        };
+        let mut noise = [0.0f32; NOISE_BINS];
+        for (n, g) in noise.iter_mut().zip(self.noise.iter_mut()) {
+            *n = g.power();
+            g.reset();
+        }
+        self.outer_acc += sum(&mut self.outer) / OUTER_BINS as f32;
+        self.inner_acc += sum(&mut self.inner) / INNER_BINS as f32;
+        self.noise_acc += median_mad_n::<NOISE_BINS>(&noise).map_or(0.0, |(m, _)| m);
+        self.blocks += 1;
+    }
+
+    /// The evidence so far.
+    pub fn evidence(&self) -> Evidence {
+        let snr = |acc: f32| {
+            let db = 10.0 * libm::log10f(acc / self.noise_acc.max(f32::MIN_POSITIVE));
+            (self.blocks > 0 && acc > 0.0 && db.is_finite()).then_some(db)
+        };
+        Evidence {
+            outer_snr_db: snr(self.outer_acc),
+            inner_snr_db: snr(self.inner_acc),
+            blocks: self.blocks,
+        }
+    }
+
+    /// The decision (`None` before the first complete block).
+    pub fn verdict(&self) -> Option<Verdict> {
+        let e = self.evidence();
+        if e.blocks == 0 {
+            return None;
+        }
+        let o = e.outer_snr_db.unwrap_or(f32::NEG_INFINITY);
+        let i = e.inner_snr_db.unwrap_or(f32::NEG_INFINITY);
+        Some(if o >= i && o > self.threshold_db {
+            Verdict::Outer
+        } else if i > o && i > self.threshold_db {
+            Verdict::Inner
+        } else {
+            Verdict::NoFault
+        })
+    }
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used, clippy::indexing_slicing)]
+mod tests {
+    use super::*;
+    use crate::kinematics::Geometry;
+    use core::f32::consts::PI;
+
+    fn lcg(seed: &mut u32) -> f32 {
+        *seed = seed.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+        (*seed >> 8) as f32 / (1u32 << 24) as f32 - 0.5
+    }
+
+    /// Synthetic envelope: exponential pulses at `rate_hz`, amplitude-modulated at the shaft
+    /// rate by `1 + m cos(2π f_r t)`, on a noisy floor.
+    fn run(rate_hz: f32, modulation: f32, pulse_amp: f32) -> (Option<Verdict>, Evidence) {
+        let fs = 20_000.0f32;
+        let g = Geometry::new(16, 6.5e-3, 48.5e-3, 0.0).unwrap();
+        let f = g.frequencies(4.0);
+        let mut a = FaultAnalyzer::new(fs, &f, DEFAULT_SNR_THRESHOLD_DB).unwrap();
+        let mut seed = 99u32;
+        let period = fs / rate_hz;
+        for n in 0..(4.0 * fs) as usize {
+            let k = libm::floorf(n as f32 / period);
+            let since = (n as f32 - k * period) / fs;
+            let m = 1.0 + modulation * libm::cosf(2.0 * PI * 4.0 * k * period / fs);
+            let pulse = pulse_amp * m * libm::expf(-since / 1e-3);
+            a.push(1.0 + pulse + 0.3 * lcg(&mut seed));
+        }
+        extern crate std;
+        std::println!(
+            "rate {rate_hz} mod {modulation} amp {pulse_amp}: {:?}",
+            a.evidence()
+        );
+        (a.verdict(), a.evidence())
+    }
+
+    #[test]
+    fn decides_outer_inner_and_none() {
+        let g = Geometry::new(16, 6.5e-3, 48.5e-3, 0.0).unwrap();
+        let f = g.frequencies(4.0);
+        let (v, e) = run(f.bpfo_hz as f32, 0.0, 0.5);
+        assert_eq!(v, Some(Verdict::Outer), "{e:?}");
+        assert!(e.outer_snr_db.unwrap() > 15.0, "{e:?}");
+        let (v, e) = run(f.bpfi_hz as f32, 0.8, 0.5);
+        assert_eq!(v, Some(Verdict::Inner), "{e:?}");
+        let (v, e) = run(f.bpfo_hz as f32, 0.0, 0.0);
+        assert_eq!(v, Some(Verdict::NoFault), "{e:?}");
+        assert!(e.blocks >= 3);
+    }
+
+    #[test]
+    fn errors() {
+        let g = Geometry::new(16, 6.5e-3, 48.5e-3, 0.0).unwrap();
+        assert_eq!(
+            FaultAnalyzer::new(20_000.0, &g.frequencies(0.0), 6.0).err(),
+            Some(FaultError::BadFrequency)
+        );
+        assert_eq!(
+            FaultAnalyzer::new(200.0, &g.frequencies(10.0), 6.0).err(),
+            Some(FaultError::SampleRateTooLow)
+        );
+        let mut a = FaultAnalyzer::new(20_000.0, &g.frequencies(4.0), 6.0).unwrap();
+        assert_eq!(a.verdict(), None);
+        a.push(f32::NAN);
+        assert!(a.set_frequencies(&g.frequencies(f64::NAN)).is_err());
+        assert!(a.set_frequencies(&g.frequencies(30.0)).is_ok());
+    }
+}
