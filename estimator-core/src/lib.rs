@@ -34,3 +34,5 @@ pub mod impulse;
 pub mod stats;
 pub mod fault;
 pub mod kinematics;
+pub mod table;
+pub use table::{FaultKind, LookupError, Table, TableError};

@@ -1,0 +1,331 @@
+//! Interpolation: forward (size → interval), inverse (interval → size), detection limit.
+//!
+//! Rules (also in `docs/table-format.md` §6):
+//!
+//! 1. Load and speed are bracketed on their axes (no extrapolation; a single-node axis accepts
+//!    only its node). The up-to-four surrounding grid columns with non-zero bilinear weight
+//!    are the *corners*.
+//! 2. A size node `k` is *valid* at the query point when every corner holds a number there;
+//!    its `e_k` is then the bilinear blend of the corners. Because each column is
+//!    "sentinels, then non-decreasing numbers", the valid nodes are `k* .. n` and their `e_k`
+//!    are non-decreasing.
+//! 3. Each corner's own detection limit is where its `e` extrapolates to 0 from its first two
+//!    numbers (slope 1 if they tie or only one exists), clamped to the size step below its
+//!    first number. The query's detection limit `L_min` is the bilinear blend of the corners'
+//!    limits (only used when `k* > 0`).
+//! 4. `e(L)` at the query point is the piecewise-linear curve through `(L_min, 0)` (if
+//!    `k* > 0` and `L_min < L_k*`) and `(L_k, e_k)` for `k ≥ k*`. Sizes below the curve's first
+//!    point do not unload (`BelowDetectionLimit`). Forward and inverse use the same curve, so
+//!    they are exact inverses of each other.
+
+use super::{Axis, FaultKind, LookupError, Table, SENTINEL};
+
+/// Whether [`SizeEstimate::size_m`] was clamped to an end of the measurable range.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Clamp {
+    /// Inside the table: interpolated.
+    None,
+    /// The interval is shorter than that of the smallest measurable tabulated size: the size is
+    /// at most `size_m` (clamped to the low end, not extrapolated).
+    Low,
+    /// The interval is longer than that of the largest tabulated size: the size is at least
+    /// `size_m` (clamped to the high end, not extrapolated).
+    High,
+}
+
+/// Result of the inverse lookup [`Table::size_m`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SizeEstimate {
+    /// Estimated fault size (arc length on the faulted raceway), m.
+    pub size_m: f64,
+    /// Whether the estimate was clamped to an end of the table.
+    pub clamped: Clamp,
+}
+
+/// Lower node, upper node, weight of the upper node.
+#[derive(Clone, Copy)]
+struct Bracket(usize, usize, f64);
+
+fn bracket(axis: Axis<'_>, x: f64) -> Option<Bracket> {
+    let (first, last) = (axis.first()?, axis.last()?);
+    if !(x >= first && x <= last) {
+        return None;
+    }
+    let n = axis.len();
+    if n == 1 {
+        return Some(Bracket(0, 0, 0.0));
+    }
+    let j = (0..n - 1).find(|&j| x <= axis.at(j + 1)).unwrap_or(n - 2);
+    let (a, b) = (axis.at(j), axis.at(j + 1));
+    Some(Bracket(j, j + 1, ((x - a) / (b - a)).clamp(0.0, 1.0)))
+}
+
+/// The query point's curve `e(L)` (rule 4): points are the optional head, then nodes `k*..`.
+struct Curve<'t, 'a> {
+    table: &'t Table<'a>,
+    kind: usize,
+    /// (load index, speed index, weight), `n` of them used.
+    corners: [(usize, usize, f64); 4],
+    n: usize,
+    kstar: usize,
+    head: Option<f64>,
+}
+
+impl<'t, 'a> Curve<'t, 'a> {
+    fn corners(&self) -> impl Iterator<Item = (usize, usize, f64)> + '_ {
+        self.corners.iter().take(self.n).copied()
+    }
+
+    fn raw(&self, c: (usize, usize, f64), z: usize) -> u16 {
+        self.table.raw(self.kind, c.0, c.1, z)
+    }
+
+    fn e_node(&self, z: usize) -> f64 {
+        let sum: f64 = self
+            .corners()
+            .map(|c| c.2 * f64::from(self.raw(c, z)))
+            .sum();
+        sum * self.table.resolution_m
+    }
+
+    /// Rule 3 for one corner whose first number is at `kc`.
+    fn corner_limit(&self, c: (usize, usize, f64), kc: usize) -> f64 {
+        let sizes = self.table.size_axis_m;
+        let res = self.table.resolution_m;
+        let (l1, e1) = (sizes.at(kc), f64::from(self.raw(c, kc)) * res);
+        let slope = match sizes.get(kc + 1) {
+            Some(l2) => {
+                let s = (f64::from(self.raw(c, kc + 1)) * res - e1) / (l2 - l1);
+                if s > 0.0 {
+                    s
+                } else {
+                    1.0
+                }
+            }
+            None => 1.0,
+        };
+        let below = match kc.checked_sub(1) {
+            Some(k) => sizes.at(k),
+            None => (2.0 * l1 - sizes.at(1)).max(0.0),
+        };
+        (l1 - e1 / slope).clamp(below, l1)
+    }
+
+    fn new(
+        table: &'t Table<'a>,
+        kind: FaultKind,
+        load_n: f64,
+        speed_hz: f64,
+    ) -> Result<Option<Self>, LookupError> {
+        let ki = table
+            .kind_index(kind)
+            .ok_or(LookupError::KindMissing(kind))?;
+        if !(load_n.is_finite() && speed_hz.is_finite()) {
+            return Err(LookupError::NonFinite);
+        }
+        let (la, sa) = (table.load_axis_n, table.speed_axis_hz);
+        let lb = bracket(la, load_n).ok_or(LookupError::LoadOutOfRange {
+            load_n,
+            min_n: la.first().unwrap_or(f64::NAN),
+            max_n: la.last().unwrap_or(f64::NAN),
+        })?;
+        let sb = bracket(sa, speed_hz).ok_or(LookupError::SpeedOutOfRange {
+            speed_hz,
+            min_hz: sa.first().unwrap_or(f64::NAN),
+            max_hz: sa.last().unwrap_or(f64::NAN),
+        })?;
+        let mut curve = Curve {
+            table,
+            kind: ki,
+            corners: [(0, 0, 0.0); 4],
+            n: 0,
+            kstar: 0,
+            head: None,
+        };
+        for (li, wl) in [(lb.0, 1.0 - lb.2), (lb.1, lb.2)] {
+            for (si, ws) in [(sb.0, 1.0 - sb.2), (sb.1, sb.2)] {
+                let w = wl * ws;
+                if w > 0.0 {
+                    if let Some(slot) = curve.corners.get_mut(curve.n) {
+                        *slot = (li, si, w);
+                        curve.n += 1;
+                    }
+                }
+            }
+        }
+        let nz = table.size_axis_m.len();
+        let mut limit = 0.0;
+        let corners = curve.corners;
+        for c in corners.into_iter().take(curve.n) {
+            let Some(kc) = (0..nz).find(|&z| curve.raw(c, z) != SENTINEL) else {
+                return Ok(None);
+            };
+            curve.kstar = curve.kstar.max(kc);
+            limit += c.2 * curve.corner_limit(c, kc);
+        }
+        let lk = table.size_axis_m.at(curve.kstar);
+        if curve.kstar > 0 && limit < lk {
+            curve.head = Some(limit.max(0.0));
+        }
+        Ok(Some(curve))
+    }
+
+    fn len(&self) -> usize {
+        self.table.size_axis_m.len() - self.kstar + usize::from(self.head.is_some())
+    }
+
+    /// Point `i` of the curve: (size m, e m).
+    fn point(&self, i: usize) -> (f64, f64) {
+        let k = match (self.head, i) {
+            (Some(l), 0) => return (l, 0.0),
+            (Some(_), i) => self.kstar + i - 1,
+            (None, i) => self.kstar + i,
+        };
+        (self.table.size_axis_m.at(k), self.e_node(k))
+    }
+
+    /// Detection limit as the table can measure it: max(first point, smallest size), m.
+    fn limit(&self) -> f64 {
+        self.point(0).0.max(self.table.size_axis_m.at(0))
+    }
+
+    /// `e` at size `x` (x ≥ first point and within the size axis).
+    fn e_at(&self, x: f64) -> Option<f64> {
+        let n = self.len();
+        if n == 1 {
+            return Some(self.point(0).1);
+        }
+        let i = (0..n - 1).find(|&i| x <= self.point(i + 1).0)?;
+        let ((la, ea), (lb, eb)) = (self.point(i), self.point(i + 1));
+        Some(ea + (eb - ea) * ((x - la) / (lb - la)))
+    }
+
+    /// The midpoint of `{L : e(L) = e}` for `first.e ≤ e ≤ last.e` (plateaus from
+    /// quantisation ties give their centre).
+    fn invert(&self, e: f64) -> f64 {
+        let n = self.len();
+        let cross = |i: usize, tie_high: bool| {
+            let ((la, ea), (lb, eb)) = (self.point(i), self.point(i + 1));
+            if eb > ea {
+                la + (lb - la) * ((e - ea) / (eb - ea))
+            } else if tie_high {
+                lb
+            } else {
+                la
+            }
+        };
+        let lo = (0..n.saturating_sub(1))
+            .find(|&i| self.point(i + 1).1 >= e)
+            .map_or(self.point(0).0, |i| cross(i, false));
+        let hi = (0..n.saturating_sub(1))
+            .rev()
+            .find(|&i| self.point(i).1 <= e)
+            .map_or(self.point(0).0, |i| cross(i, true));
+        0.5 * (lo + hi)
+    }
+}
+
+const NO_SIZE: LookupError = LookupError::BelowDetectionLimit {
+    min_size_m: f64::INFINITY,
+};
+
+impl Table<'_> {
+    /// Forward lookup: the dual-impulse interval (lose → regain compression), s, of a
+    /// `kind` fault of `size_m` (m) at radial load `load_n` (N) and shaft speed `speed_hz`
+    /// (Hz): multilinear in load and speed, piecewise-linear in size, on `e`, then
+    /// `T = e / v(speed)`. Errors: `KindMissing`, `NonFinite`, `*OutOfRange` (no
+    /// extrapolation), `BelowDetectionLimit` if the element does not unload there.
+    pub fn interval_s(
+        &self,
+        kind: FaultKind,
+        load_n: f64,
+        speed_hz: f64,
+        size_m: f64,
+    ) -> Result<f64, LookupError> {
+        if !size_m.is_finite() {
+            return Err(LookupError::NonFinite);
+        }
+        let curve = Curve::new(self, kind, load_n, speed_hz)?;
+        let sizes = self.size_axis_m;
+        let (min_m, max_m) = (sizes.at(0), sizes.at(sizes.len() - 1));
+        if !(size_m >= min_m && size_m <= max_m) {
+            return Err(LookupError::SizeOutOfRange {
+                size_m,
+                min_m,
+                max_m,
+            });
+        }
+        let curve = curve.ok_or(NO_SIZE)?;
+        let below = LookupError::BelowDetectionLimit {
+            min_size_m: curve.limit(),
+        };
+        if size_m < curve.point(0).0 {
+            return Err(below);
+        }
+        let e = curve.e_at(size_m).ok_or(below)?;
+        Ok(e / self.geometry.surface_speed_m_s(speed_hz))
+    }
+
+    /// Inverse lookup: fault size from a measured interval `interval_s` (s) at `load_n` (N),
+    /// `speed_hz` (Hz). Interpolates `e` in load and speed at every size node, then inverts
+    /// the non-decreasing curve `e(L)` at `e = T · v(speed)` (ties: centre of the plateau).
+    /// Beyond the curve's ends the size is clamped and flagged ([`Clamp`]), never
+    /// extrapolated. `BelowDetectionLimit { min_size_m: ∞ }` if no tabulated size unloads.
+    pub fn size_m(
+        &self,
+        kind: FaultKind,
+        load_n: f64,
+        speed_hz: f64,
+        interval_s: f64,
+    ) -> Result<SizeEstimate, LookupError> {
+        if !interval_s.is_finite() {
+            return Err(LookupError::NonFinite);
+        }
+        let curve = Curve::new(self, kind, load_n, speed_hz)?;
+        if interval_s <= 0.0 {
+            return Err(LookupError::NonPositiveInterval);
+        }
+        let curve = curve.ok_or(NO_SIZE)?;
+        let e = interval_s * self.geometry.surface_speed_m_s(speed_hz);
+        let sizes = self.size_axis_m;
+        let (first, last) = (curve.point(0), curve.point(curve.len() - 1));
+        let (low, high) = (
+            SizeEstimate {
+                size_m: curve.limit(),
+                clamped: Clamp::Low,
+            },
+            SizeEstimate {
+                size_m: sizes.at(sizes.len() - 1),
+                clamped: Clamp::High,
+            },
+        );
+        Ok(if e < first.1 {
+            low
+        } else if e > last.1 {
+            high
+        } else {
+            let size_m = curve.invert(e);
+            if size_m < sizes.at(0) {
+                low
+            } else {
+                SizeEstimate {
+                    size_m: size_m.min(last.0),
+                    clamped: Clamp::None,
+                }
+            }
+        })
+    }
+
+    /// Smallest measurable fault size, m, at `load_n` (N) and `speed_hz` (Hz): where the
+    /// interpolated `e` reaches 0 between the last size node that does not unload and the
+    /// first that does (rule 3), or the smallest tabulated size if every node unloads;
+    /// `f64::INFINITY` if none does.
+    pub fn detection_limit_m(
+        &self,
+        kind: FaultKind,
+        load_n: f64,
+        speed_hz: f64,
+    ) -> Result<f64, LookupError> {
+        Ok(Curve::new(self, kind, load_n, speed_hz)?.map_or(f64::INFINITY, |c| c.limit()))
+    }
+}
