@@ -157,7 +157,7 @@ pub fn run(args: &Args) -> Result<()> {
         }
     };
     let trace = out.trace.as_ref();
-    let mut written = trace.map(|t| signal::resample(&t.seat_accel_y_m_s2[..n], t.dt_s, args.fs_hz));
+    let mut written = trace.map(|t| signal::resample(&t.seat_accel_y_m_s2, t.dt_s, args.fs_hz));
     let dominant = match (&written, out.duration_s >= 0.1) {
         (Some(x), true) => signal::dominant_frequency_hz(x, args.fs_hz, 200.0),
         _ => None,
