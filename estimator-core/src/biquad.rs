@@ -216,18 +216,23 @@ impl Biquad {
         if !x.is_finite() {
             return 0.0;
         }
-        let c = &self.c;
-        let y = c.b0 * x + self.s1;
-        let s1 = c.b1 * x - c.a1 * y + self.s2;
-        let s2 = c.b2 * x - c.a2 * y;
-        if y.is_finite() && s1.is_finite() && s2.is_finite() {
-            self.s1 = s1;
-            self.s2 = s2;
+        let y = self.step(x);
+        if y.is_finite() && self.s1.is_finite() && self.s2.is_finite() {
             y
         } else {
             self.reset();
             0.0
         }
+    }
+
+    /// One unchecked TDF-II step (the caller checks finiteness).
+    #[inline(always)]
+    fn step(&mut self, x: f32) -> f32 {
+        let c = &self.c;
+        let y = c.b0 * x + self.s1;
+        self.s1 = c.b1 * x - c.a1 * y + self.s2;
+        self.s2 = c.b2 * x - c.a2 * y;
+        y
     }
 }
 
@@ -250,13 +255,20 @@ impl<const N: usize> Cascade<N> {
         self.stages.iter_mut().for_each(Biquad::reset);
     }
 
-    /// Filter one sample through all sections (non-finite input returns `0.0`).
+    /// Filter one sample through all sections (non-finite input returns `0.0`). Finiteness
+    /// is checked once, on the output: a non-finite result (overflow) resets every section.
     #[inline]
     pub fn process(&mut self, x: f32) -> f32 {
         if !x.is_finite() {
             return 0.0;
         }
-        self.stages.iter_mut().fold(x, |v, s| s.process(v))
+        let y = self.stages.iter_mut().fold(x, |v, s| s.step(v));
+        if y.is_finite() {
+            y
+        } else {
+            self.reset();
+            0.0
+        }
     }
 
     /// Magnitude of the cascade's response at `f_hz` (linear gain).

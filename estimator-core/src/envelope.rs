@@ -50,8 +50,9 @@ impl From<DesignError> for EnvelopeError {
 pub struct HilbertEnvelope<const N: usize> {
     /// `coeffs[i]` is the tap at offset `k = 2i + 1` from the centre; only `(N+1)/4` used.
     coeffs: [f32; N],
-    /// Ring buffer of the last `N` inputs; `buf[pos]` is the newest.
-    buf: [f32; N],
+    /// Delay line written twice (`[0][pos]` and `[1][pos]`), so that the last `N` inputs
+    /// are always one contiguous slice of the flattened array: no wrap-around per tap.
+    buf: [[f32; N]; 2],
     pos: usize,
 }
 
@@ -70,7 +71,7 @@ impl<const N: usize> HilbertEnvelope<N> {
         }
         Ok(Self {
             coeffs,
-            buf: [0.0; N],
+            buf: [[0.0; N]; 2],
             pos: 0,
         })
     }
@@ -87,7 +88,7 @@ impl<const N: usize> HilbertEnvelope<N> {
 
     /// Clear the delay line.
     pub fn reset(&mut self) {
-        self.buf = [0.0; N];
+        self.buf = [[0.0; N]; 2];
         self.pos = 0;
     }
 
@@ -102,17 +103,6 @@ impl<const N: usize> HilbertEnvelope<N> {
         (2.0 * s).abs() as f32
     }
 
-    #[inline]
-    fn at(&self, back: usize) -> f32 {
-        // `back` < N always; index of the sample `back` steps before the newest.
-        let i = if back > self.pos {
-            self.pos + N - back
-        } else {
-            self.pos - back
-        };
-        self.buf.get(i).copied().unwrap_or(0.0)
-    }
-
     /// Push one sample; returns the envelope `(N−1)/2` samples back. A non-finite sample is
     /// not stored and returns `0.0`.
     #[inline]
@@ -120,16 +110,32 @@ impl<const N: usize> HilbertEnvelope<N> {
         if !x.is_finite() {
             return 0.0;
         }
-        self.pos = if self.pos + 1 >= N { 0 } else { self.pos + 1 };
-        if let Some(slot) = self.buf.get_mut(self.pos) {
-            *slot = x;
+        let pos = self.pos;
+        self.pos = if pos + 1 >= N { 0 } else { pos + 1 };
+        let flat = self.buf.as_flattened_mut();
+        if let Some(v) = flat.get_mut(pos) {
+            *v = x;
         }
+        if let Some(v) = flat.get_mut(pos + N) {
+            *v = x;
+        }
+        // The last N inputs, oldest first: w[N−1] is `x`, w[m] the centre tap. As a
+        // fixed-size array the constant-trip loop below needs no bounds checks.
+        let Some(w) = flat
+            .get(pos + 1..pos + 1 + N)
+            .and_then(|w| <&[f32; N]>::try_from(w).ok())
+        else {
+            return 0.0;
+        };
         let m = Self::delay_samples();
-        let i = self.at(m);
+        let i = w.get(m).copied().unwrap_or(0.0);
         let mut q = 0.0f32;
-        for (j, &c) in self.coeffs.iter().take(Self::taps()).enumerate() {
+        for j in 0..Self::taps() {
             let k = 2 * j + 1;
-            q += c * (self.at(m + k) - self.at(m - k));
+            let c = self.coeffs.get(j).copied().unwrap_or(0.0);
+            let a = w.get(m.wrapping_sub(k)).copied().unwrap_or(0.0);
+            let b = w.get(m + k).copied().unwrap_or(0.0);
+            q += c * (a - b);
         }
         let e = libm::sqrtf(i * i + q * q);
         if e.is_finite() {

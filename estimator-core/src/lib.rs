@@ -33,6 +33,7 @@ pub mod kurtosis;
 pub mod impulse;
 pub mod stats;
 pub mod fault;
+pub mod estimator;
 pub mod kinematics;
 pub mod table;
 pub use table::{FaultKind, LookupError, Table, TableError};

@@ -1,0 +1,597 @@
+//! The streaming spall-size estimator: samples in, [`Estimate`] out.
+//!
+//! Per sample (after band selection): 4-section Butterworth band-pass → 63-tap Hilbert
+//! envelope → (a) adaptive-threshold pulse detector with a `PULSE`-sample capture,
+//! (b) box-car decimated envelope spectrum (Goertzel) for the fault-kind decision. Per
+//! captured pulse: dual-impulse timing (§6 of MODEL.md) and the robust interval history.
+//! Per [`Estimator::estimate`] call: median/MAD and the table inversion (§7).
+//!
+//! * **Band** ([`BandSelect::Auto`]): for the first `learning_s` a 5-band kurtogram
+//!   ([`crate::kurtosis::BandBank`]) over `[1 kHz, 0.45·fs]` picks the band; nothing else
+//!   runs then (cost ≈ 25 biquads/sample during learning only).
+//! * **Intervals** are stored speed-normalised (`T·f_shaft`, constant in speed by MODEL.md
+//!   §7.2) so the history survives [`Estimator::set_speed_hz`]; they are converted back at
+//!   the current speed.
+//! * **Outer faults** use every pulse. **Inner faults** use, per shaft revolution, only the
+//!   strongest pulse (largest envelope peak): the fault passes the load zone once per
+//!   revolution and the table is tabulated there (`FaultKind::Inner` doc). Revolutions are
+//!   counted from the shaft phase at capture completion (a constant latency, so the grouping
+//!   is only shifted).
+//! * **Spread**: `interval_spread_s = 1.4826·MAD` of the kept intervals (per-pulse σ);
+//!   `size_low_m`/`size_high_m` invert `median ∓ spread`.
+//! * **Step 4** of the paper is available for comparison: [`Estimator::step4_size_m`].
+
+use crate::biquad::{butterworth_bandpass4, Cascade, DesignError};
+use crate::envelope::HilbertEnvelope;
+use crate::fault::{Evidence, FaultAnalyzer, FaultError, Verdict, DEFAULT_SNR_THRESHOLD_DB};
+use crate::impulse::{dual_impulse, DetectorConfig, PulseDetector, TimingConfig};
+use crate::kurtosis::BandBank;
+use crate::stats::{History, MAD_TO_SIGMA};
+use crate::table::{Clamp, FaultKind, LookupError, Table};
+use core::fmt;
+
+/// Default pulse capture length, samples.
+pub const DEFAULT_PULSE: usize = 256;
+/// Default interval history length.
+pub const DEFAULT_HIST: usize = 64;
+/// Hilbert FIR length.
+pub const HILBERT_TAPS: usize = 63;
+/// Bands of the automatic band selection.
+pub const BANK_BANDS: usize = 5;
+/// Lowest frequency of the automatic band selection, Hz.
+pub const BANK_LOW_HZ: f32 = 1000.0;
+/// Fraction of the samples that may be non-finite or clipped before the input is flagged.
+pub const INPUT_PROBLEM_FRACTION: f32 = 0.01;
+
+/// Which fault kind to measure.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FaultSelect {
+    /// Decide from the envelope spectrum.
+    Auto,
+    /// Outer ring (stationary).
+    Outer,
+    /// Inner ring (rotating).
+    Inner,
+}
+
+/// Which frequency band to demodulate.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum BandSelect {
+    /// Largest envelope kurtosis over the learning window.
+    Auto,
+    /// A fixed band, Hz.
+    Fixed {
+        /// Lower edge, Hz.
+        low_hz: f32,
+        /// Upper edge, Hz.
+        high_hz: f32,
+    },
+}
+
+/// Estimator settings. Build with [`Config::new`] and adjust fields.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Config {
+    /// Sample rate, Hz.
+    pub fs_hz: f32,
+    /// Shaft speed, Hz (rev/s).
+    pub shaft_hz: f32,
+    /// Radial load, N.
+    pub load_n: f32,
+    /// Fault kind selection (default `Auto`).
+    pub fault: FaultSelect,
+    /// Band selection (default `Auto`).
+    pub band: BandSelect,
+    /// Band-selection learning window, s (default 1 s).
+    pub learning_s: f32,
+    /// Intervals needed before a size is reported (default 8).
+    pub min_pulses: usize,
+    /// |sample| at or above this counts as clipped (default `None`).
+    pub clip_level: Option<f32>,
+    /// Fault-kind decision threshold, dB (default 6).
+    pub snr_threshold_db: f32,
+    /// Pulse trigger at `level + k·spread` (default 8).
+    pub threshold_k: f32,
+    /// Minimum separation of the two impulses, s (default 0.15 ms).
+    pub min_gap_s: f32,
+    /// Intervals farther than `outlier_k·MAD` from the median are rejected (default 3).
+    pub outlier_k: f32,
+}
+
+impl Config {
+    /// Defaults for sample rate `fs_hz`, shaft speed `shaft_hz` and radial load `load_n`.
+    pub fn new(fs_hz: f32, shaft_hz: f32, load_n: f32) -> Self {
+        Self {
+            fs_hz,
+            shaft_hz,
+            load_n,
+            fault: FaultSelect::Auto,
+            band: BandSelect::Auto,
+            learning_s: 1.0,
+            min_pulses: 8,
+            clip_level: None,
+            snr_threshold_db: DEFAULT_SNR_THRESHOLD_DB,
+            threshold_k: 8.0,
+            min_gap_s: 0.15e-3,
+            outlier_k: 3.0,
+        }
+    }
+}
+
+/// Why an estimator could not be built (or a setter refused).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ConfigError {
+    /// The sample rate is not finite and positive.
+    BadSampleRate,
+    /// The sample rate is too low for the band or the bearing's fault harmonics.
+    SampleRateTooLow,
+    /// The shaft speed is not finite and positive.
+    BadSpeed,
+    /// The load is not finite and non-negative.
+    BadLoad,
+    /// A fixed band could not be designed.
+    BadBand(DesignError),
+    /// A tuning parameter (learning window, thresholds, gaps, `min_pulses`) is invalid.
+    BadParameter,
+    /// The capacity `PULSE` is below 64 or `HIST` below 4.
+    BadCapacity,
+    /// The table has no values for the selected fault kind.
+    KindNotInTable(FaultKind),
+}
+
+impl fmt::Display for ConfigError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::BadSampleRate => f.write_str("sample rate must be finite and positive"),
+            Self::SampleRateTooLow => {
+                f.write_str("sample rate too low for the band or the bearing's fault frequencies")
+            }
+            Self::BadSpeed => f.write_str("shaft speed must be finite and positive"),
+            Self::BadLoad => f.write_str("load must be finite and non-negative"),
+            Self::BadBand(e) => write!(f, "band: {e}"),
+            Self::BadParameter => f.write_str("a tuning parameter is not finite and positive"),
+            Self::BadCapacity => f.write_str("pulse capacity must be >= 64 and history >= 4"),
+            Self::KindNotInTable(k) => write!(f, "table has no {k}-ring values"),
+        }
+    }
+}
+
+impl From<FaultError> for ConfigError {
+    fn from(e: FaultError) -> Self {
+        match e {
+            FaultError::BadFrequency => Self::BadSpeed,
+            FaultError::SampleRateTooLow | FaultError::Bin(_) => Self::SampleRateTooLow,
+        }
+    }
+}
+
+/// What is wrong with the input signal.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum InputProblem {
+    /// More than 1 % of the samples were NaN or infinite.
+    NonFinite,
+    /// More than 1 % of the samples were at or above the clip level.
+    Clipping,
+}
+
+/// State of the estimate.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Status {
+    /// Still learning the band, or not enough pulses / spectrum yet.
+    Measuring,
+    /// A size inside the table.
+    Ok,
+    /// The envelope spectrum shows neither fault kind above the threshold.
+    NoFaultFound,
+    /// The interval is shorter than that of the smallest measurable size (`size_m` is that
+    /// limit, an upper bound), or the table says the element does not unload.
+    BelowDetectionLimit,
+    /// Load or speed outside the table, or the interval longer than the largest size's.
+    OutsideTable,
+    /// The input is unusable.
+    InputProblem(InputProblem),
+}
+
+/// Sample counters.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Counters {
+    /// Samples received.
+    pub samples: u64,
+    /// Non-finite samples (skipped).
+    pub nonfinite_samples: u64,
+    /// Samples at or above the clip level (still processed).
+    pub clipped_samples: u64,
+    /// Pulses captured.
+    pub pulses: u32,
+    /// Captures without an admissible second impulse.
+    pub unpaired_pulses: u32,
+}
+
+/// The estimator's output.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Estimate {
+    /// The fault kind measured (selected, or decided from the spectrum).
+    pub kind: Option<FaultKind>,
+    /// Median dual-impulse interval at the current speed, s.
+    pub interval_s: Option<f32>,
+    /// `1.4826·MAD` of the intervals, s.
+    pub interval_spread_s: Option<f32>,
+    /// Fault size, m.
+    pub size_m: Option<f32>,
+    /// Size for `median − spread`, m.
+    pub size_low_m: Option<f32>,
+    /// Size for `median + spread`, m.
+    pub size_high_m: Option<f32>,
+    /// Intervals kept after outlier rejection.
+    pub pulses_used: usize,
+    /// State.
+    pub status: Status,
+    /// Envelope-spectrum SNRs.
+    pub evidence: Evidence,
+    /// Demodulation band `(low, high)`, Hz, once chosen.
+    pub band_hz: Option<(f32, f32)>,
+    /// Counters.
+    pub counters: Counters,
+}
+
+/// Size by the paper's Step 4: `L = L0 + v(n)·(T_meas − T_sim(L0, Q, n))`, with `T_sim` from
+/// the table's forward lookup and `v(n)` the raceway surface speed.
+pub fn step4_size_m(
+    table: &Table<'_>,
+    kind: FaultKind,
+    load_n: f64,
+    speed_hz: f64,
+    l0_m: f64,
+    t_meas_s: f64,
+) -> Result<f64, LookupError> {
+    let t_sim = table.interval_s(kind, load_n, speed_hz, l0_m)?;
+    Ok(l0_m + table.geometry().surface_speed_m_s(speed_hz) * (t_meas_s - t_sim))
+}
+
+/// Streaming estimator with pulse capture length `PULSE` and interval history `HIST`.
+#[derive(Debug, Clone)]
+pub struct Estimator<'a, const PULSE: usize = DEFAULT_PULSE, const HIST: usize = DEFAULT_HIST> {
+    cfg: Config,
+    table: Table<'a>,
+    bank: Option<BandBank<BANK_BANDS>>,
+    band_hz: Option<(f32, f32)>,
+    bandpass: Cascade<4>,
+    envelope: HilbertEnvelope<HILBERT_TAPS>,
+    detector: PulseDetector<PULSE>,
+    timing: TimingConfig,
+    spectrum: FaultAnalyzer,
+    outer: History<HIST>,
+    inner: History<HIST>,
+    /// Shaft phase in revolutions, `[0, 1)`, and revolution counter.
+    phase: f32,
+    revolution: u32,
+    /// Strongest pulse of the current revolution: (revolution, peak, normalised interval).
+    rev_best: Option<(u32, f32, f32)>,
+    counters: Counters,
+}
+
+impl<'a, const PULSE: usize, const HIST: usize> Estimator<'a, PULSE, HIST> {
+    /// Build an estimator for `table`.
+    pub fn new(cfg: Config, table: Table<'a>) -> Result<Self, ConfigError> {
+        if PULSE < 64 || HIST < 4 {
+            return Err(ConfigError::BadCapacity);
+        }
+        let fs = cfg.fs_hz;
+        if !(fs.is_finite() && fs > 0.0) {
+            return Err(ConfigError::BadSampleRate);
+        }
+        check_speed(cfg.shaft_hz)?;
+        check_load(cfg.load_n)?;
+        let pos = |x: f32| x.is_finite() && x > 0.0;
+        if !(pos(cfg.learning_s)
+            && pos(cfg.snr_threshold_db + 100.0)
+            && pos(cfg.threshold_k)
+            && pos(cfg.outlier_k)
+            && cfg.min_gap_s.is_finite()
+            && cfg.min_gap_s >= 0.0
+            && cfg.min_pulses >= 1
+            && cfg.clip_level.is_none_or(pos))
+        {
+            return Err(ConfigError::BadParameter);
+        }
+        for (sel, kind) in [
+            (FaultSelect::Outer, FaultKind::Outer),
+            (FaultSelect::Inner, FaultKind::Inner),
+        ] {
+            if cfg.fault == sel && !table.has_kind(kind) {
+                return Err(ConfigError::KindNotInTable(kind));
+            }
+        }
+        let (bank, band_hz, bandpass) = match cfg.band {
+            BandSelect::Fixed { low_hz, high_hz } => {
+                let c = butterworth_bandpass4(fs, low_hz, high_hz).map_err(ConfigError::BadBand)?;
+                (None, Some((low_hz, high_hz)), Cascade::new(c))
+            }
+            BandSelect::Auto => {
+                if 0.45 * fs <= 2.0 * BANK_LOW_HZ {
+                    return Err(ConfigError::SampleRateTooLow);
+                }
+                let n = (cfg.learning_s * fs).clamp(1.0, u32::MAX as f32) as u32;
+                let bank = BandBank::new(fs, BANK_LOW_HZ, 0.45 * fs, n)
+                    .map_err(|_| ConfigError::SampleRateTooLow)?;
+                (
+                    Some(bank),
+                    None,
+                    Cascade::new([crate::biquad::Coeffs::IDENTITY; 4]),
+                )
+            }
+        };
+        let freqs = table.geometry().frequencies(f64::from(cfg.shaft_hz));
+        let spectrum = FaultAnalyzer::new(fs, &freqs, cfg.snr_threshold_db)?;
+        let bpf = freqs.bpfo_hz.max(freqs.bpfi_hz) as f32;
+        let mut dcfg = DetectorConfig::new(fs, bpf);
+        dcfg.threshold_k = cfg.threshold_k;
+        let detector = PulseDetector::new(dcfg).map_err(|_| ConfigError::BadParameter)?;
+        let envelope = HilbertEnvelope::new().map_err(|_| ConfigError::BadParameter)?;
+        let mut est = Self {
+            cfg,
+            table,
+            bank,
+            band_hz,
+            bandpass,
+            envelope,
+            detector,
+            timing: TimingConfig::new(fs),
+            spectrum,
+            outer: History::new(),
+            inner: History::new(),
+            phase: 0.0,
+            revolution: 0,
+            rev_best: None,
+            counters: Counters::default(),
+        };
+        est.timing.min_gap_s = cfg.min_gap_s;
+        est.update_max_gap();
+        Ok(est)
+    }
+
+    /// Largest admissible gap: the largest tabulated size crossed at the surface speed
+    /// (`T ≤ L/v`), +10 %, limited to the capture after the trigger.
+    fn update_max_gap(&mut self) {
+        let v = self
+            .table
+            .geometry()
+            .surface_speed_m_s(f64::from(self.cfg.shaft_hz));
+        let l = self.table.size_axis_m().last().unwrap_or(0.0);
+        let capture_s = (PULSE - PulseDetector::<PULSE>::PRE - 2) as f32 / self.cfg.fs_hz;
+        let t = (1.1 * l / v) as f32;
+        self.timing.max_gap_s = if t.is_finite() && t > 0.0 {
+            t.min(capture_s)
+        } else {
+            capture_s
+        };
+    }
+
+    /// The settings in force.
+    pub fn config(&self) -> &Config {
+        &self.cfg
+    }
+
+    /// Change the shaft speed, Hz: retunes the spectrum bins (its evidence restarts) and
+    /// the refractory period; the interval history is kept (speed-normalised).
+    pub fn set_speed_hz(&mut self, shaft_hz: f32) -> Result<(), ConfigError> {
+        check_speed(shaft_hz)?;
+        let freqs = self.table.geometry().frequencies(f64::from(shaft_hz));
+        self.spectrum.set_frequencies(&freqs)?;
+        self.cfg.shaft_hz = shaft_hz;
+        self.detector
+            .set_refractory_s(0.5 / freqs.bpfo_hz.max(freqs.bpfi_hz) as f32);
+        self.update_max_gap();
+        Ok(())
+    }
+
+    /// Change the radial load, N.
+    pub fn set_load_n(&mut self, load_n: f32) -> Result<(), ConfigError> {
+        check_load(load_n)?;
+        self.cfg.load_n = load_n;
+        Ok(())
+    }
+
+    /// Process a block of samples (any length; the result does not depend on the split).
+    pub fn process(&mut self, samples: &[f32]) {
+        for &x in samples {
+            self.process_sample(x);
+        }
+    }
+
+    #[inline]
+    fn process_sample(&mut self, x: f32) {
+        self.counters.samples += 1;
+        if !x.is_finite() {
+            self.counters.nonfinite_samples += 1;
+            return;
+        }
+        if let Some(c) = self.cfg.clip_level {
+            if x.abs() >= c {
+                self.counters.clipped_samples += 1;
+            }
+        }
+        self.phase += self.cfg.shaft_hz / self.cfg.fs_hz;
+        if self.phase >= 1.0 {
+            self.phase -= 1.0;
+            self.revolution = self.revolution.wrapping_add(1);
+        }
+        if let Some(bank) = self.bank.as_mut() {
+            if let Some(sel) = bank.process(x) {
+                if let Ok(c) = butterworth_bandpass4(self.cfg.fs_hz, sel.low_hz, sel.high_hz) {
+                    self.bandpass = Cascade::new(c);
+                    self.band_hz = Some((sel.low_hz, sel.high_hz));
+                }
+                self.bank = None;
+            }
+            return;
+        }
+        let e = self.envelope.process(self.bandpass.process(x));
+        self.spectrum.push(e);
+        if self.detector.process(e).is_some() {
+            self.on_pulse();
+        }
+    }
+
+    /// Per-pulse work: time the dual impulse and file the interval.
+    fn on_pulse(&mut self) {
+        self.counters.pulses = self.counters.pulses.saturating_add(1);
+        let capture = self.detector.capture();
+        let Ok(d) = dual_impulse(capture, &self.timing) else {
+            self.counters.unpaired_pulses = self.counters.unpaired_pulses.saturating_add(1);
+            return;
+        };
+        let g = d.interval_s * self.cfg.shaft_hz;
+        let peak = d.first_amp.max(d.second_amp);
+        self.outer.push(g);
+        match self.rev_best {
+            Some((rev, best, _)) if rev == self.revolution => {
+                if peak > best {
+                    self.rev_best = Some((rev, peak, g));
+                }
+            }
+            Some((_, _, best_g)) => {
+                self.inner.push(best_g);
+                self.rev_best = Some((self.revolution, peak, g));
+            }
+            None => self.rev_best = Some((self.revolution, peak, g)),
+        }
+    }
+
+    /// The fault kind in use (selected, or decided so far).
+    fn kind(&self) -> Result<FaultKind, Status> {
+        match self.cfg.fault {
+            FaultSelect::Outer => Ok(FaultKind::Outer),
+            FaultSelect::Inner => Ok(FaultKind::Inner),
+            FaultSelect::Auto => match self.spectrum.verdict() {
+                None => Err(Status::Measuring),
+                Some(Verdict::NoFault) => Err(Status::NoFaultFound),
+                Some(Verdict::Outer) => Ok(FaultKind::Outer),
+                Some(Verdict::Inner) => Ok(FaultKind::Inner),
+            },
+        }
+    }
+
+    /// The current estimate.
+    pub fn estimate(&self) -> Estimate {
+        let mut est = Estimate {
+            kind: None,
+            interval_s: None,
+            interval_spread_s: None,
+            size_m: None,
+            size_low_m: None,
+            size_high_m: None,
+            pulses_used: 0,
+            status: Status::Measuring,
+            evidence: self.spectrum.evidence(),
+            band_hz: self.band_hz,
+            counters: self.counters,
+        };
+        let n = self.counters.samples.max(1) as f32;
+        if self.counters.nonfinite_samples as f32 > INPUT_PROBLEM_FRACTION * n {
+            est.status = Status::InputProblem(InputProblem::NonFinite);
+            return est;
+        }
+        if self.counters.clipped_samples as f32 > INPUT_PROBLEM_FRACTION * n {
+            est.status = Status::InputProblem(InputProblem::Clipping);
+            return est;
+        }
+        let kind = match self.kind() {
+            Ok(k) => k,
+            Err(s) => {
+                est.status = s;
+                return est;
+            }
+        };
+        est.kind = Some(kind);
+        let hist = match kind {
+            FaultKind::Outer => &self.outer,
+            FaultKind::Inner => &self.inner,
+        };
+        let Some(summary) = hist.robust(self.cfg.outlier_k) else {
+            return est;
+        };
+        let fr = self.cfg.shaft_hz;
+        let t = summary.median / fr;
+        let spread = MAD_TO_SIGMA * summary.mad / fr;
+        est.interval_s = Some(t);
+        est.interval_spread_s = Some(spread);
+        est.pulses_used = summary.used;
+        if summary.used < self.cfg.min_pulses {
+            return est;
+        }
+        let (q, n_hz) = (f64::from(self.cfg.load_n), f64::from(fr));
+        let lookup = |t: f32| self.table.size_m(kind, q, n_hz, f64::from(t));
+        match lookup(t) {
+            Ok(s) => {
+                est.size_m = Some(s.size_m as f32);
+                est.status = match s.clamped {
+                    Clamp::None => Status::Ok,
+                    Clamp::Low => Status::BelowDetectionLimit,
+                    Clamp::High => Status::OutsideTable,
+                };
+            }
+            Err(e) => {
+                est.status = lookup_status(e);
+                return est;
+            }
+        }
+        est.size_low_m = match lookup(t - spread) {
+            Ok(s) => Some(s.size_m as f32),
+            // median − spread ≤ 0: the lower bound is the detection limit.
+            Err(_) => self
+                .table
+                .detection_limit_m(kind, q, n_hz)
+                .ok()
+                .map(|l| l as f32),
+        };
+        est.size_high_m = lookup(t + spread).ok().map(|s| s.size_m as f32);
+        est
+    }
+
+    /// The paper's Step-4 size from the current median interval, for reference size `l0_m`
+    /// (m) of the measured kind.
+    pub fn step4_size_m(&self, l0_m: f64) -> Option<f64> {
+        let e = self.estimate();
+        step4_size_m(
+            &self.table,
+            e.kind?,
+            f64::from(self.cfg.load_n),
+            f64::from(self.cfg.shaft_hz),
+            l0_m,
+            f64::from(e.interval_s?),
+        )
+        .ok()
+    }
+}
+
+fn lookup_status(e: LookupError) -> Status {
+    match e {
+        LookupError::BelowDetectionLimit { .. } | LookupError::NonPositiveInterval => {
+            Status::BelowDetectionLimit
+        }
+        LookupError::LoadOutOfRange { .. }
+        | LookupError::SpeedOutOfRange { .. }
+        | LookupError::SizeOutOfRange { .. }
+        | LookupError::KindMissing(_) => Status::OutsideTable,
+        LookupError::NonFinite => Status::InputProblem(InputProblem::NonFinite),
+    }
+}
+
+fn check_speed(shaft_hz: f32) -> Result<(), ConfigError> {
+    if shaft_hz.is_finite() && shaft_hz > 0.0 {
+        Ok(())
+    } else {
+        Err(ConfigError::BadSpeed)
+    }
+}
+
+fn check_load(load_n: f32) -> Result<(), ConfigError> {
+    if load_n.is_finite() && load_n >= 0.0 {
+        Ok(())
+    } else {
+        Err(ConfigError::BadLoad)
+    }
+}
+
+#[cfg(test)]
+mod tests;

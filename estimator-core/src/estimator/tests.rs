@@ -1,0 +1,334 @@
+//! End-to-end tests of the estimator on synthetic dual-impulse trains and a synthetic table.
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::indexing_slicing,
+    clippy::panic
+)]
+
+extern crate std;
+use super::*;
+use crate::kinematics::Geometry;
+use crate::table::{encode, encoded_len, TableSpec};
+use core::f64::consts::PI;
+use std::vec::Vec;
+
+const FS: f32 = 20_000.0;
+const LOADS: [f64; 3] = [500.0, 1000.0, 2000.0];
+const SPEEDS: [f64; 3] = [2.0, 4.0, 8.0];
+
+fn geometry() -> Geometry {
+    Geometry::new(16, 6.5e-3, 48.5e-3, 0.0).unwrap()
+}
+
+fn sizes() -> Vec<f64> {
+    (2..=14).map(|i| f64::from(i) * 0.1e-3).collect()
+}
+
+/// MODEL.md §3.2-like law: `T = (L − offset(Q)) / v(n)`, `None` if the roller never unloads.
+fn law(kind: FaultKind, load_n: f64, speed_hz: f64, size_m: f64) -> Option<f64> {
+    let base = match kind {
+        FaultKind::Outer => 0.2618e-3,
+        FaultKind::Inner => 0.2288e-3,
+    };
+    let offset = base * libm::pow(load_n / 1000.0, 0.45);
+    let t = (size_m - offset) / geometry().surface_speed_m_s(speed_hz);
+    (t > 0.0).then_some(t)
+}
+
+fn table_bytes() -> Vec<u8> {
+    let sizes = sizes();
+    let kinds = [FaultKind::Outer, FaultKind::Inner];
+    let spec = TableSpec {
+        bearing_name: "NU1007",
+        geometry: geometry(),
+        definition_hash: 1,
+        model_version: 1,
+        rig_load_n: None,
+        kinds: &kinds,
+        load_axis_n: &LOADS,
+        speed_axis_hz: &SPEEDS,
+        size_axis_m: &sizes,
+    };
+    let mut values = Vec::new();
+    for k in kinds {
+        for q in LOADS {
+            for n in SPEEDS {
+                for &l in &sizes {
+                    values.push(law(k, q, n, l));
+                }
+            }
+        }
+    }
+    let mut out = std::vec![0u8; encoded_len(&spec)];
+    let n = encode(&spec, &values, &mut out).unwrap();
+    out.truncate(n);
+    out
+}
+
+/// Damped 2.8 kHz sinusoid from `t0`, τ = 0.2 ms.
+fn ring(t: f64, t0: f64) -> f64 {
+    if t < t0 {
+        0.0
+    } else {
+        let d = t - t0;
+        libm::exp(-d / 0.2e-3) * libm::sin(2.0 * PI * 2800.0 * d)
+    }
+}
+
+struct Lcg(u32);
+impl Lcg {
+    fn gauss(&mut self) -> f64 {
+        let mut s = 0.0;
+        for _ in 0..4 {
+            self.0 = self.0.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+            s += f64::from(self.0 >> 8) / f64::from(1u32 << 24) - 0.5;
+        }
+        s * 1.732
+    }
+}
+
+/// A train of dual impulses at `rate_hz` (interval `interval_s`), each pulse's amplitude
+/// given by `amp(t)`, plus white noise of standard deviation `noise`.
+fn train(
+    seconds: f64,
+    rate_hz: f64,
+    interval_s: f64,
+    amp: impl Fn(f64) -> f64,
+    noise: f64,
+) -> Vec<f32> {
+    let n = (seconds * f64::from(FS)) as usize;
+    let period = 1.0 / rate_hz;
+    let mut rng = Lcg(42);
+    (0..n)
+        .map(|i| {
+            let t = i as f64 / f64::from(FS);
+            // Sum the current and the previous pulse (tails).
+            let k = libm::floor(t / period);
+            let mut x = 0.0;
+            for j in [k - 1.0, k] {
+                if j < 0.0 {
+                    continue;
+                }
+                // Fractional start so pulses do not sit on the sample grid.
+                let t0 = j * period + 0.37e-3;
+                let a = amp(t0);
+                x += a * (ring(t, t0) + 0.8 * ring(t, t0 + interval_s));
+            }
+            (x + noise * rng.gauss()) as f32
+        })
+        .collect()
+}
+
+#[test]
+fn size_of_estimator_is_small() {
+    let size = core::mem::size_of::<Estimator<'static>>();
+    std::println!("size_of::<Estimator>() = {size} bytes");
+    assert!(size <= 16 * 1024, "{size}");
+}
+
+#[test]
+fn outer_fault_end_to_end() {
+    let bytes = table_bytes();
+    let table = Table::from_bytes(&bytes).unwrap();
+    let size = 0.8e-3;
+    let t_true = table
+        .interval_s(FaultKind::Outer, 1000.0, 4.0, size)
+        .unwrap();
+    let bpfo = geometry().frequencies(4.0).bpfo_hz;
+    let x = train(5.0, bpfo, t_true, |_| 1.0, 0.03);
+    let mut est: Estimator<'_> = Estimator::new(Config::new(FS, 4.0, 1000.0), table).unwrap();
+    let start = std::time::Instant::now();
+    est.process(&x);
+    let ns = start.elapsed().as_nanos() as f64 / x.len() as f64;
+    let e = est.estimate();
+    std::println!("outer: {e:?}\n  true interval {t_true:.6e} s, {ns:.1} ns/sample");
+    let (lo, hi) = e.band_hz.unwrap();
+    assert!(lo < 2800.0 && hi > 2800.0);
+    assert_eq!(e.kind, Some(FaultKind::Outer));
+    assert_eq!(e.status, Status::Ok);
+    let t = f64::from(e.interval_s.unwrap());
+    assert!((t - t_true).abs() < 0.1 / f64::from(FS), "{t} vs {t_true}");
+    let s = f64::from(e.size_m.unwrap());
+    assert!((s - size).abs() < 0.01 * size, "{s}");
+    assert!(e.size_low_m.unwrap() <= e.size_m.unwrap());
+    assert!(e.size_high_m.unwrap() >= e.size_m.unwrap());
+    assert!(e.pulses_used >= 32);
+    assert!(e.evidence.outer_snr_db.unwrap() > e.evidence.inner_snr_db.unwrap() + 6.0);
+    // Step 4 from a reference size agrees with the table inversion (T linear in L).
+    let l4 = est.step4_size_m(0.48e-3).unwrap();
+    assert!((l4 - s).abs() < 0.01 * size, "{l4} vs {s}");
+}
+
+#[test]
+fn result_does_not_depend_on_block_split() {
+    let bytes = table_bytes();
+    let table = Table::from_bytes(&bytes).unwrap();
+    let bpfo = geometry().frequencies(4.0).bpfo_hz;
+    let x = train(2.5, bpfo, 1.5e-3, |_| 1.0, 0.03);
+    let run = |block: usize| {
+        let mut est: Estimator<'_> = Estimator::new(Config::new(FS, 4.0, 1000.0), table).unwrap();
+        for chunk in x.chunks(block) {
+            est.process(chunk);
+        }
+        est.estimate()
+    };
+    let a = run(1);
+    assert_eq!(a, run(7));
+    assert_eq!(a, run(4096));
+    assert_eq!(a, run(x.len()));
+}
+
+#[test]
+fn inner_fault_uses_load_zone_pulses() {
+    let bytes = table_bytes();
+    let table = Table::from_bytes(&bytes).unwrap();
+    let size = 0.6e-3;
+    let t_true = table
+        .interval_s(FaultKind::Inner, 1000.0, 4.0, size)
+        .unwrap();
+    let bpfi = geometry().frequencies(4.0).bpfi_hz;
+    // Load-zone modulation at the shaft rate; pulses outside it are weak.
+    let amp = |t: f64| 0.15 + libm::pow(libm::cos(PI * 4.0 * t).abs(), 4.0);
+    let x = train(6.0, bpfi, t_true, amp, 0.02);
+    let mut cfg = Config::new(FS, 4.0, 1000.0);
+    cfg.band = BandSelect::Fixed {
+        low_hz: 1500.0,
+        high_hz: 5000.0,
+    };
+    let mut est: Estimator<'_> = Estimator::new(cfg, table).unwrap();
+    est.process(&x);
+    let e = est.estimate();
+    std::println!("inner: {e:?}\n  true interval {t_true:.6e} s");
+    assert_eq!(e.kind, Some(FaultKind::Inner));
+    assert_eq!(e.status, Status::Ok);
+    let s = f64::from(e.size_m.unwrap());
+    assert!((s - size).abs() < 0.02 * size, "{s}");
+    // One interval per revolution (≈ 4/s for 5.5 s after warm-up).
+    assert!(
+        e.pulses_used >= 8 && e.pulses_used <= 26,
+        "{}",
+        e.pulses_used
+    );
+}
+
+#[test]
+fn noise_only_finds_no_fault_and_bad_input_is_flagged() {
+    let bytes = table_bytes();
+    let table = Table::from_bytes(&bytes).unwrap();
+    let mut rng = Lcg(5);
+    let x: Vec<f32> = (0..(4.0 * FS) as usize)
+        .map(|_| (0.1 * rng.gauss()) as f32)
+        .collect();
+    let mut est: Estimator<'_> = Estimator::new(Config::new(FS, 4.0, 1000.0), table).unwrap();
+    est.process(&x);
+    let e = est.estimate();
+    assert_eq!(e.status, Status::NoFaultFound, "{e:?}");
+    assert_eq!(e.size_m, None);
+
+    let mut cfg = Config::new(FS, 4.0, 1000.0);
+    cfg.clip_level = Some(0.25);
+    let mut est: Estimator<'_> = Estimator::new(cfg, table).unwrap();
+    let mut y = x.clone();
+    for v in y.iter_mut().step_by(20) {
+        *v = f32::NAN;
+    }
+    est.process(&y);
+    let e = est.estimate();
+    assert_eq!(e.status, Status::InputProblem(InputProblem::NonFinite));
+    assert_eq!(e.counters.samples, y.len() as u64);
+    assert_eq!(e.counters.nonfinite_samples, (y.len() / 20) as u64);
+    assert!(e.counters.clipped_samples > 0);
+}
+
+#[test]
+fn outside_table_and_speed_changes() {
+    let bytes = table_bytes();
+    let table = Table::from_bytes(&bytes).unwrap();
+    let bpfo = geometry().frequencies(4.0).bpfo_hz;
+    let t_true = table
+        .interval_s(FaultKind::Outer, 1000.0, 4.0, 0.8e-3)
+        .unwrap();
+    let x = train(3.0, bpfo, t_true, |_| 1.0, 0.03);
+    let mut cfg = Config::new(FS, 4.0, 1000.0);
+    cfg.fault = FaultSelect::Outer;
+    let mut est: Estimator<'_> = Estimator::new(cfg, table).unwrap();
+    est.process(&x);
+    assert_eq!(est.estimate().status, Status::Ok);
+    est.set_load_n(5000.0).unwrap();
+    assert_eq!(est.estimate().status, Status::OutsideTable);
+    est.set_load_n(1000.0).unwrap();
+    // A speed change keeps the (speed-normalised) history.
+    est.set_speed_hz(8.0).unwrap();
+    let e = est.estimate();
+    assert_eq!(e.status, Status::Ok);
+    let t8 = f64::from(e.interval_s.unwrap());
+    assert!((t8 - t_true / 2.0).abs() < 1e-6);
+    assert_eq!(est.set_speed_hz(f32::NAN), Err(ConfigError::BadSpeed));
+    assert_eq!(est.set_load_n(-1.0), Err(ConfigError::BadLoad));
+}
+
+#[test]
+fn config_errors() {
+    let bytes = table_bytes();
+    let table = Table::from_bytes(&bytes).unwrap();
+    let new = |cfg: Config| Estimator::<'_, DEFAULT_PULSE, DEFAULT_HIST>::new(cfg, table).err();
+    assert_eq!(
+        new(Config::new(f32::NAN, 4.0, 1000.0)),
+        Some(ConfigError::BadSampleRate)
+    );
+    assert_eq!(
+        new(Config::new(FS, 0.0, 1000.0)),
+        Some(ConfigError::BadSpeed)
+    );
+    assert_eq!(
+        new(Config::new(FS, 4.0, f32::INFINITY)),
+        Some(ConfigError::BadLoad)
+    );
+    assert_eq!(
+        new(Config::new(4000.0, 4.0, 1000.0)),
+        Some(ConfigError::SampleRateTooLow)
+    );
+    let mut cfg = Config::new(FS, 4.0, 1000.0);
+    cfg.band = BandSelect::Fixed {
+        low_hz: 1500.0,
+        high_hz: 12_000.0,
+    };
+    assert_eq!(
+        new(cfg),
+        Some(ConfigError::BadBand(DesignError::AboveNyquist))
+    );
+    let mut cfg = Config::new(FS, 4.0, 1000.0);
+    cfg.min_pulses = 0;
+    assert_eq!(new(cfg), Some(ConfigError::BadParameter));
+    assert_eq!(
+        Estimator::<'_, 32, 64>::new(Config::new(FS, 4.0, 1000.0), table).err(),
+        Some(ConfigError::BadCapacity)
+    );
+}
+
+/// Wall-clock cost per sample after band selection (fixed band), printed for reference.
+#[test]
+fn cost_per_sample_fixed_band() {
+    let bytes = table_bytes();
+    let table = Table::from_bytes(&bytes).unwrap();
+    let bpfo = geometry().frequencies(4.0).bpfo_hz;
+    let x = train(5.0, bpfo, 1.5e-3, |_| 1.0, 0.03);
+    let mut cfg = Config::new(FS, 4.0, 1000.0);
+    cfg.band = BandSelect::Fixed {
+        low_hz: 1500.0,
+        high_hz: 5000.0,
+    };
+    let mut est: Estimator<'_> = Estimator::new(cfg, table).unwrap();
+    // `SPALL_REPS` lets `perf stat` difference two runs to count instructions per sample.
+    let reps: usize = std::env::var("SPALL_REPS")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(4);
+    let start = std::time::Instant::now();
+    for _ in 0..reps {
+        est.process(&x);
+    }
+    let ns = start.elapsed().as_nanos() as f64 / (reps * x.len()) as f64;
+    std::println!("fixed band: {ns:.1} ns/sample; {:?}", est.estimate().status);
+}
