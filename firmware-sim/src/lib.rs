@@ -1,0 +1,12 @@
+//! # firmware-sim
+//!
+//! A std harness that replays test-rig recordings through `estimator-core` block by block,
+//! as firmware would. This library part holds the recording readers ([`recording`]) and the
+//! parser for the shared recordings' manifest ([`manifest`]).
+
+pub mod manifest;
+pub mod recording;
+
+pub use recording::{
+    open, read_all, Format, OpenOptions, Recording, RecordingError, RecordingReader,
+};

@@ -1,0 +1,381 @@
+//! The shared recordings' `manifest.csv`: one row per recording file.
+//!
+//! Columns (by header name, in any order): `path, dataset, bearing, fault, size_mm,
+//! radial_load_n, motor_load, shaft_rpm, rpm_variable, fs_hz, signal_variable, samples,
+//! sha256`. `size_mm` and `radial_load_n` are `None` where empty or not a number (e.g.
+//! `not documented`); `motor_load` and `rpm_variable` are `None` where empty.
+//!
+//! ```no_run
+//! use firmware_sim::manifest::{recordings_dir, Manifest};
+//! let dir = recordings_dir().expect("shared recordings");
+//! let m = Manifest::read(dir.join("manifest.csv"))?;
+//! for row in &m.rows {
+//!     let rec = firmware_sim::open(m.file(row), &row.open_options())?;
+//!     println!("{} {} Hz", row.path.display(), rec.fs_hz());
+//! }
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+
+use std::collections::HashMap;
+use std::fmt;
+use std::path::{Path, PathBuf};
+
+use crate::recording::csv::{split_fields, Delim};
+use crate::recording::OpenOptions;
+
+/// Environment variable naming the shared recordings folder.
+pub const RECORDINGS_ENV: &str = "SPALLGAUGE_RECORDINGS";
+
+/// The shared recordings folder: `$SPALLGAUGE_RECORDINGS` if set, else
+/// `<workspace>/../shared/recordings` as seen from this crate's source; `None` if that
+/// folder does not exist.
+pub fn recordings_dir() -> Option<PathBuf> {
+    let dir = match std::env::var_os(RECORDINGS_ENV) {
+        Some(d) if !d.is_empty() => PathBuf::from(d),
+        _ => Path::new(env!("CARGO_MANIFEST_DIR")).join("../../shared/recordings"),
+    };
+    dir.is_dir().then_some(dir)
+}
+
+/// Kind of fault in a recording.
+#[derive(Debug, Clone, PartialEq, Eq, Hash)]
+pub enum FaultKind {
+    /// Outer-race fault.
+    Outer,
+    /// Inner-race fault.
+    Inner,
+    /// Healthy bearing.
+    None,
+    /// Anything else, as written.
+    Other(String),
+}
+
+impl FaultKind {
+    fn parse(s: &str) -> FaultKind {
+        match s.trim().to_ascii_lowercase().as_str() {
+            "outer" => FaultKind::Outer,
+            "inner" => FaultKind::Inner,
+            "none" => FaultKind::None,
+            _ => FaultKind::Other(s.trim().to_string()),
+        }
+    }
+}
+
+impl fmt::Display for FaultKind {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            FaultKind::Outer => "outer",
+            FaultKind::Inner => "inner",
+            FaultKind::None => "none",
+            FaultKind::Other(s) => s,
+        })
+    }
+}
+
+/// One manifest row.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ManifestRow {
+    /// File path relative to the manifest's folder.
+    pub path: PathBuf,
+    /// Data set (`CWRU`, `MFPT`).
+    pub dataset: String,
+    /// Bearing description.
+    pub bearing: String,
+    /// Fault kind.
+    pub fault: FaultKind,
+    /// Fault size in mm, where known.
+    pub size_mm: Option<f64>,
+    /// Radial load in N, where known.
+    pub radial_load_n: Option<f64>,
+    /// Motor load description (CWRU, e.g. `0 hp motor load`).
+    pub motor_load: Option<String>,
+    /// Shaft speed in rpm.
+    pub shaft_rpm: f64,
+    /// Variable holding the rpm in the file (CWRU `X###RPM`).
+    pub rpm_variable: Option<String>,
+    /// Sampling rate in Hz.
+    pub fs_hz: f64,
+    /// Variable holding the signal (`X###_DE_time`, `bearing.gs`).
+    pub signal_variable: String,
+    /// Number of samples of the signal.
+    pub samples: u64,
+    /// SHA-256 of the file, lowercase hex.
+    pub sha256: String,
+}
+
+impl ManifestRow {
+    /// Shaft speed in Hz.
+    pub fn shaft_hz(&self) -> f64 {
+        self.shaft_rpm / 60.0
+    }
+
+    /// Options that open this row's file with its signal and sampling rate.
+    pub fn open_options(&self) -> OpenOptions {
+        OpenOptions {
+            signal: Some(self.signal_variable.clone()),
+            fs_hz: Some(self.fs_hz),
+        }
+    }
+}
+
+/// A parsed manifest and the folder its paths are relative to.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Manifest {
+    /// Folder holding the manifest; row paths are relative to it.
+    pub root: PathBuf,
+    /// The rows in file order.
+    pub rows: Vec<ManifestRow>,
+}
+
+impl Manifest {
+    /// Read and parse a manifest file.
+    pub fn read(path: impl AsRef<Path>) -> Result<Manifest, ManifestError> {
+        let path = path.as_ref();
+        let text = std::fs::read_to_string(path).map_err(|source| ManifestError::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        let rows = parse(&text)?;
+        let root = path.parent().map(Path::to_path_buf).unwrap_or_default();
+        Ok(Manifest { root, rows })
+    }
+
+    /// The full path of a row's file.
+    pub fn file(&self, row: &ManifestRow) -> PathBuf {
+        self.root.join(&row.path)
+    }
+
+    /// The row for a file, by its manifest path (`cwru/x.mat`) or, failing that, its file name.
+    pub fn find(&self, path: impl AsRef<Path>) -> Option<&ManifestRow> {
+        let path = path.as_ref();
+        self.rows
+            .iter()
+            .find(|r| r.path == path || self.root.join(&r.path) == path)
+            .or_else(|| {
+                let name = path.file_name()?;
+                self.rows.iter().find(|r| r.path.file_name() == Some(name))
+            })
+    }
+}
+
+/// Errors from reading a manifest.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum ManifestError {
+    /// The file could not be read.
+    #[error("cannot read manifest {}", path.display())]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The I/O error.
+        #[source]
+        source: std::io::Error,
+    },
+    /// No header line.
+    #[error("manifest is empty")]
+    Empty,
+    /// A required column is absent from the header.
+    #[error("manifest has no column {0:?}")]
+    MissingColumn(&'static str),
+    /// A row has a different number of fields than the header.
+    #[error("manifest line {line}: {found} fields, header has {expected}")]
+    FieldCount {
+        /// 1-based line number.
+        line: usize,
+        /// Fields in the row.
+        found: usize,
+        /// Fields in the header.
+        expected: usize,
+    },
+    /// A required field is empty or not a valid value.
+    #[error("manifest line {line}, column {column}: invalid value {value:?}")]
+    BadField {
+        /// 1-based line number.
+        line: usize,
+        /// Column name.
+        column: &'static str,
+        /// The field's text.
+        value: String,
+    },
+}
+
+const COLUMNS: [&str; 13] = [
+    "path",
+    "dataset",
+    "bearing",
+    "fault",
+    "size_mm",
+    "radial_load_n",
+    "motor_load",
+    "shaft_rpm",
+    "rpm_variable",
+    "fs_hz",
+    "signal_variable",
+    "samples",
+    "sha256",
+];
+
+/// Parse manifest text (header line plus rows; blank lines are skipped).
+pub fn parse(text: &str) -> Result<Vec<ManifestRow>, ManifestError> {
+    let mut lines = text
+        .lines()
+        .enumerate()
+        .map(|(i, l)| (i + 1, l.trim_end_matches('\r')))
+        .filter(|(_, l)| !l.trim().is_empty());
+    let (_, header) = lines.next().ok_or(ManifestError::Empty)?;
+    let header = header.strip_prefix('\u{feff}').unwrap_or(header);
+    let delim = Delim::Char(',');
+    let names: Vec<String> = split_fields(header, delim)
+        .iter()
+        .map(|s| s.trim().to_ascii_lowercase())
+        .collect();
+    let mut index = HashMap::new();
+    for col in COLUMNS {
+        let i = names
+            .iter()
+            .position(|n| n == col)
+            .ok_or(ManifestError::MissingColumn(col))?;
+        index.insert(col, i);
+    }
+    let mut rows = Vec::new();
+    for (line, text) in lines {
+        let fields = split_fields(text, delim);
+        if fields.len() != names.len() {
+            return Err(ManifestError::FieldCount {
+                line,
+                found: fields.len(),
+                expected: names.len(),
+            });
+        }
+        let get = |col: &'static str| -> &str {
+            index
+                .get(col)
+                .and_then(|&i| fields.get(i))
+                .map_or("", |s| s.trim())
+        };
+        let bad = |column: &'static str| ManifestError::BadField {
+            line,
+            column,
+            value: get(column).to_string(),
+        };
+        let required = |col: &'static str| -> Result<String, ManifestError> {
+            let v = get(col);
+            if v.is_empty() {
+                Err(bad(col))
+            } else {
+                Ok(v.to_string())
+            }
+        };
+        let optional_text =
+            |col: &'static str| Some(get(col).to_string()).filter(|s| !s.is_empty());
+        let optional_number =
+            |col: &'static str| get(col).parse::<f64>().ok().filter(|v| v.is_finite());
+        let positive = |col: &'static str| -> Result<f64, ManifestError> {
+            get(col)
+                .parse::<f64>()
+                .ok()
+                .filter(|v| v.is_finite() && *v > 0.0)
+                .ok_or_else(|| bad(col))
+        };
+        rows.push(ManifestRow {
+            path: PathBuf::from(required("path")?),
+            dataset: get("dataset").to_string(),
+            bearing: get("bearing").to_string(),
+            fault: FaultKind::parse(get("fault")),
+            size_mm: optional_number("size_mm"),
+            radial_load_n: optional_number("radial_load_n"),
+            motor_load: optional_text("motor_load"),
+            shaft_rpm: positive("shaft_rpm")?,
+            rpm_variable: optional_text("rpm_variable"),
+            fs_hz: positive("fs_hz")?,
+            signal_variable: required("signal_variable")?,
+            samples: get("samples").parse::<u64>().map_err(|_| bad("samples"))?,
+            sha256: required("sha256")?.to_ascii_lowercase(),
+        });
+    }
+    Ok(rows)
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+mod tests {
+    use super::*;
+
+    const SAMPLE: &str = "path,dataset,bearing,fault,size_mm,radial_load_n,motor_load,shaft_rpm,rpm_variable,fs_hz,signal_variable,samples,sha256\n\
+cwru/12k_Drive_End_OR021@6_0_234.mat,CWRU,SKF 6205-2RS JEM,outer,0.5334,,0 hp motor load,1796,X234RPM,12000,X234_DE_time,122426,ABCDEF\n\
+\n\
+mfpt/OuterRaceFault_vload_1.mat,MFPT,NICE (8 rollers),outer,not documented,111,,1500,,48828,bearing.gs,146484,8a19\n";
+
+    #[test]
+    fn parses_both_kinds_of_row() {
+        let rows = parse(SAMPLE).unwrap();
+        assert_eq!(rows.len(), 2);
+        let c = &rows[0];
+        assert_eq!(
+            c.path,
+            PathBuf::from("cwru/12k_Drive_End_OR021@6_0_234.mat")
+        );
+        assert_eq!(c.fault, FaultKind::Outer);
+        assert_eq!(c.size_mm, Some(0.5334));
+        assert_eq!(c.radial_load_n, None);
+        assert_eq!(c.motor_load.as_deref(), Some("0 hp motor load"));
+        assert_eq!(c.rpm_variable.as_deref(), Some("X234RPM"));
+        assert_eq!(c.fs_hz, 12000.0);
+        assert_eq!(c.samples, 122426);
+        assert_eq!(c.sha256, "abcdef");
+        let m = &rows[1];
+        assert_eq!(m.size_mm, None);
+        assert_eq!(m.radial_load_n, Some(111.0));
+        assert_eq!(m.motor_load, None);
+        assert_eq!(m.rpm_variable, None);
+        assert_eq!(m.signal_variable, "bearing.gs");
+        assert!((m.shaft_hz() - 25.0).abs() < 1e-12);
+        let o = m.open_options();
+        assert_eq!(o.signal.as_deref(), Some("bearing.gs"));
+        assert_eq!(o.fs_hz, Some(48828.0));
+    }
+
+    #[test]
+    fn rejects_bad_manifests() {
+        assert!(matches!(parse(""), Err(ManifestError::Empty)));
+        assert!(matches!(
+            parse("path,dataset\nx,y\n"),
+            Err(ManifestError::MissingColumn("bearing"))
+        ));
+        let short = SAMPLE.replace(",ABCDEF", "");
+        assert!(matches!(
+            parse(&short),
+            Err(ManifestError::FieldCount { line: 2, .. })
+        ));
+        let bad_fs = SAMPLE.replace(",12000,", ",fast,");
+        let e = parse(&bad_fs).unwrap_err();
+        assert!(matches!(
+            e,
+            ManifestError::BadField {
+                line: 2,
+                column: "fs_hz",
+                ..
+            }
+        ));
+        assert!(e.to_string().contains("fast"));
+    }
+
+    #[test]
+    fn reads_the_shared_manifest() {
+        let Some(dir) = recordings_dir() else {
+            eprintln!(
+                "SKIP reads_the_shared_manifest: no shared recordings folder (set {RECORDINGS_ENV})"
+            );
+            return;
+        };
+        let m = Manifest::read(dir.join("manifest.csv")).unwrap();
+        assert_eq!(m.rows.len(), 24);
+        assert!(m.rows.iter().all(|r| m.file(r).is_file()));
+        let r = m.find("cwru/normal_0_97.mat").unwrap();
+        assert_eq!(r.fault, FaultKind::None);
+        assert_eq!(r.fs_hz, 48000.0);
+        let r = m.find("OuterRaceFault_vload_1.mat").unwrap();
+        assert_eq!(r.dataset, "MFPT");
+        assert_eq!(r.samples, 146484);
+    }
+}
