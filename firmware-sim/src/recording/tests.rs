@@ -202,6 +202,14 @@ fn wav_empty_and_malformed() {
         open(&p, &OpenOptions::default()).unwrap_err(),
         RecordingError::Empty { .. }
     ));
+    // A forged data chunk length is caught at open, before any sizing from it.
+    let frames: Vec<Vec<i32>> = (0..10).map(|i| vec![i]).collect();
+    let mut b = std::fs::read(wav_int(dir.path(), "ok.wav", 16, 1, &frames)).unwrap();
+    assert_eq!(&b[36..40], b"data");
+    b[40..44].copy_from_slice(&0x7fff_fff0_u32.to_le_bytes());
+    let p = write(dir.path(), "forged.wav", &b);
+    let e = open(&p, &OpenOptions::default()).unwrap_err();
+    assert!(matches!(e, RecordingError::Truncated { .. }), "{e}");
     let p = write(dir.path(), "z.wav", b"");
     assert!(matches!(
         open(&p, &OpenOptions::default()).unwrap_err(),

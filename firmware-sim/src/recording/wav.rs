@@ -42,12 +42,11 @@ impl WavSource {
         signal: Option<&str>,
     ) -> Result<(Opened, WavSource), RecordingError> {
         let file = File::open(path).map_err(|e| RecordingError::io(path, e))?;
-        if file
+        let file_len = file
             .metadata()
             .map_err(|e| RecordingError::io(path, e))?
-            .len()
-            == 0
-        {
+            .len();
+        if file_len == 0 {
             return Err(RecordingError::empty(F, "zero-length file"));
         }
         let reader = hound::WavReader::new(BufReader::new(file)).map_err(|e| map_err(e, path))?;
@@ -82,6 +81,16 @@ impl WavSource {
         let frames = u64::from(reader.duration());
         if frames == 0 {
             return Err(RecordingError::empty(F, "data chunk has no samples"));
+        }
+        // The data chunk's declared length must fit in the file (so the length hint, and
+        // anything sized from it, is bounded by the real file). Samples take at least
+        // ceil(bits / 8) bytes each.
+        let declared = u64::from(reader.len()) * u64::from(spec.bits_per_sample).div_ceil(8);
+        if declared > file_len {
+            return Err(RecordingError::truncated(
+                F,
+                format!("data chunk declares {declared} bytes, the file has {file_len} in all"),
+            ));
         }
         let opened = Opened {
             file_fs_hz: Some(f64::from(spec.sample_rate)),
