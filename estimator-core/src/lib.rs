@@ -28,12 +28,12 @@
 
 pub mod biquad;
 pub mod envelope;
-pub mod goertzel;
-pub mod kurtosis;
-pub mod impulse;
-pub mod stats;
-pub mod fault;
 pub mod estimator;
+pub mod fault;
+pub mod goertzel;
+pub mod impulse;
 pub mod kinematics;
+pub mod kurtosis;
+pub mod stats;
 pub mod table;
 pub use table::{FaultKind, LookupError, Table, TableError};

@@ -301,17 +301,24 @@ impl Bearing {
                 if g.inner_conformity.is_some() || g.outer_conformity.is_some() {
                     return bad("groove conformities apply to balls, not rollers".into());
                 }
-                let l = g.roller_length_mm.map(|l| positive("geometry.roller_length_mm", l));
+                let l = g
+                    .roller_length_mm
+                    .map(|l| positive("geometry.roller_length_mm", l));
                 let l_mm = l.transpose()?;
                 let k = match (f.contact.stiffness_si, l_mm) {
                     (Some(k), _) => (positive("contact.stiffness_si", k)?, false),
                     (None, Some(l)) => (palmgren_series_stiffness(l * 1e-3), true),
-                    (None, None) => {
-                        return bad("a roller bearing needs contact.stiffness_si or geometry.roller_length_mm".into())
-                    }
+                    (None, None) => return bad(
+                        "a roller bearing needs contact.stiffness_si or geometry.roller_length_mm"
+                            .into(),
+                    ),
                 };
                 let len_m = l_mm.unwrap_or(2.0 * r * 1e3) * 1e-3;
-                (k.0, k.1, std::f64::consts::PI * r * r * len_m * STEEL_DENSITY_KG_M3)
+                (
+                    k.0,
+                    k.1,
+                    std::f64::consts::PI * r * r * len_m * STEEL_DENSITY_KG_M3,
+                )
             }
             ElementKind::Ball => {
                 if g.roller_length_mm.is_some() {
@@ -334,7 +341,9 @@ impl Bearing {
         };
         let clearance_um = f.contact.clearance_um;
         if !(clearance_um.is_finite() && clearance_um >= 0.0) {
-            return bad(format!("contact.clearance_um must be >= 0, got {clearance_um}"));
+            return bad(format!(
+                "contact.clearance_um must be >= 0, got {clearance_um}"
+            ));
         }
         let rig = &f.rig;
         let depth_m = positive("rig.fault_depth_mm", rig.fault_depth_mm)? * 1e-3;
@@ -365,7 +374,9 @@ impl Bearing {
         check_axis("table.size_mm", &t.size_mm, 2)?;
         let dt = positive("table.dt_s", t.dt_s)?;
         if dt > 1e-4 {
-            return bad(format!("table.dt_s = {dt} s is too coarse for the model (at most 1e-4 s)"));
+            return bad(format!(
+                "table.dt_s = {dt} s is too coarse for the model (at most 1e-4 s)"
+            ));
         }
         Ok(Self {
             name: f.name.trim().to_string(),
@@ -377,10 +388,22 @@ impl Bearing {
             clearance_m: clearance_um * 1e-6,
             rotor_mass_kg: positive("rig.rotor_mass_kg", rig.rotor_mass_kg)?,
             seat_mass_kg: positive("rig.seat_mass_kg", rig.seat_mass_kg)?,
-            rotor_stiffness_n_per_m: positive("rig.rotor_stiffness_n_per_m", rig.rotor_stiffness_n_per_m)?,
-            seat_stiffness_n_per_m: positive("rig.seat_stiffness_n_per_m", rig.seat_stiffness_n_per_m)?,
-            rotor_damping_n_s_per_m: non_negative("rig.rotor_damping_n_s_per_m", rig.rotor_damping_n_s_per_m)?,
-            seat_damping_n_s_per_m: non_negative("rig.seat_damping_n_s_per_m", rig.seat_damping_n_s_per_m)?,
+            rotor_stiffness_n_per_m: positive(
+                "rig.rotor_stiffness_n_per_m",
+                rig.rotor_stiffness_n_per_m,
+            )?,
+            seat_stiffness_n_per_m: positive(
+                "rig.seat_stiffness_n_per_m",
+                rig.seat_stiffness_n_per_m,
+            )?,
+            rotor_damping_n_s_per_m: non_negative(
+                "rig.rotor_damping_n_s_per_m",
+                rig.rotor_damping_n_s_per_m,
+            )?,
+            seat_damping_n_s_per_m: non_negative(
+                "rig.seat_damping_n_s_per_m",
+                rig.seat_damping_n_s_per_m,
+            )?,
             bearing_damping_n_s_per_m: non_negative(
                 "rig.bearing_damping_n_s_per_m",
                 rig.bearing_damping_n_s_per_m,
@@ -434,7 +457,9 @@ fn non_negative(name: &str, v: f64) -> Result<f64, BearingError> {
     if v.is_finite() && v >= 0.0 {
         Ok(v)
     } else {
-        Err(BearingError::Invalid(format!("{name} must be >= 0, got {v}")))
+        Err(BearingError::Invalid(format!(
+            "{name} must be >= 0, got {v}"
+        )))
     }
 }
 
@@ -445,7 +470,9 @@ fn check_axis(name: &str, v: &[f64], min_len: usize) -> Result<(), BearingError>
         )));
     }
     if v.iter().any(|x| !(x.is_finite() && *x > 0.0)) {
-        return Err(BearingError::Invalid(format!("{name} values must be positive")));
+        return Err(BearingError::Invalid(format!(
+            "{name} values must be positive"
+        )));
     }
     if v.windows(2).any(|w| w[1] <= w[0]) {
         return Err(BearingError::Invalid(format!(
@@ -552,9 +579,15 @@ mod tests {
     #[test]
     fn rejects_negative_sizes() {
         let t = NU1007.replace("rotor_mass_kg = 0.3", "rotor_mass_kg = -0.3");
-        assert!(Bearing::from_toml(&t).unwrap_err().to_string().contains("rotor_mass_kg"));
+        assert!(Bearing::from_toml(&t)
+            .unwrap_err()
+            .to_string()
+            .contains("rotor_mass_kg"));
         let t = NU1007.replace("size_mm = [0.1,", "size_mm = [-0.1,");
-        assert!(Bearing::from_toml(&t).unwrap_err().to_string().contains("size_mm"));
+        assert!(Bearing::from_toml(&t)
+            .unwrap_err()
+            .to_string()
+            .contains("size_mm"));
     }
 
     #[test]
@@ -563,6 +596,9 @@ mod tests {
         let t = NU1007.replace("clearance_um = 0.0", "clearance_um = 0.5");
         let b = Bearing::from_toml(&t).unwrap();
         assert_ne!(a.definition_hash(), b.definition_hash());
-        assert_eq!(a.definition_hash(), Bearing::from_toml(NU1007).unwrap().definition_hash());
+        assert_eq!(
+            a.definition_hash(),
+            Bearing::from_toml(NU1007).unwrap().definition_hash()
+        );
     }
 }

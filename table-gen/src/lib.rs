@@ -29,3 +29,4 @@ pub mod model;
 pub mod plot;
 pub mod signal;
 pub mod signal_out;
+pub mod sweep;

@@ -19,6 +19,14 @@ struct Cli {
 enum Command {
     /// Simulate one operating point: a passage window or a full record; print, write, plot.
     Simulate(Box<cmd::simulate::Args>),
+    /// Sweep each bearing's grid into `<name>.tbl` (on all cores).
+    Build(cmd::build::BuildArgs),
+    /// Join shard files from `build --shard K/N` into one table.
+    Merge(cmd::build::MergeArgs),
+    /// Show a table's header, axes, size, CRC and detection limits.
+    Inspect(cmd::inspect::InspectArgs),
+    /// Draw a table's interval against load for several sizes.
+    Plot(cmd::inspect::PlotArgs),
 }
 
 fn main() -> ExitCode {
@@ -38,5 +46,9 @@ fn main() -> ExitCode {
 fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
         Command::Simulate(a) => cmd::simulate::run(&a),
+        Command::Build(a) => cmd::build::run(&a),
+        Command::Merge(a) => cmd::build::merge(&a),
+        Command::Inspect(a) => cmd::inspect::inspect(&a),
+        Command::Plot(a) => cmd::inspect::plot(&a),
     }
 }

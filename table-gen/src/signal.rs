@@ -35,7 +35,9 @@ pub fn add_noise(x: &mut [f64], snr_db: f64, seed: u64) {
     }
     let power = x.iter().map(|v| v * v).sum::<f64>() / x.len() as f64;
     let sigma = (power / 10f64.powf(snr_db / 10.0)).sqrt();
-    let Ok(normal) = Normal::new(0.0, sigma) else { return };
+    let Ok(normal) = Normal::new(0.0, sigma) else {
+        return;
+    };
     let mut rng = rand_pcg::Pcg64::seed_from_u64(seed);
     for v in x.iter_mut() {
         *v += normal.sample(&mut rng);
@@ -77,7 +79,9 @@ pub fn dominant_frequency_hz(x: &[f64], fs_hz: f64, min_hz: f64) -> Option<f64> 
     let df = fs_hz / x.len() as f64;
     let mag = |i: usize| s.get(i).map(|p| p.1.max(1e-300).ln());
     let offset = match (k.checked_sub(1).and_then(mag), mag(k), mag(k + 1)) {
-        (Some(a), Some(b), Some(c)) if (a - 2.0 * b + c).abs() > 0.0 => 0.5 * (a - c) / (a - 2.0 * b + c),
+        (Some(a), Some(b), Some(c)) if (a - 2.0 * b + c).abs() > 0.0 => {
+            0.5 * (a - c) / (a - 2.0 * b + c)
+        }
         _ => 0.0,
     };
     Some((k as f64 + offset.clamp(-0.5, 0.5)) * df)
@@ -90,7 +94,9 @@ mod tests {
     #[test]
     fn dominant_frequency_of_a_sine() {
         let fs = 20_000.0;
-        let x: Vec<f64> = (0..4000).map(|i| (2.0 * std::f64::consts::PI * 2812.0 * i as f64 / fs).sin()).collect();
+        let x: Vec<f64> = (0..4000)
+            .map(|i| (2.0 * std::f64::consts::PI * 2812.0 * i as f64 / fs).sin())
+            .collect();
         let f = dominant_frequency_hz(&x, fs, 10.0).unwrap();
         assert!((f - 2812.0).abs() < 2.0, "{f}");
     }
@@ -110,7 +116,12 @@ mod tests {
         let mut x: Vec<f64> = (0..100_000).map(|i| (i as f64 * 0.1).sin()).collect();
         let clean = x.clone();
         add_noise(&mut x, 0.0, 7);
-        let noise: f64 = x.iter().zip(&clean).map(|(a, b)| (a - b).powi(2)).sum::<f64>() / x.len() as f64;
+        let noise: f64 = x
+            .iter()
+            .zip(&clean)
+            .map(|(a, b)| (a - b).powi(2))
+            .sum::<f64>()
+            / x.len() as f64;
         assert!((noise / 0.5 - 1.0).abs() < 0.03, "{noise}");
     }
 }

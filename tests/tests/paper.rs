@@ -10,7 +10,13 @@ fn nu1007() -> Bearing {
     Bearing::load(concat!(env!("CARGO_MANIFEST_DIR"), "/../tables/NU1007.toml").as_ref()).unwrap()
 }
 
-fn scenario(kind: FaultKind, size_mm: f64, load_n: f64, speed_hz: f64, excitation: Excitation) -> Scenario {
+fn scenario(
+    kind: FaultKind,
+    size_mm: f64,
+    load_n: f64,
+    speed_hz: f64,
+    excitation: Excitation,
+) -> Scenario {
     Scenario {
         fault: Some(FaultSpec {
             kind,
@@ -25,7 +31,12 @@ fn scenario(kind: FaultKind, size_mm: f64, load_n: f64, speed_hz: f64, excitatio
 }
 
 fn interval(model: &Model, sc: &Scenario) -> f64 {
-    model.passage(sc, false).unwrap().events.interval_s().unwrap()
+    model
+        .passage(sc, false)
+        .unwrap()
+        .events
+        .interval_s()
+        .unwrap()
 }
 
 fn within(value: f64, target: f64, rel: f64) -> bool {
@@ -50,22 +61,36 @@ fn dominant_response_is_the_2800_hz_housing_mode() {
     let x = signal::resample(&tr.seat_accel_y_m_s2, tr.dt_s, 20_000.0);
     let f = signal::dominant_frequency_hz(&x, 20_000.0, 200.0).unwrap();
     assert!((2700.0..=2900.0).contains(&f), "dominant {f} Hz");
-    assert_eq!(out.passages.len(), 28, "27.7 Hz BPFO gives 27 or 28 passages in 1 s");
+    assert_eq!(
+        out.passages.len(),
+        28,
+        "27.7 Hz BPFO gives 27 or 28 passages in 1 s"
+    );
 }
 
 #[test]
 fn outer_interval_against_load_figure_14d() {
     let model = Model::new(&nu1007());
     for (q, paper_ms) in [(10.0, 1.42), (1000.0, 0.70), (2000.0, 0.40)] {
-        let t = interval(&model, &scenario(FaultKind::Outer, 0.48, q, 4.0, Excitation::Paper));
-        assert!(within(t * 1e3, paper_ms, 0.08), "{q} N: {} ms vs paper {paper_ms}", t * 1e3);
+        let t = interval(
+            &model,
+            &scenario(FaultKind::Outer, 0.48, q, 4.0, Excitation::Paper),
+        );
+        assert!(
+            within(t * 1e3, paper_ms, 0.08),
+            "{q} N: {} ms vs paper {paper_ms}",
+            t * 1e3
+        );
     }
 }
 
 #[test]
 fn inner_interval_at_1000_n() {
     let model = Model::new(&nu1007());
-    let t = interval(&model, &scenario(FaultKind::Inner, 0.50, 1000.0, 4.0, Excitation::Paper));
+    let t = interval(
+        &model,
+        &scenario(FaultKind::Inner, 0.50, 1000.0, 4.0, Excitation::Paper),
+    );
     assert!(within(t * 1e3, 0.91, 0.08), "{} ms", t * 1e3);
 }
 
@@ -73,7 +98,14 @@ fn inner_interval_at_1000_n() {
 fn step_baseline_is_load_independent() {
     let b = nu1007();
     let model = Model::new(&b);
-    let a = FaultPath::new(&b.geometry, FaultKind::Outer, 0.48e-3, b.fault_depth_m, Excitation::Paper).max_drop_m();
+    let a = FaultPath::new(
+        &b.geometry,
+        FaultKind::Outer,
+        0.48e-3,
+        b.fault_depth_m,
+        Excitation::Paper,
+    )
+    .max_drop_m();
     let step = Excitation::Step { amplitude_m: a };
     let t10 = interval(&model, &scenario(FaultKind::Outer, 0.48, 10.0, 4.0, step));
     let t2000 = interval(&model, &scenario(FaultKind::Outer, 0.48, 2000.0, 4.0, step));
@@ -97,7 +129,12 @@ fn interval_times_speed_is_constant_at_low_speed() {
     let model = Model::new(&nu1007());
     let g: Vec<f64> = [1.0, 2.0, 4.0]
         .iter()
-        .map(|&n| n * interval(&model, &scenario(FaultKind::Outer, 0.48, 1000.0, n, Excitation::Paper)))
+        .map(|&n| {
+            n * interval(
+                &model,
+                &scenario(FaultKind::Outer, 0.48, 1000.0, n, Excitation::Paper),
+            )
+        })
         .collect();
     for v in &g {
         assert!(within(*v, g[0], 0.02), "T·n = {g:?}");
@@ -112,7 +149,10 @@ fn interval_is_linear_in_size_with_slope_one_over_v() {
     let offsets: Vec<f64> = [0.3, 0.4, 0.48, 0.6, 0.8, 1.1]
         .iter()
         .map(|&l| {
-            let t = interval(&model, &scenario(FaultKind::Outer, l, 1000.0, 4.0, Excitation::Paper));
+            let t = interval(
+                &model,
+                &scenario(FaultKind::Outer, l, 1000.0, 4.0, Excitation::Paper),
+            );
             l * 1e-3 - v * t
         })
         .collect();
@@ -127,11 +167,18 @@ fn interval_is_linear_in_size_with_slope_one_over_v() {
 fn quasi_static_closed_form_agrees_with_dynamics() {
     let b = nu1007();
     let model = Model::new(&b);
-    for (kind, size) in [(FaultKind::Outer, 0.48), (FaultKind::Inner, 0.50), (FaultKind::Outer, 0.9)] {
+    for (kind, size) in [
+        (FaultKind::Outer, 0.48),
+        (FaultKind::Inner, 0.50),
+        (FaultKind::Outer, 0.9),
+    ] {
         for q in [10.0, 500.0, 1000.0, 2000.0] {
             let dynamic = interval(&model, &scenario(kind, size, q, 4.0, Excitation::Paper));
             let closed = quasistatic::interval_s(&b, kind, size * 1e-3, q, 4.0).unwrap();
-            assert!(within(dynamic, closed, 0.02), "{kind} {size} mm {q} N: {dynamic} vs {closed}");
+            assert!(
+                within(dynamic, closed, 0.02),
+                "{kind} {size} mm {q} N: {dynamic} vs {closed}"
+            );
         }
     }
 }
@@ -140,7 +187,10 @@ fn quasi_static_closed_form_agrees_with_dynamics() {
 fn small_fault_under_heavy_load_never_unloads() {
     let model = Model::new(&nu1007());
     let out = model
-        .passage(&scenario(FaultKind::Outer, 0.2, 2000.0, 4.0, Excitation::Paper), false)
+        .passage(
+            &scenario(FaultKind::Outer, 0.2, 2000.0, 4.0, Excitation::Paper),
+            false,
+        )
         .unwrap();
     assert!(out.events.enter.is_some() && out.events.leave.is_some());
     assert_eq!(out.events.lose, None);
@@ -166,5 +216,8 @@ fn back_edge_impact_adds_a_mid_pulse_at_light_load() {
             .fold(0.0, f64::max)
     };
     let (without, with) = (peak_between(false), peak_between(true));
-    assert!(with > 2.0 * without, "mid-pulse peak {with} vs {without} m/s²");
+    assert!(
+        with > 2.0 * without,
+        "mid-pulse peak {with} vs {without} m/s²"
+    );
 }

@@ -1,3 +1,5 @@
 //! The subcommands of `table-gen`, one module each.
 
+pub mod build;
+pub mod inspect;
 pub mod simulate;

@@ -106,8 +106,14 @@ fn scenario(args: &Args, bearing: &Bearing, load_n: f64) -> Result<Scenario> {
         match given_um {
             Some(a) if a.is_finite() && a > 0.0 => Ok(a * 1e-6),
             Some(a) => bail!("excitation amplitude must be positive, got {a} µm"),
-            None => Ok(FaultPath::new(&bearing.geometry, kind, size_m, bearing.fault_depth_m, Excitation::Paper)
-                .max_drop_m()),
+            None => Ok(FaultPath::new(
+                &bearing.geometry,
+                kind,
+                size_m,
+                bearing.fault_depth_m,
+                Excitation::Paper,
+            )
+            .max_drop_m()),
         }
     };
     let fault = match kind {
@@ -140,7 +146,10 @@ pub fn run(args: &Args) -> Result<()> {
     let bearing = Bearing::load(&args.bearing)
         .with_context(|| format!("reading bearing definition {}", args.bearing.display()))?;
     if !(args.fs_hz.is_finite() && args.fs_hz >= 100.0 && args.fs_hz <= 10e6) {
-        bail!("--fs-hz must be between 100 Hz and 10 MHz, got {}", args.fs_hz);
+        bail!(
+            "--fs-hz must be between 100 Hz and 10 MHz, got {}",
+            args.fs_hz
+        );
     }
     let model = Model::new(&bearing);
     if let Some(loads) = &args.sweep_load_n {
@@ -148,7 +157,8 @@ pub fn run(args: &Args) -> Result<()> {
     }
     let load_n = args.load_n.or(bearing.rig_load_n).unwrap_or(1000.0);
     let sc = scenario(args, &bearing, load_n)?;
-    let want_trace = args.out.is_some() || args.plot.is_some() || args.duration_s.is_some_and(|d| d >= 0.1);
+    let want_trace =
+        args.out.is_some() || args.plot.is_some() || args.duration_s.is_some_and(|d| d >= 0.1);
     let out = match args.duration_s {
         None => model.passage(&sc, want_trace)?,
         Some(d) => {
@@ -169,7 +179,8 @@ pub fn run(args: &Args) -> Result<()> {
         signal::add_noise(x, snr, args.seed);
     }
     if let (Some(path), Some(x)) = (&args.out, &written) {
-        signal_out::write_signal(path, args.fs_hz, x).with_context(|| format!("writing {}", path.display()))?;
+        signal_out::write_signal(path, args.fs_hz, x)
+            .with_context(|| format!("writing {}", path.display()))?;
     }
     if let (Some(path), Some(t)) = (&args.plot, trace) {
         let title = title(&bearing, &sc);
@@ -256,7 +267,10 @@ fn report(args: &Args, b: &Bearing, sc: &Scenario, out: &Outcome, dominant: Opti
         f.bsf_hz,
         v * 1e3
     );
-    println!("  static compression of the element at the fault: {:.3} µm", out.static_compression_m * 1e6);
+    println!(
+        "  static compression of the element at the fault: {:.3} µm",
+        out.static_compression_m * 1e6
+    );
     let ms = |t: Option<f64>| t.map_or("-".to_string(), |t| format!("{:.4} ms", t * 1e3));
     println!(
         "  events: enter {}  lose {}  regain {}  leave {}",
@@ -272,7 +286,9 @@ fn report(args: &Args, b: &Bearing, sc: &Scenario, out: &Outcome, dominant: Opti
             ms(qs),
             t * v * 1e3
         ),
-        None if sc.fault.is_some() => println!("  the element never unloads: fault below the detection limit at this load"),
+        None if sc.fault.is_some() => {
+            println!("  the element never unloads: fault below the detection limit at this load")
+        }
         None => {}
     }
     if let Some(d) = dominant {
@@ -289,7 +305,9 @@ fn sweep(args: &Args, model: &Model, loads: &[f64]) -> Result<()> {
     let mut rows = Vec::new();
     for &q in loads {
         let sc = scenario(args, b, q)?;
-        let out = model.passage(&sc, false).with_context(|| format!("at {q} N"))?;
+        let out = model
+            .passage(&sc, false)
+            .with_context(|| format!("at {q} N"))?;
         let t = out.events.interval_s();
         if let Some(t) = t {
             points.push((q, t * 1e3));
@@ -310,7 +328,10 @@ fn sweep(args: &Args, model: &Model, loads: &[f64]) -> Result<()> {
         let label = format!("model, {:.2} mm", args.size_mm);
         plot::plot_interval_vs_load(
             path,
-            &format!("{}: dual-impulse interval against load, {} Hz", b.name, args.speed_hz),
+            &format!(
+                "{}: dual-impulse interval against load, {} Hz",
+                b.name, args.speed_hz
+            ),
             &[plot::Series {
                 label: &label,
                 points: &points,

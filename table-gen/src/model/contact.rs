@@ -18,11 +18,16 @@ impl Contact {
     /// Element force for compression `delta_m`, N.
     #[inline]
     pub fn force_n(&self, delta_m: f64) -> f64 {
-        if delta_m > 0.0 {
-            self.stiffness * delta_m.powf(self.exponent)
-        } else {
-            0.0
+        if delta_m <= 0.0 {
+            return 0.0;
         }
+        // Point contact gets an exact cheaper form than `powf`.
+        let p = if self.exponent == 1.5 {
+            delta_m * delta_m.sqrt()
+        } else {
+            delta_m.powf(self.exponent)
+        };
+        self.stiffness * p
     }
 
     /// `dF/dδ`, N/m.
@@ -75,7 +80,11 @@ impl Pitch {
 
     /// Iterate `(i, cos θ_i, sin θ_i, offset_i)` given `cos θ₀`, `sin θ₀`.
     #[inline]
-    pub fn directions(&self, c0: f64, s0: f64) -> impl Iterator<Item = (usize, f64, f64, f64)> + '_ {
+    pub fn directions(
+        &self,
+        c0: f64,
+        s0: f64,
+    ) -> impl Iterator<Item = (usize, f64, f64, f64)> + '_ {
         self.offsets
             .iter()
             .zip(&self.offset_angles)

@@ -115,7 +115,9 @@ impl std::fmt::Display for ModelError {
         match self {
             Self::BadScenario(m) => write!(f, "bad scenario: {m}"),
             Self::Equilibrium(e) => write!(f, "{e}"),
-            Self::Diverged { t_s } => write!(f, "integration diverged at t = {t_s} s; use a smaller step"),
+            Self::Diverged { t_s } => {
+                write!(f, "integration diverged at t = {t_s} s; use a smaller step")
+            }
         }
     }
 }
@@ -172,10 +174,16 @@ impl Model {
     fn check(&self, sc: &Scenario) -> Result<(), ModelError> {
         let bad = |m: String| Err(ModelError::BadScenario(m));
         if !(sc.load_n.is_finite() && sc.load_n > 0.0) {
-            return bad(format!("load must be a positive number of newtons, got {}", sc.load_n));
+            return bad(format!(
+                "load must be a positive number of newtons, got {}",
+                sc.load_n
+            ));
         }
         if !(sc.speed_hz.is_finite() && sc.speed_hz > 0.0) {
-            return bad(format!("shaft speed must be positive, got {} Hz", sc.speed_hz));
+            return bad(format!(
+                "shaft speed must be positive, got {} Hz",
+                sc.speed_hz
+            ));
         }
         if !(sc.dt_s.is_finite() && sc.dt_s > 0.0 && sc.dt_s <= 1e-4) {
             return bad(format!("step must be in (0, 1e-4] s, got {}", sc.dt_s));
@@ -215,6 +223,17 @@ impl Model {
         self.simulate(sc, lead, lead + span + tail, record)
     }
 
+    /// The events of one passage only, as cheaply as possible (for table sweeps): the run
+    /// starts from equilibrium just before the element enters and stops as it leaves.
+    pub fn passage_events(&self, sc: &Scenario) -> Result<Events, ModelError> {
+        self.check(sc)?;
+        let (_, _, span) = self.window(sc);
+        let lead = 10.0 * sc.dt_s;
+        Ok(self
+            .simulate(sc, lead, lead + span + 10.0 * sc.dt_s, false)?
+            .events)
+    }
+
     /// Lead-in, tail and fault-crossing time of the passage window, s.
     pub fn window(&self, sc: &Scenario) -> (f64, f64, f64) {
         let g = &self.bearing.geometry;
@@ -228,7 +247,13 @@ impl Model {
         let tail = (4e-3f64).min(0.3 * period);
         let span = match sc.fault {
             Some(fs) => {
-                let path = FaultPath::new(g, fs.kind, fs.size_m, self.bearing.fault_depth_m, fs.excitation);
+                let path = FaultPath::new(
+                    g,
+                    fs.kind,
+                    fs.size_m,
+                    self.bearing.fault_depth_m,
+                    fs.excitation,
+                );
                 2.0 * path.half_angle_rad / self.rel_speed(Some(fs.kind), sc.speed_hz)
             }
             None => 2e-3,
@@ -238,7 +263,13 @@ impl Model {
 
     /// Simulate `duration_s` from static equilibrium, element 0 placed to meet the fault at
     /// `lead_s` (a full record of many passages when `duration_s` is long).
-    pub fn simulate(&self, sc: &Scenario, lead_s: f64, duration_s: f64, record: bool) -> Result<Outcome, ModelError> {
+    pub fn simulate(
+        &self,
+        sc: &Scenario,
+        lead_s: f64,
+        duration_s: f64,
+        record: bool,
+    ) -> Result<Outcome, ModelError> {
         self.check(sc)?;
         if !(duration_s.is_finite() && duration_s > 0.0 && duration_s <= 600.0) {
             return Err(ModelError::BadScenario(format!(
@@ -265,7 +296,9 @@ impl Model {
             _ => (theta_f - beta - cage * lead_s, theta_f),
         };
         let impact_force_n = match (sc.impact, fault) {
-            (true, Some(f)) => b.element_mass_kg * 2.0 * rel * f.edge_slope_m_per_rad() / IMPACT_DURATION_S,
+            (true, Some(f)) => {
+                b.element_mass_kg * 2.0 * rel * f.edge_slope_m_per_rad() / IMPACT_DURATION_S
+            }
             _ => 0.0,
         };
         let mut load = [0.0, sc.load_n];
@@ -344,7 +377,8 @@ impl Model {
                 tr.seat_accel_y_m_s2.push(k1[7]);
                 tr.seat_accel_x_m_s2.push(k1[6]);
                 tr.additional_displacement_m.push(p0.h_m);
-                tr.compression_m.push(p0.approach_m - self.contact.clearance_m - p0.h_m);
+                tr.compression_m
+                    .push(p0.approach_m - self.contact.clearance_m - p0.h_m);
             }
             if n == steps {
                 break;
@@ -411,7 +445,9 @@ impl Run<'_> {
             Some(FaultKind::Inner) => self.fault_phase0 + self.shaft_rad_s * t,
             _ => self.fault_phase0,
         };
-        wrap_angle(theta - phi)
+        let d = theta - phi;
+        // Cheaper than a floating remainder; lands in [−π, π].
+        d - 2.0 * PI * (d * (0.5 / PI)).round()
     }
 
     /// The state of element `i` at time t.
@@ -567,7 +603,9 @@ impl PassageTracker {
                 unloaded: false,
             });
         }
-        let Some(open) = self.open.as_mut() else { return };
+        let Some(open) = self.open.as_mut() else {
+            return;
+        };
         if open.element != el || !same {
             return;
         }
@@ -597,7 +635,16 @@ impl PassageTracker {
 /// Locate the sign change of the element's compression within one step: the geometric approach
 /// is interpolated linearly, the additional displacement is evaluated exactly (it may jump).
 #[allow(clippy::too_many_arguments)]
-fn locate(run: &Run<'_>, fault: FaultPath, t0: f64, t1: f64, p0: &Probe, p1: &Probe, clearance: f64, _sign: f64) -> f64 {
+fn locate(
+    run: &Run<'_>,
+    fault: FaultPath,
+    t0: f64,
+    t1: f64,
+    p0: &Probe,
+    p1: &Probe,
+    clearance: f64,
+    _sign: f64,
+) -> f64 {
     let d0 = p0.delta_rad;
     let d1 = p1.delta_rad;
     let g = |s: f64| {

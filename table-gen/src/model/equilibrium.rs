@@ -35,7 +35,12 @@ impl std::error::Error for EquilibriumError {}
 
 /// The bearing's force on the inner ring direction and its Jacobian, for relative displacement
 /// `e`, elements at angle `theta0 + 2πi/Z`.
-fn bearing_force(contact: &Contact, pitch: &Pitch, theta0: f64, e: Vector2<f64>) -> (Vector2<f64>, Matrix2<f64>) {
+fn bearing_force(
+    contact: &Contact,
+    pitch: &Pitch,
+    theta0: f64,
+    e: Vector2<f64>,
+) -> (Vector2<f64>, Matrix2<f64>) {
     let (s0, c0) = theta0.sin_cos();
     let mut f = Vector2::zeros();
     let mut j = Matrix2::zeros();
@@ -68,16 +73,22 @@ pub fn solve(
         let dir = q / qn;
         pitch
             .directions(c0, s0)
-            .map(|(_, c, s, _)| (c * dir.x + s * dir.y).max(0.0).powf(contact.exponent + 1.0))
+            .map(|(_, c, s, _)| {
+                (c * dir.x + s * dir.y)
+                    .max(0.0)
+                    .powf(contact.exponent + 1.0)
+            })
             .sum::<f64>()
             .max(1.0)
     };
-    let start = (qn / (contact.stiffness * s_sum)).powf(1.0 / contact.exponent) + contact.clearance_m;
+    let start =
+        (qn / (contact.stiffness * s_sum)).powf(1.0 / contact.exponent) + contact.clearance_m;
     let mut e = q / qn * start;
     let residual = |e: Vector2<f64>| {
         let (fb, jb) = bearing_force(contact, pitch, theta0, e);
         let g = fb + rotor_stiffness * (e + fb / seat_stiffness) - q;
-        let jac = jb * (1.0 + rotor_stiffness / seat_stiffness) + Matrix2::identity() * rotor_stiffness;
+        let jac =
+            jb * (1.0 + rotor_stiffness / seat_stiffness) + Matrix2::identity() * rotor_stiffness;
         (g, jac, fb)
     };
     let scale = qn.max(1.0);

@@ -44,7 +44,13 @@ pub struct FaultPath {
 
 impl FaultPath {
     /// A fault of `length_m` and `depth_m` on the `kind` raceway of a bearing of geometry `g`.
-    pub fn new(g: &Geometry, kind: FaultKind, length_m: f64, depth_m: f64, excitation: Excitation) -> Self {
+    pub fn new(
+        g: &Geometry,
+        kind: FaultKind,
+        length_m: f64,
+        depth_m: f64,
+        excitation: Excitation,
+    ) -> Self {
         let race_radius_m = match kind {
             FaultKind::Outer => g.outer_race_radius_m(),
             FaultKind::Inner => g.inner_race_radius_m(),
@@ -164,9 +170,17 @@ mod tests {
     fn pivot_path_depths_match_model_md() {
         let g = nu1007();
         let outer = FaultPath::new(&g, FaultKind::Outer, 0.48e-3, 1e-4, Excitation::Paper);
-        assert!((outer.max_drop_m() - 7.826e-6).abs() < 0.01e-6, "{}", outer.max_drop_m());
+        assert!(
+            (outer.max_drop_m() - 7.826e-6).abs() < 0.01e-6,
+            "{}",
+            outer.max_drop_m()
+        );
         let inner = FaultPath::new(&g, FaultKind::Inner, 0.50e-3, 1e-4, Excitation::Paper);
-        assert!((inner.max_drop_m() - 11.117e-6).abs() < 0.01e-6, "{}", inner.max_drop_m());
+        assert!(
+            (inner.max_drop_m() - 11.117e-6).abs() < 0.01e-6,
+            "{}",
+            inner.max_drop_m()
+        );
     }
 
     #[test]
@@ -202,7 +216,10 @@ mod tests {
         for a in [-10.0, -PI, 0.0, PI, 7.0, 100.0] {
             let w = wrap_angle(a);
             assert!(w > -PI && w <= PI, "{a} -> {w}");
-            assert!(((a - w) / (2.0 * PI)).fract().abs() < 1e-9 || ((a - w) / (2.0 * PI)).fract().abs() > 1.0 - 1e-9);
+            assert!(
+                ((a - w) / (2.0 * PI)).fract().abs() < 1e-9
+                    || ((a - w) / (2.0 * PI)).fract().abs() > 1.0 - 1e-9
+            );
         }
     }
 }

@@ -51,7 +51,13 @@ pub fn compression_to_lose_m(b: &Bearing, load_n: f64) -> f64 {
 }
 
 /// Quasi-static dual-impulse interval, s, or `None` when the element never unloads.
-pub fn interval_s(b: &Bearing, kind: FaultKind, size_m: f64, load_n: f64, speed_hz: f64) -> Option<f64> {
+pub fn interval_s(
+    b: &Bearing,
+    kind: FaultKind,
+    size_m: f64,
+    load_n: f64,
+    speed_hz: f64,
+) -> Option<f64> {
     let g = &b.geometry;
     let path = FaultPath::new(g, kind, size_m, b.fault_depth_m, Excitation::Paper);
     let drop = compression_to_lose_m(b, load_n);
@@ -76,14 +82,21 @@ mod tests {
         let b = nu1007();
         for (q, want_um) in [(10.0, 0.0369), (1000.0, 2.326), (2000.0, 4.341)] {
             let d = compression_to_lose_m(&b, q) * 1e6;
-            assert!((d / want_um - 1.0).abs() < 0.01, "Q = {q}: {d} µm vs {want_um}");
+            assert!(
+                (d / want_um - 1.0).abs() < 0.01,
+                "Q = {q}: {d} µm vs {want_um}"
+            );
         }
     }
 
     #[test]
     fn closed_form_intervals_match_model_md_table() {
         let b = nu1007();
-        for (q, outer_ms, inner_ms) in [(10.0, 1.494, 1.575), (1000.0, 0.729, 0.906), (2000.0, 0.409, 0.626)] {
+        for (q, outer_ms, inner_ms) in [
+            (10.0, 1.494, 1.575),
+            (1000.0, 0.729, 0.906),
+            (2000.0, 0.409, 0.626),
+        ] {
             let to = interval_s(&b, FaultKind::Outer, 0.48e-3, q, 4.0).unwrap() * 1e3;
             let ti = interval_s(&b, FaultKind::Inner, 0.50e-3, q, 4.0).unwrap() * 1e3;
             assert!((to / outer_ms - 1.0).abs() < 0.01, "outer {q} N: {to}");

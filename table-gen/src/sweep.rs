@@ -1,0 +1,212 @@
+//! Sweeping the model over a bearing's calibration grid, in parallel, into a table.
+//!
+//! Every grid point is an independent simulation, so the result (and the table's bytes) is the
+//! same whatever the number of threads or shards.
+
+use std::fmt;
+
+use estimator_core::table::{self, FaultKind, TableSpec};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use crate::bearing::Bearing;
+use crate::model::{Excitation, FaultSpec, Model, ModelError, Scenario, MODEL_VERSION};
+
+/// One grid point of a table.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GridPoint {
+    /// Fault kind.
+    pub kind: FaultKind,
+    /// Radial load, N.
+    pub load_n: f64,
+    /// Shaft speed, Hz.
+    pub speed_hz: f64,
+    /// Fault size, m.
+    pub size_m: f64,
+}
+
+/// All grid points of a bearing's table, in storage order: kind, load, speed, size (fastest).
+pub fn grid(b: &Bearing) -> Vec<GridPoint> {
+    let mut points = Vec::new();
+    for kind in ordered_kinds(b) {
+        for &load_n in &b.grid_load_n {
+            for &speed_hz in &b.grid_speed_hz {
+                for &size_m in &b.grid_size_m {
+                    points.push(GridPoint {
+                        kind,
+                        load_n,
+                        speed_hz,
+                        size_m,
+                    });
+                }
+            }
+        }
+    }
+    points
+}
+
+/// The bearing's kinds in the table's canonical order (outer, then inner).
+pub fn ordered_kinds(b: &Bearing) -> Vec<FaultKind> {
+    FaultKind::ALL
+        .into_iter()
+        .filter(|k| b.grid_kinds.contains(k))
+        .collect()
+}
+
+/// The dual-impulse interval at one grid point, s (`None`: the element never unloads).
+pub fn interval_at(model: &Model, p: &GridPoint, dt_s: f64) -> Result<Option<f64>, ModelError> {
+    let sc = Scenario {
+        fault: Some(FaultSpec {
+            kind: p.kind,
+            size_m: p.size_m,
+            excitation: Excitation::Paper,
+        }),
+        load_n: p.load_n,
+        speed_hz: p.speed_hz,
+        impact: false,
+        dt_s,
+    };
+    Ok(model.passage_events(&sc)?.interval_s())
+}
+
+/// Why a sweep or its table failed.
+#[derive(Debug)]
+pub enum SweepError {
+    /// The model failed at a grid point.
+    Model {
+        /// The point.
+        point: GridPoint,
+        /// The failure.
+        error: ModelError,
+    },
+    /// The values could not be encoded.
+    Encode(table::EncodeError),
+    /// A shard does not belong to this bearing or the shards do not tile the grid.
+    Shards(String),
+}
+
+impl fmt::Display for SweepError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::Model { point, error } => write!(
+                f,
+                "model failed at {} {:.3} mm, {} N, {} Hz: {error}",
+                point.kind,
+                point.size_m * 1e3,
+                point.load_n,
+                point.speed_hz
+            ),
+            Self::Encode(e) => write!(f, "cannot encode the table: {e}"),
+            Self::Shards(m) => write!(f, "{m}"),
+        }
+    }
+}
+
+impl std::error::Error for SweepError {}
+
+/// Simulate `points` on the current rayon pool, calling `tick` after each point. Output order
+/// is the input order.
+pub fn sweep(
+    model: &Model,
+    points: &[GridPoint],
+    dt_s: f64,
+    tick: &(dyn Fn() + Sync),
+) -> Result<Vec<Option<f64>>, SweepError> {
+    points
+        .par_iter()
+        .map(|p| {
+            let r =
+                interval_at(model, p, dt_s).map_err(|error| SweepError::Model { point: *p, error });
+            tick();
+            r
+        })
+        .collect()
+}
+
+/// Encode the intervals of every grid point (storage order) into table bytes.
+pub fn encode_table(b: &Bearing, intervals_s: &[Option<f64>]) -> Result<Vec<u8>, SweepError> {
+    let kinds = ordered_kinds(b);
+    let spec = TableSpec {
+        bearing_name: &b.name,
+        geometry: b.geometry,
+        definition_hash: b.definition_hash(),
+        model_version: MODEL_VERSION,
+        rig_load_n: b.rig_load_n,
+        kinds: &kinds,
+        load_axis_n: &b.grid_load_n,
+        speed_axis_hz: &b.grid_speed_hz,
+        size_axis_m: &b.grid_size_m,
+    };
+    let mut out = vec![0u8; table::encoded_len(&spec)];
+    let n = table::encode(&spec, intervals_s, &mut out).map_err(SweepError::Encode)?;
+    out.truncate(n);
+    Ok(out)
+}
+
+/// A slice of a sweep, for sharing a build between CI jobs (`--shard K/N`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Shard {
+    /// Always `SHARD_MAGIC`.
+    pub magic: [u8; 4],
+    /// Bearing name.
+    pub bearing: String,
+    /// Definition hash of the bearing (shards of different definitions do not merge).
+    pub definition_hash: u64,
+    /// Model version.
+    pub model_version: u32,
+    /// Number of grid points in the whole table.
+    pub total: u64,
+    /// Index of this shard's first grid point.
+    pub start: u64,
+    /// Intervals, s, of grid points `start..start + values.len()`.
+    pub values: Vec<Option<f64>>,
+}
+
+/// Magic bytes of a shard file.
+pub const SHARD_MAGIC: [u8; 4] = *b"SPGS";
+
+/// The grid-point range of shard `k` (0-based) of `n`.
+pub fn shard_range(total: usize, k: usize, n: usize) -> std::ops::Range<usize> {
+    let start = total * k / n;
+    let end = total * (k + 1) / n;
+    start..end
+}
+
+/// Join shards (any order) into the full list of intervals, checking they tile the grid.
+pub fn merge(b: &Bearing, mut shards: Vec<Shard>) -> Result<Vec<Option<f64>>, SweepError> {
+    let total = grid(b).len() as u64;
+    shards.sort_by_key(|s| s.start);
+    let mut values = Vec::with_capacity(total as usize);
+    for s in &shards {
+        if s.magic != SHARD_MAGIC {
+            return Err(SweepError::Shards("not a shard file".into()));
+        }
+        if s.definition_hash != b.definition_hash()
+            || s.model_version != MODEL_VERSION
+            || s.total != total
+        {
+            return Err(SweepError::Shards(format!(
+                "shard of {} (hash {:016x}) does not belong to {} (hash {:016x})",
+                s.bearing,
+                s.definition_hash,
+                b.name,
+                b.definition_hash()
+            )));
+        }
+        if s.start != values.len() as u64 {
+            return Err(SweepError::Shards(format!(
+                "shards leave a gap or overlap at grid point {} (next shard starts at {})",
+                values.len(),
+                s.start
+            )));
+        }
+        values.extend_from_slice(&s.values);
+    }
+    if values.len() as u64 != total {
+        return Err(SweepError::Shards(format!(
+            "shards cover {} of {total} grid points",
+            values.len()
+        )));
+    }
+    Ok(values)
+}
