@@ -21,9 +21,11 @@ impl Contact {
         if delta_m <= 0.0 {
             return 0.0;
         }
-        // Point contact gets an exact cheaper form than `powf`.
+        // The model's two exponents get cheaper forms than `powf` (a third of the run time).
         let p = if self.exponent == 1.5 {
             delta_m * delta_m.sqrt()
+        } else if self.exponent == 10.0 / 9.0 {
+            delta_m * ninth_root(delta_m)
         } else {
             delta_m.powf(self.exponent)
         };
@@ -39,6 +41,44 @@ impl Contact {
             0.0
         }
     }
+}
+
+/// `x^(1/9)` for finite `x > 0`, to about 1e-11 relative: split off the binary exponent,
+/// a quadratic first guess on the mantissa, two Newton steps on `y⁹ = x`.
+#[inline]
+pub fn ninth_root(x: f64) -> f64 {
+    const TWO_POW_R_9: [f64; 9] = [
+        1.0,
+        1.080059738892306,
+        1.1665290395761165,
+        1.2599210498948732,
+        1.360790000174377,
+        1.4697344922755988,
+        1.5874010519681994,
+        1.7144879657061456,
+        1.8517494245745807,
+    ];
+    let bits = x.to_bits();
+    let biased = ((bits >> 52) & 0x7ff) as i64;
+    if biased == 0 || biased == 0x7ff {
+        return x.powf(1.0 / 9.0); // subnormal, infinite or NaN
+    }
+    let e = biased - 1023;
+    let m = f64::from_bits((bits & 0x000f_ffff_ffff_ffff) | 0x3ff0_0000_0000_0000);
+    // Floor division by 9 on a non-negative shift of the exponent (compiles to a multiply).
+    let k = (e + 1800) as u64;
+    let (q, r) = ((k / 9) as i64 - 200, (k % 9) as usize);
+    let scale = f64::from_bits(((q + 1023) as u64) << 52) * TWO_POW_R_9[r];
+    let mut y = (1.0 + 0.0921638372864293 * (m - 1.0)
+        - 0.024208196788246372 * (m - 1.0) * (m - 1.5))
+        * scale;
+    for _ in 0..2 {
+        let y2 = y * y;
+        let y4 = y2 * y2;
+        let y8 = y4 * y4;
+        y = (8.0 * y + x / y8) * (1.0 / 9.0);
+    }
+    y
 }
 
 /// Element directions: unit vectors `(cos θ_i, sin θ_i)` for `θ_i = θ₀ + 2πi/Z`, computed by
@@ -90,5 +130,22 @@ impl Pitch {
             .zip(&self.offset_angles)
             .enumerate()
             .map(move |(i, (&(co, so), &off))| (i, c0 * co - s0 * so, s0 * co + c0 * so, off))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ninth_root_matches_powf() {
+        let mut worst = 0.0f64;
+        for k in -3000..3000 {
+            let x = 10f64.powf(k as f64 / 200.0); // 1e-15 .. 1e15
+            let rel = (ninth_root(x) / x.powf(1.0 / 9.0) - 1.0).abs();
+            worst = worst.max(rel);
+        }
+        assert!(worst < 1e-10, "worst relative error {worst:e}");
+        assert!(ninth_root(f64::MIN_POSITIVE / 4.0) > 0.0);
     }
 }

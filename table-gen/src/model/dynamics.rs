@@ -367,10 +367,23 @@ impl Model {
             }
         }
         let mut tracker = PassageTracker::default();
+        // Rotations of the element directions by half and one step: (cos, sin).
+        let half_rot = ((0.5 * cage * dt).cos(), (0.5 * cage * dt).sin());
+        let full_rot = ((cage * dt).cos(), (cage * dt).sin());
         let mut prev = run.probe(0.0, &y);
         for n in 0..=steps {
             let t = n as f64 * dt;
-            let k1 = run.rhs(t, &y);
+            // Element 0's direction: exact at the step start, rotated for the later stages.
+            let (s0, c0) = (run.theta0 + cage * t).sin_cos();
+            let (sh, ch) = (
+                s0 * half_rot.0 + c0 * half_rot.1,
+                c0 * half_rot.0 - s0 * half_rot.1,
+            );
+            let (sf, cf) = (
+                s0 * full_rot.0 + c0 * full_rot.1,
+                c0 * full_rot.0 - s0 * full_rot.1,
+            );
+            let k1 = run.rhs(t, &y, c0, s0);
             if let Some(tr) = trace.as_mut() {
                 let p0 = run.element_probe(0, t, &y);
                 tr.t_s.push(t);
@@ -383,9 +396,9 @@ impl Model {
             if n == steps {
                 break;
             }
-            let k2 = run.rhs(t + 0.5 * dt, &axpy(&y, 0.5 * dt, &k1));
-            let k3 = run.rhs(t + 0.5 * dt, &axpy(&y, 0.5 * dt, &k2));
-            let k4 = run.rhs(t + dt, &axpy(&y, dt, &k3));
+            let k2 = run.rhs(t + 0.5 * dt, &axpy(&y, 0.5 * dt, &k1), ch, sh);
+            let k3 = run.rhs(t + 0.5 * dt, &axpy(&y, 0.5 * dt, &k2), ch, sh);
+            let k4 = run.rhs(t + dt, &axpy(&y, dt, &k3), cf, sf);
             for i in 0..8 {
                 y[i] += dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
             }
@@ -454,7 +467,8 @@ impl Run<'_> {
     fn element_probe(&self, i: usize, t: f64, y: &State) -> Probe {
         let theta = self.theta0 + self.cage_rad_s * t + self.model.pitch.offset_rad(i);
         let delta = wrap_angle(self.delta0(t) + self.model.pitch.offset_rad(i));
-        let approach = (y[0] - y[2]) * theta.cos() + (y[1] - y[3]) * theta.sin();
+        let (sin, cos) = theta.sin_cos();
+        let approach = (y[0] - y[2]) * cos + (y[1] - y[3]) * sin;
         let h = self.fault.map_or(0.0, |f| f.displacement_m(delta));
         Probe {
             element: Some(i),
@@ -476,12 +490,10 @@ impl Run<'_> {
 
     /// `dy/dt` at time t.
     #[inline]
-    fn rhs(&self, t: f64, y: &State) -> State {
+    fn rhs(&self, t: f64, y: &State, c0: f64, s0: f64) -> State {
         let m = self.model;
         let b = &m.bearing;
         let c = &m.contact;
-        let theta = self.theta0 + self.cage_rad_s * t;
-        let (s0, c0) = theta.sin_cos();
         let ex = y[0] - y[2];
         let ey = y[1] - y[3];
         let mut fx = 0.0;
