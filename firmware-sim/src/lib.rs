@@ -4,8 +4,12 @@
 //! as firmware would. This library part holds the recording readers ([`recording`]) and the
 //! parser for the shared recordings' manifest ([`manifest`]).
 
+pub mod batch;
 pub mod manifest;
+pub mod plots;
 pub mod recording;
+pub mod report;
+pub mod run;
 
 pub use recording::{
     open, read_all, Format, OpenOptions, Recording, RecordingError, RecordingReader,

@@ -1,8 +1,189 @@
 //! firmware-sim: replays test-rig recordings through estimator-core block by block.
-//!
-//! Not built yet: the harness lands with the estimator.
 
-fn main() -> std::process::ExitCode {
-    eprintln!("firmware-sim: not built yet (the harness lands with the estimator)");
-    std::process::ExitCode::from(2)
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use anyhow::{Context, Result};
+use clap::{Parser, Subcommand, ValueEnum};
+use estimator_core::estimator::FaultSelect;
+use firmware_sim::run::{RunOptions, DEFAULT_BLOCK};
+
+#[derive(Parser, Debug)]
+#[command(
+    name = "firmware-sim",
+    version,
+    about = "Replay recordings through the spall-size estimator, block by block, as firmware would"
+)]
+struct Cli {
+    #[command(subcommand)]
+    cmd: Cmd,
+}
+
+#[derive(Subcommand, Debug)]
+enum Cmd {
+    /// Run one recording through the estimator and report the estimate
+    Run(RunArgs),
+    /// Run every recording of a manifest (CSV) and summarise
+    Batch(BatchArgs),
+}
+
+#[derive(ValueEnum, Clone, Copy, Debug)]
+enum FaultArg {
+    /// Decide from the envelope spectrum
+    Auto,
+    /// Outer ring
+    Outer,
+    /// Inner ring
+    Inner,
+}
+
+impl From<FaultArg> for FaultSelect {
+    fn from(f: FaultArg) -> Self {
+        match f {
+            FaultArg::Auto => FaultSelect::Auto,
+            FaultArg::Outer => FaultSelect::Outer,
+            FaultArg::Inner => FaultSelect::Inner,
+        }
+    }
+}
+
+#[derive(clap::Args, Debug)]
+struct RunArgs {
+    /// Calibration table (.tbl)
+    #[arg(long)]
+    table: PathBuf,
+    /// Recording (.wav, .csv, .npy, .mat)
+    #[arg(long)]
+    recording: PathBuf,
+    /// Signal: WAV channel, CSV column, NPY column, MAT variable (struct.field)
+    #[arg(long)]
+    signal: Option<String>,
+    /// Sampling rate, Hz (required where the file does not state it; overrides the file)
+    #[arg(long)]
+    fs_hz: Option<f64>,
+    /// Shaft speed, Hz (else from the file)
+    #[arg(long, conflicts_with = "speed_rpm")]
+    speed_hz: Option<f64>,
+    /// Shaft speed, rpm (else from the file)
+    #[arg(long)]
+    speed_rpm: Option<f64>,
+    /// Radial load, N (else from the file, else unknown)
+    #[arg(long)]
+    load_n: Option<f64>,
+    /// Fault kind
+    #[arg(long, value_enum, default_value_t = FaultArg::Auto)]
+    fault: FaultArg,
+    /// Samples per process() call (a DMA half-buffer)
+    #[arg(long, default_value_t = DEFAULT_BLOCK, value_parser = parse_block)]
+    block: usize,
+    /// |sample| at or above this counts as clipped
+    #[arg(long)]
+    clip_level: Option<f32>,
+    /// Print one JSON object instead of text
+    #[arg(long)]
+    json: bool,
+    /// Write PNG plots (envelope spectrum, averaged pulse, size over time) into DIR
+    #[arg(long, value_name = "DIR")]
+    plot: Option<PathBuf>,
+}
+
+#[derive(clap::Args, Debug)]
+struct BatchArgs {
+    /// The manifest (manifest.csv)
+    manifest: PathBuf,
+    /// Folder with the calibration tables
+    #[arg(long, default_value = "tables")]
+    tables: PathBuf,
+    /// Write the results to FILE (.csv or .json)
+    #[arg(long, value_name = "FILE")]
+    out: Option<PathBuf>,
+    /// Samples per process() call
+    #[arg(long, default_value_t = DEFAULT_BLOCK, value_parser = parse_block)]
+    block: usize,
+}
+
+fn parse_block(s: &str) -> Result<usize, String> {
+    match s.parse::<usize>() {
+        Ok(0) => Err("must be at least 1 sample".into()),
+        Ok(n) => Ok(n),
+        Err(e) => Err(format!("not a sample count: {e}")),
+    }
+}
+
+fn main() -> ExitCode {
+    match run() {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("firmware-sim: error: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn positive(name: &str, v: Option<f64>) -> Result<Option<f64>> {
+    match v {
+        Some(x) if !(x.is_finite() && x > 0.0) => {
+            anyhow::bail!("--{name} must be finite and positive, got {x}")
+        }
+        v => Ok(v),
+    }
+}
+
+fn run() -> Result<()> {
+    let cli = Cli::parse();
+    match cli.cmd {
+        Cmd::Run(a) => cmd_run(a),
+        Cmd::Batch(a) => cmd_batch(a),
+    }
+}
+
+fn cmd_run(a: RunArgs) -> Result<()> {
+    let speed_hz =
+        positive("speed-hz", a.speed_hz)?.or(positive("speed-rpm", a.speed_rpm)?.map(|r| r / 60.0));
+    let fs_hz = positive("fs-hz", a.fs_hz)?;
+    if let Some(q) = a.load_n {
+        anyhow::ensure!(
+            q.is_finite() && q >= 0.0,
+            "--load-n must be finite and >= 0, got {q}"
+        );
+    }
+    let opts = RunOptions {
+        signal: a.signal,
+        fs_hz,
+        speed_hz,
+        load_n: a.load_n,
+        fault: a.fault.into(),
+        block: a.block,
+        clip_level: a.clip_level,
+        keep_trace: a.plot.is_some(),
+        progress: true,
+        ..RunOptions::new(a.table, a.recording)
+    };
+    let mut out = firmware_sim::run::run(&opts).context("run failed")?;
+    if let Some(dir) = &a.plot {
+        let files = firmware_sim::plots::write_all(dir, &out)
+            .with_context(|| format!("writing plots to {}", dir.display()))?;
+        out.report.plots = files.iter().map(|p| p.display().to_string()).collect();
+    }
+    if a.json {
+        println!("{}", out.report.to_json());
+    } else {
+        print!("{}", out.report);
+    }
+    Ok(())
+}
+
+fn cmd_batch(a: BatchArgs) -> Result<()> {
+    let results = firmware_sim::batch::run_manifest(&a.manifest, &a.tables, a.block, |line| {
+        println!("{line}")
+    })
+    .context("batch failed")?;
+    println!("{}", results.summary());
+    if let Some(out) = &a.out {
+        results
+            .write(out)
+            .with_context(|| format!("writing {}", out.display()))?;
+        println!("results written to {}", out.display());
+    }
+    Ok(())
 }

@@ -1,0 +1,440 @@
+//! Replay one recording through the streaming estimator, block by block, as firmware would.
+//!
+//! [`run`] opens the recording, reads the calibration table, builds an
+//! [`Estimator`] and feeds it `f32` blocks of [`RunOptions::block`] samples straight from the
+//! reader (no look-ahead, no whole-file buffering unless plots are asked for). The outcome is a
+//! [`RunReport`](crate::report::RunReport).
+//!
+//! Where the radial load is unknown, the estimator runs at the table's rig load and the report
+//! also gives the size inverted at both ends of the table's load axis from the same interval.
+//! Where the measured interval spans too few samples (or is shorter than the envelope's time
+//! resolution) the status is [`RunStatus::IntervalUnresolved`] and no size is given.
+
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+
+use estimator_core::estimator::{
+    Config, ConfigError, Estimate, Estimator, FaultSelect, InputProblem, Status,
+};
+use estimator_core::table::{FaultKind, Table, TableError};
+
+use crate::recording::{open, OpenOptions, RecordingError};
+use crate::report::{RunReport, TableInfo};
+
+/// An interval shorter than this many sample periods is not resolved by the data.
+pub const MIN_RESOLVED_SAMPLES: f64 = 5.0;
+
+/// The estimator type the harness runs (default capacities), as firmware would instantiate it.
+pub type FirmwareEstimator<'a> = Estimator<'a>;
+
+/// Default samples per `process` call: a typical DMA half-buffer.
+pub const DEFAULT_BLOCK: usize = 512;
+
+/// What to run.
+#[derive(Debug, Clone)]
+pub struct RunOptions {
+    /// Calibration table file (`.tbl`).
+    pub table: PathBuf,
+    /// Recording file.
+    pub recording: PathBuf,
+    /// Signal to read (channel, column, variable); `None`: the reader's default.
+    pub signal: Option<String>,
+    /// Sampling rate, Hz; required where the file does not state it.
+    pub fs_hz: Option<f64>,
+    /// Shaft speed, Hz; `None`: from the file.
+    pub speed_hz: Option<f64>,
+    /// Radial load, N; `None`: from the file, else unknown.
+    pub load_n: Option<f64>,
+    /// Fault kind selection.
+    pub fault: FaultSelect,
+    /// Samples per `process` call (≥ 1).
+    pub block: usize,
+    /// |sample| at or above this counts as clipped.
+    pub clip_level: Option<f32>,
+    /// Keep the samples and the estimate after every block (for plots).
+    pub keep_trace: bool,
+    /// Show a progress bar (only drawn if stderr is a terminal).
+    pub progress: bool,
+}
+
+impl RunOptions {
+    /// Options with defaults for everything but the two files.
+    pub fn new(table: impl Into<PathBuf>, recording: impl Into<PathBuf>) -> Self {
+        Self {
+            table: table.into(),
+            recording: recording.into(),
+            signal: None,
+            fs_hz: None,
+            speed_hz: None,
+            load_n: None,
+            fault: FaultSelect::Auto,
+            block: DEFAULT_BLOCK,
+            clip_level: None,
+            keep_trace: false,
+            progress: false,
+        }
+    }
+}
+
+/// Errors from [`run`].
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum RunError {
+    /// The table file could not be read.
+    #[error("cannot read table {}", path.display())]
+    TableIo {
+        /// The file.
+        path: PathBuf,
+        /// The I/O error.
+        #[source]
+        source: std::io::Error,
+    },
+    /// The table file is not a valid table.
+    #[error("invalid table {}", path.display())]
+    Table {
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        #[source]
+        source: TableError,
+    },
+    /// The recording could not be opened or read.
+    #[error("recording {}", path.display())]
+    Recording {
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        #[source]
+        source: RecordingError,
+    },
+    /// Neither the options nor the file give the sampling rate.
+    #[error("{}: the sampling rate is unknown (the file does not state it): pass --fs-hz", path.display())]
+    MissingSampleRate {
+        /// The recording.
+        path: PathBuf,
+    },
+    /// Neither the options nor the file give the shaft speed.
+    #[error("{}: the shaft speed is unknown (the file does not state it): pass --speed-hz or --speed-rpm", path.display())]
+    UnknownSpeed {
+        /// The recording.
+        path: PathBuf,
+    },
+    /// A block size of 0.
+    #[error("block size must be at least 1 sample")]
+    BadBlock,
+    /// The estimator refused the settings.
+    #[error("estimator settings (fs {fs_hz} Hz, shaft {shaft_hz} Hz, load {load_n} N): {reason}")]
+    Config {
+        /// Sampling rate, Hz.
+        fs_hz: f64,
+        /// Shaft speed, Hz.
+        shaft_hz: f64,
+        /// Load, N.
+        load_n: f64,
+        /// The estimator's reason.
+        reason: ConfigError,
+    },
+}
+
+/// Final state of a run: the estimator's [`Status`] plus the harness's resolution check.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum RunStatus {
+    /// The estimator's own status.
+    Estimator(Status),
+    /// The interval spans fewer samples than the data resolves: no size is given.
+    IntervalUnresolved,
+}
+
+impl RunStatus {
+    /// Stable snake_case name.
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            RunStatus::Estimator(s) => status_str(*s),
+            RunStatus::IntervalUnresolved => "interval_unresolved",
+        }
+    }
+}
+
+/// Stable snake_case name of an estimator status.
+pub fn status_str(s: Status) -> &'static str {
+    match s {
+        Status::Measuring => "measuring",
+        Status::Ok => "ok",
+        Status::NoFaultFound => "no_fault_found",
+        Status::BelowDetectionLimit => "below_detection_limit",
+        Status::OutsideTable => "outside_table",
+        Status::InputProblem(_) => "input_problem",
+    }
+}
+
+/// Stable snake_case name of an input problem.
+pub fn input_problem_str(p: InputProblem) -> &'static str {
+    match p {
+        InputProblem::NonFinite => "non_finite",
+        InputProblem::Clipping => "clipping",
+    }
+}
+
+/// Where the load came from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum LoadSource {
+    /// Given on the command line / by the caller.
+    Given,
+    /// Stated in the recording file.
+    File,
+    /// Unknown: the table's rig load (or, without one, the middle of its load axis) is used.
+    Unknown,
+}
+
+impl LoadSource {
+    /// Text for reports.
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            LoadSource::Given => "given",
+            LoadSource::File => "file",
+            LoadSource::Unknown => "unknown: rig load from table",
+        }
+    }
+}
+
+/// Samples and per-block estimates kept for plots ([`RunOptions::keep_trace`]).
+#[derive(Debug, Clone, Default)]
+pub struct Trace {
+    /// Every sample fed to the estimator.
+    pub samples: Vec<f32>,
+    /// `(time at the end of the block s, estimate)` after every block.
+    pub estimates: Vec<(f64, Estimate)>,
+}
+
+/// A finished run: the report plus what plots need.
+#[derive(Debug, Clone)]
+pub struct RunOutcome {
+    /// The report.
+    pub report: RunReport,
+    /// The final estimate.
+    pub estimate: Estimate,
+    /// The trace, if kept.
+    pub trace: Option<Trace>,
+    /// The table bytes (for host-side lookups by plots).
+    pub table_bytes: Vec<u8>,
+}
+
+/// Read and validate a table file.
+pub fn read_table(path: &Path) -> Result<Vec<u8>, RunError> {
+    let bytes = std::fs::read(path).map_err(|source| RunError::TableIo {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    Table::from_bytes(&bytes).map_err(|source| RunError::Table {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    Ok(bytes)
+}
+
+/// Replay a recording through the estimator.
+pub fn run(opts: &RunOptions) -> Result<RunOutcome, RunError> {
+    if opts.block == 0 {
+        return Err(RunError::BadBlock);
+    }
+    let table_bytes = read_table(&opts.table)?;
+    let table = Table::from_bytes(&table_bytes).map_err(|source| RunError::Table {
+        path: opts.table.clone(),
+        source,
+    })?;
+    let rec_path = opts.recording.clone();
+    let mut reader = open(
+        &rec_path,
+        &OpenOptions {
+            signal: opts.signal.clone(),
+            fs_hz: opts.fs_hz,
+        },
+    )
+    .map_err(|source| match source {
+        RecordingError::MissingSampleRate => RunError::MissingSampleRate {
+            path: rec_path.clone(),
+        },
+        source => RunError::Recording {
+            path: rec_path.clone(),
+            source,
+        },
+    })?;
+    let meta = reader.recording().clone();
+    let fs_hz = reader.fs_hz();
+    let (shaft_hz, speed_source) = match (opts.speed_hz, meta.shaft_hz) {
+        (Some(s), _) => (s, "given"),
+        (None, Some(s)) => (s, "file"),
+        (None, None) => return Err(RunError::UnknownSpeed { path: rec_path }),
+    };
+    let loads: Vec<f64> = table.load_axis_n().iter().collect();
+    let (load_n, load_source) = match (opts.load_n, meta.radial_load_n) {
+        (Some(q), _) => (q, LoadSource::Given),
+        (None, Some(q)) => (q, LoadSource::File),
+        (None, None) => {
+            let mid = loads.get(loads.len() / 2).copied().unwrap_or(0.0);
+            (table.rig_load_n().unwrap_or(mid), LoadSource::Unknown)
+        }
+    };
+    let mut cfg = Config::new(fs_hz as f32, shaft_hz as f32, load_n as f32);
+    cfg.fault = opts.fault;
+    cfg.clip_level = opts.clip_level;
+    let mut est: FirmwareEstimator<'_> =
+        Estimator::new(cfg, table).map_err(|reason| RunError::Config {
+            fs_hz,
+            shaft_hz,
+            load_n,
+            reason,
+        })?;
+
+    let bar = progress_bar(opts.progress, reader.len_hint());
+    let mut trace = opts.keep_trace.then(Trace::default);
+    let mut buf = vec![0.0_f32; opts.block];
+    loop {
+        let n = reader
+            .read_block(&mut buf)
+            .map_err(|source| RunError::Recording {
+                path: rec_path.clone(),
+                source,
+            })?;
+        if n == 0 {
+            break;
+        }
+        let block = buf.get(..n).unwrap_or_default();
+        est.process(block);
+        if let Some(t) = trace.as_mut() {
+            t.samples.extend_from_slice(block);
+            let time = t.samples.len() as f64 / fs_hz;
+            t.estimates.push((time, est.estimate()));
+        }
+        if let Some(b) = &bar {
+            b.inc(n as u64);
+        }
+    }
+    if let Some(b) = bar {
+        b.finish_and_clear();
+    }
+    let e = est.estimate();
+
+    // Harness-level resolution check on the measured interval.
+    let band_width = e.band_hz.map(|(lo, hi)| f64::from(hi - lo));
+    let resolution_s = (MIN_RESOLVED_SAMPLES / fs_hz).max(band_width.map_or(0.0, |b| 1.0 / b));
+    let sized = matches!(
+        e.status,
+        Status::Ok | Status::BelowDetectionLimit | Status::OutsideTable
+    );
+    let unresolved = sized && e.interval_s.is_some_and(|t| f64::from(t) < resolution_s);
+    let status = if unresolved {
+        RunStatus::IntervalUnresolved
+    } else {
+        RunStatus::Estimator(e.status)
+    };
+
+    // Unknown load: invert the same interval at both ends of the load axis.
+    let load_range = match (load_source, e.kind, e.interval_s) {
+        (LoadSource::Unknown, Some(kind), Some(t)) if !unresolved => {
+            let at = |q: f64| {
+                table
+                    .size_m(kind, q, shaft_hz, f64::from(t))
+                    .ok()
+                    .map(|s| s.size_m * 1e3)
+            };
+            match (loads.first(), loads.last()) {
+                (Some(&lo), Some(&hi)) => Some(((lo, hi), (at(lo), at(hi)))),
+                _ => None,
+            }
+        }
+        _ => None,
+    };
+    let detection_limit_mm = e
+        .kind
+        .and_then(|k| table.detection_limit_m(k, load_n, shaft_hz).ok())
+        .filter(|l| l.is_finite())
+        .map(|l| l * 1e3);
+    let freqs = table.geometry().frequencies(shaft_hz);
+    let keep_size = !unresolved;
+    let mm = |x: Option<f32>| x.filter(|_| keep_size).map(|v| f64::from(v) * 1e3);
+    let report = RunReport {
+        recording: rec_path.display().to_string(),
+        signal: meta.signal_name.clone(),
+        table: TableInfo {
+            file: opts.table.display().to_string(),
+            name: table.bearing_name().to_string(),
+            format_version: table.format_version(),
+            model_version: table.model_version(),
+            crc32: format!("{:08x}", table.crc32()),
+        },
+        fs_hz,
+        shaft_hz,
+        speed_source: speed_source.to_string(),
+        load_n,
+        load_source: load_source.as_str().to_string(),
+        load_known: load_source != LoadSource::Unknown,
+        fault_select: match opts.fault {
+            FaultSelect::Auto => "auto",
+            FaultSelect::Outer => "outer",
+            FaultSelect::Inner => "inner",
+        }
+        .to_string(),
+        fault_kind: fault_kind_str(&e).to_string(),
+        status: status.as_str().to_string(),
+        estimator_status: status_str(e.status).to_string(),
+        input_problem: match e.status {
+            Status::InputProblem(p) => Some(input_problem_str(p).to_string()),
+            _ => None,
+        },
+        interval_s: e.interval_s.map(f64::from),
+        interval_spread_s: e.interval_spread_s.map(f64::from),
+        interval_samples: e.interval_s.map(|t| f64::from(t) * fs_hz),
+        resolution_s,
+        size_mm: mm(e.size_m),
+        size_low_mm: mm(e.size_low_m),
+        size_high_mm: mm(e.size_high_m),
+        load_range_n: load_range.map(|(r, _)| [r.0, r.1]),
+        size_at_load_range_mm: load_range.map(|(_, s)| [s.0, s.1]),
+        detection_limit_mm,
+        pulses_used: e.pulses_used,
+        pulses: e.counters.pulses,
+        unpaired_pulses: e.counters.unpaired_pulses,
+        bpfo_hz: freqs.bpfo_hz,
+        bpfi_hz: freqs.bpfi_hz,
+        snr_bpfo_db: e.evidence.outer_snr_db.map(f64::from),
+        snr_bpfi_db: e.evidence.inner_snr_db.map(f64::from),
+        spectrum_blocks: e.evidence.blocks,
+        band_hz: e.band_hz.map(|(a, b)| [f64::from(a), f64::from(b)]),
+        estimator_ram_bytes: std::mem::size_of::<FirmwareEstimator<'static>>(),
+        block: opts.block,
+        samples: e.counters.samples,
+        nonfinite_samples: e.counters.nonfinite_samples,
+        clipped_samples: e.counters.clipped_samples,
+        plots: Vec::new(),
+    };
+    Ok(RunOutcome {
+        report,
+        estimate: e,
+        trace,
+        table_bytes,
+    })
+}
+
+/// `"outer"`, `"inner"`, `"none"` (no fault found) or `"undecided"`.
+pub fn fault_kind_str(e: &Estimate) -> &'static str {
+    match (e.kind, e.status) {
+        (Some(FaultKind::Outer), _) => "outer",
+        (Some(FaultKind::Inner), _) => "inner",
+        (None, Status::NoFaultFound) => "none",
+        (None, _) => "undecided",
+    }
+}
+
+fn progress_bar(wanted: bool, len: Option<u64>) -> Option<indicatif::ProgressBar> {
+    if !wanted || !std::io::stderr().is_terminal() {
+        return None;
+    }
+    let bar = indicatif::ProgressBar::new(len.unwrap_or(0));
+    if let Ok(style) =
+        indicatif::ProgressStyle::with_template("{spinner} [{bar:40}] {pos}/{len} samples ({eta})")
+    {
+        bar.set_style(style.progress_chars("=> "));
+    }
+    Some(bar)
+}
