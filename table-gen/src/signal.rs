@@ -5,14 +5,14 @@ use rand::SeedableRng;
 use rand_distr::{Distribution, Normal};
 use rustfft::{num_complex::Complex, FftPlanner};
 
-/// Resample a uniformly stepped signal (`step_s`) at `fs_hz` by linear interpolation,
-/// covering the same time span.
+/// Resample a uniformly stepped signal (`step_s`) at `fs_hz` by linear interpolation: a
+/// record spanning `D` seconds gives `round(D · fs)` samples at `k / fs`.
 pub fn resample(x: &[f64], step_s: f64, fs_hz: f64) -> Vec<f64> {
     if x.is_empty() {
         return Vec::new();
     }
     let span = (x.len() - 1) as f64 * step_s;
-    let n = (span * fs_hz).floor() as usize + 1;
+    let n = ((span * fs_hz).round() as usize).max(1);
     (0..n)
         .map(|k| {
             let pos = k as f64 / fs_hz / step_s;
@@ -105,7 +105,7 @@ mod tests {
     fn resample_keeps_a_line() {
         let x: Vec<f64> = (0..101).map(|i| i as f64 * 1e-5).collect();
         let y = resample(&x, 1e-5, 20_000.0);
-        assert_eq!(y.len(), 21);
+        assert_eq!(y.len(), 20);
         for (k, v) in y.iter().enumerate() {
             assert!((v - k as f64 / 20_000.0).abs() < 1e-12);
         }

@@ -1,0 +1,234 @@
+//! The `table-gen` command line: JSON output, bad arguments, and reproducible table builds.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn bin() -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_table-gen"));
+    c.current_dir(Path::new(env!("CARGO_MANIFEST_DIR")).join(".."));
+    c
+}
+
+fn run(args: &[&str]) -> Output {
+    bin().args(args).output().unwrap()
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("table-gen-cli-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+#[test]
+fn simulate_json_has_the_documented_fields() {
+    let out = run(&[
+        "simulate",
+        "--fault",
+        "outer",
+        "--size-mm",
+        "0.48",
+        "--load-n",
+        "1000",
+        "--json",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    for k in [
+        "bpfo_hz",
+        "bpfi_hz",
+        "ftf_hz",
+        "bsf_hz",
+        "surface_speed_m_s",
+        "interval_s",
+        "static_compression_m",
+    ] {
+        assert!(v[k].is_number(), "{k} missing in {v}");
+    }
+    for e in ["enter", "lose", "regain", "leave"] {
+        assert!(v["events_s"][e].is_number(), "event {e}");
+    }
+    let t = v["interval_s"].as_f64().unwrap();
+    assert!((t - 0.73e-3).abs() < 0.03e-3, "{t}");
+    assert!(
+        v.get("dominant_frequency_hz").is_none(),
+        "a 9 ms window has no spectrum"
+    );
+}
+
+#[test]
+fn simulate_json_null_events_when_the_roller_never_unloads() {
+    let out = run(&["simulate", "--size-mm", "0.2", "--load-n", "2000", "--json"]);
+    assert!(out.status.success());
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert!(v["interval_s"].is_null());
+    assert!(v["events_s"]["lose"].is_null() && v["events_s"]["regain"].is_null());
+    assert!(v["events_s"]["enter"].is_number());
+}
+
+#[test]
+fn simulate_full_record_reports_the_dominant_frequency_and_writes_signals() {
+    let d = tmp("rec");
+    for ext in ["wav", "csv", "npy"] {
+        let f = d.join(format!("seat.{ext}"));
+        let out = run(&[
+            "simulate",
+            "--duration-s",
+            "0.2",
+            "--json",
+            "--noise-snr-db",
+            "10",
+            "--out",
+            f.to_str().unwrap(),
+        ]);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        let f_hz = v["dominant_frequency_hz"].as_f64().unwrap();
+        assert!((2700.0..2900.0).contains(&f_hz), "{f_hz}");
+        assert!(std::fs::metadata(&f).unwrap().len() > 1000);
+    }
+    let r = hound::WavReader::open(d.join("seat.wav")).unwrap();
+    assert_eq!(r.spec().sample_rate, 20_000);
+    assert_eq!(r.len(), 4000);
+}
+
+#[test]
+fn bad_arguments_fail_cleanly() {
+    for args in [
+        vec!["simulate", "--size-mm", "-1"],
+        vec!["simulate", "--size-mm", "20"],
+        vec!["simulate", "--load-n", "nan"],
+        vec!["simulate", "--load-n", "0"],
+        vec!["simulate", "--speed-hz", "-4"],
+        vec!["simulate", "--fault", "cage"],
+        vec!["simulate", "--bearing", "tables/none.toml"],
+        vec!["simulate", "--dt-s", "1"],
+        vec!["simulate", "--fs-hz", "0"],
+        vec!["simulate", "--out", "/tmp/x.xyz"],
+        vec![
+            "simulate",
+            "--excitation",
+            "half-sine",
+            "--half-sine-amplitude-um",
+            "-3",
+        ],
+        vec!["build", "tables/none.toml"],
+        vec!["inspect", "tables/none.tbl"],
+    ] {
+        let out = run(&args);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success(), "{args:?} succeeded");
+        assert!(!err.contains("panicked"), "{args:?} panicked: {err}");
+        assert!(!err.trim().is_empty(), "{args:?} said nothing");
+    }
+}
+
+#[test]
+fn inspect_rejects_a_corrupt_table_with_the_readers_error() {
+    let d = tmp("corrupt");
+    let mut bytes =
+        std::fs::read(Path::new(env!("CARGO_MANIFEST_DIR")).join("../tables/MFPT.tbl")).unwrap();
+    let mid = bytes.len() / 2;
+    bytes[mid] ^= 0x10;
+    let f = d.join("bad.tbl");
+    std::fs::write(&f, &bytes).unwrap();
+    let out = run(&["inspect", f.to_str().unwrap()]);
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.to_lowercase().contains("crc"), "{err}");
+    let ok = run(&["inspect", "tables/MFPT.tbl", "--json"]);
+    assert!(ok.status.success());
+    let v: serde_json::Value = serde_json::from_slice(&ok.stdout).unwrap();
+    assert_eq!(v["bearing"], "MFPT");
+}
+
+#[test]
+fn builds_are_identical_across_threads_and_shards() {
+    let d = tmp("build");
+    let b = "tables/MFPT.toml";
+    let one = d.join("one");
+    let two = d.join("two");
+    let sh = d.join("sh");
+    for (dir, threads) in [(&one, "1"), (&two, "2")] {
+        let out = run(&[
+            "build",
+            b,
+            "--quiet",
+            "--threads",
+            threads,
+            "--out-dir",
+            dir.to_str().unwrap(),
+        ]);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
+    for k in ["1/3", "2/3", "3/3"] {
+        let out = run(&[
+            "build",
+            b,
+            "--quiet",
+            "--shard",
+            k,
+            "--out-dir",
+            sh.to_str().unwrap(),
+        ]);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
+    let merged = sh.join("MFPT.tbl");
+    let mut args = vec!["merge", "--bearing", b, "--out", merged.to_str().unwrap()];
+    let shards: Vec<String> = (1..=3)
+        .rev()
+        .map(|k| {
+            sh.join(format!("MFPT.shard-{k}-of-3"))
+                .display()
+                .to_string()
+        })
+        .collect();
+    args.extend(shards.iter().map(String::as_str));
+    let out = run(&args);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let a = std::fs::read(one.join("MFPT.tbl")).unwrap();
+    assert_eq!(
+        a,
+        std::fs::read(two.join("MFPT.tbl")).unwrap(),
+        "thread count changed the bytes"
+    );
+    assert_eq!(
+        a,
+        std::fs::read(&merged).unwrap(),
+        "merged shards differ from a full build"
+    );
+    let committed =
+        std::fs::read(Path::new(env!("CARGO_MANIFEST_DIR")).join("../tables/MFPT.tbl")).unwrap();
+    assert_eq!(a, committed, "the committed MFPT table is stale");
+    // A missing shard is an error, not a short table.
+    let out = run(&[
+        "merge",
+        "--bearing",
+        b,
+        "--out",
+        merged.to_str().unwrap(),
+        &shards[0],
+        &shards[1],
+    ]);
+    assert!(!out.status.success());
+}
