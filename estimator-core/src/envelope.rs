@@ -1,8 +1,8 @@
 //! Envelope detection for firmware.
 //!
 //! [`HilbertEnvelope`] is the estimator's detector: a windowed FIR Hilbert transformer of
-//! odd length `N` (antisymmetric, every other tap zero, so only `(N+1)/4` multiplies per
-//! sample) gives the quadrature signal, the in-phase branch is the input delayed by the
+//! odd length `N` (antisymmetric, every other tap zero; computed polyphase as one contiguous
+//! `2·(N+1)/4`-tap dot product per sample, see the type) gives the quadrature signal, the in-phase branch is the input delayed by the
 //! same `(N−1)/2` samples, and the envelope is `√(I² + Q²)`.
 //!
 //! Why this one (for impulses ringing in a 1.5–5 kHz band at 20–48 kHz): the analytic
@@ -46,15 +46,34 @@ impl From<DesignError> for EnvelopeError {
 }
 
 /// Analytic-signal envelope with an `N`-tap FIR Hilbert transformer (`N` odd, ≥ 7).
+///
+/// Implementation (polyphase): with `m = (N−1)/2`, the quadrature output at sample `n` uses
+/// only the inputs `x[n−m∓k]` for odd `k`, i.e. the offsets of one parity, and the in-phase
+/// output `x[n−m]` is of the other parity. The input is therefore split into two delay lines
+/// (even and odd sample index), each of `L = 2·(N+1)/4` samples, and the quadrature branch is
+/// one contiguous `L`-tap dot product (antisymmetric taps `±c_k`, no zeros, no gathers),
+/// summed in 8 interleaved partial sums so that it vectorises (SSE/NEON) and pipelines
+/// (Cortex-M FPU) without fast-math. The filter is the same as the textbook form; only the
+/// `f32` rounding order differs.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct HilbertEnvelope<const N: usize> {
+    /// Quadrature taps for the window of the quadrature line, oldest sample first; the first
+    /// `L` entries are used.
+    taps: [f32; N],
     /// `coeffs[i]` is the tap at offset `k = 2i + 1` from the centre; only `(N+1)/4` used.
     coeffs: [f32; N],
-    /// Delay line written twice (`[0][pos]` and `[1][pos]`), so that the last `N` inputs
-    /// are always one contiguous slice of the flattened array: no wrap-around per tap.
-    buf: [[f32; N]; 2],
-    pos: usize,
+    /// Two delay lines (by parity of the sample index), each a ring of `L` samples written
+    /// twice (`[p]` and `[p + L]` of its flattened `[[f32; N]; 2]`), so that the last `L`
+    /// samples of a line are always one contiguous slice: no wrap-around per tap.
+    lines: [[[f32; N]; 2]; 2],
+    /// Write position of each line's ring, `< L`.
+    pos: [usize; 2],
+    /// The line that receives the next sample.
+    phase: usize,
 }
+
+/// Partial sums of the quadrature dot product (one SSE pair / NEON pair / FPU pipeline).
+const LANES: usize = 8;
 
 impl<const N: usize> HilbertEnvelope<N> {
     /// Design the Hamming-windowed Hilbert transformer.
@@ -62,23 +81,45 @@ impl<const N: usize> HilbertEnvelope<N> {
         if N < 7 || N % 2 == 0 {
             return Err(EnvelopeError::BadLength);
         }
-        let m = (N - 1) / 2;
+        let m = Self::delay_samples();
         let mut coeffs = [0.0f32; N];
         for (i, c) in coeffs.iter_mut().enumerate().take(Self::taps()) {
             let k = (2 * i + 1) as f64;
             let w = 0.54 + 0.46 * libm::cos(PI * k / (m as f64 + 1.0));
             *c = (2.0 / (PI * k) * w) as f32;
         }
+        // Q[n] = Σ_k c_k (x[n−m−k] − x[n−m+k]). The quadrature line's window holds, oldest
+        // first, `w[L−1−i] = x[n − q0 − 2i]` with `q0 = (m+1) mod 2`.
+        let (l, q0) = (Self::line_len(), (m + 1) % 2);
+        let mut taps = [0.0f32; N];
+        for (i, &c) in coeffs.iter().enumerate().take(Self::taps()) {
+            let k = 2 * i + 1;
+            let older = l - 1 - (m + k - q0) / 2;
+            let newer = l - 1 - (m - k - q0) / 2;
+            if let Some(t) = taps.get_mut(older) {
+                *t += c;
+            }
+            if let Some(t) = taps.get_mut(newer) {
+                *t -= c;
+            }
+        }
         Ok(Self {
+            taps,
             coeffs,
-            buf: [[0.0; N]; 2],
-            pos: 0,
+            lines: [[[0.0; N]; 2]; 2],
+            pos: [0; 2],
+            phase: 0,
         })
     }
 
     /// Number of distinct non-zero taps (odd offsets `1, 3, … ≤ (N−1)/2`).
     const fn taps() -> usize {
         (N + 1) / 4
+    }
+
+    /// Samples per parity line (`2·taps`, ≤ `(N+1)/2`).
+    const fn line_len() -> usize {
+        2 * Self::taps()
     }
 
     /// Delay of the envelope relative to the input, samples (`(N−1)/2`).
@@ -88,8 +129,9 @@ impl<const N: usize> HilbertEnvelope<N> {
 
     /// Clear the delay line.
     pub fn reset(&mut self) {
-        self.buf = [[0.0; N]; 2];
-        self.pos = 0;
+        self.lines = [[[0.0; N]; 2]; 2];
+        self.pos = [0; 2];
+        self.phase = 0;
     }
 
     /// Magnitude response of the quadrature branch at `f_hz` for sample rate `fs_hz`
@@ -110,33 +152,48 @@ impl<const N: usize> HilbertEnvelope<N> {
         if !x.is_finite() {
             return 0.0;
         }
-        let pos = self.pos;
-        self.pos = if pos + 1 >= N { 0 } else { pos + 1 };
-        let flat = self.buf.as_flattened_mut();
-        if let Some(v) = flat.get_mut(pos) {
-            *v = x;
-        }
-        if let Some(v) = flat.get_mut(pos + N) {
-            *v = x;
-        }
-        // The last N inputs, oldest first: w[N−1] is `x`, w[m] the centre tap. As a
-        // fixed-size array the constant-trip loop below needs no bounds checks.
-        let Some(w) = flat
-            .get(pos + 1..pos + 1 + N)
-            .and_then(|w| <&[f32; N]>::try_from(w).ok())
-        else {
-            return 0.0;
+        self.process_finite(x)
+    }
+
+    /// [`HilbertEnvelope::process`] for a sample the caller has already checked to be
+    /// finite (a non-finite `x` here resets the detector on its way out instead of being
+    /// skipped; it can never persist).
+    #[inline]
+    pub fn process_finite(&mut self, x: f32) -> f32 {
+        let l = Self::line_len();
+        let cur = self.phase & 1;
+        self.phase = cur ^ 1;
+        let [line0, line1] = &mut self.lines;
+        let [pos0, pos1] = &mut self.pos;
+        let (cur_line, cur_pos, other_line, other_pos) = if cur == 0 {
+            (line0, pos0, &*line1, *pos1)
+        } else {
+            (line1, pos1, &*line0, *pos0)
         };
-        let m = Self::delay_samples();
-        let i = w.get(m).copied().unwrap_or(0.0);
-        let mut q = 0.0f32;
-        for j in 0..Self::taps() {
-            let k = 2 * j + 1;
-            let c = self.coeffs.get(j).copied().unwrap_or(0.0);
-            let a = w.get(m.wrapping_sub(k)).copied().unwrap_or(0.0);
-            let b = w.get(m + k).copied().unwrap_or(0.0);
-            q += c * (a - b);
+        let p = *cur_pos;
+        *cur_pos = if p + 1 >= l { 0 } else { p + 1 };
+        let flat = cur_line.as_flattened_mut();
+        if let Some(v) = flat.get_mut(p) {
+            *v = x;
         }
+        if let Some(v) = flat.get_mut(p + l) {
+            *v = x;
+        }
+        // Windows (oldest first, newest at [L−1]) of the line just written (newest offset 0)
+        // and of the other line (newest offset 1).
+        let new_win = flat.get(p + 1..p + 1 + l).unwrap_or(&[]);
+        let old_win = other_line
+            .as_flattened()
+            .get(other_pos..other_pos + l)
+            .unwrap_or(&[]);
+        let m = Self::delay_samples();
+        let (q_win, i_win) = if m % 2 == 1 {
+            (new_win, old_win)
+        } else {
+            (old_win, new_win)
+        };
+        let i = i_win.get(l - 1 - m / 2).copied().unwrap_or(0.0);
+        let q = dot(q_win, self.taps.get(..l).unwrap_or(&[]));
         let e = libm::sqrtf(i * i + q * q);
         if e.is_finite() {
             e
@@ -145,6 +202,33 @@ impl<const N: usize> HilbertEnvelope<N> {
             0.0
         }
     }
+}
+
+/// `Σ a[i]·b[i]` in [`LANES`] interleaved partial sums (fixed order: deterministic).
+#[inline(always)]
+fn dot(a: &[f32], b: &[f32]) -> f32 {
+    let mut acc = [0.0f32; LANES];
+    let (ca, cb) = (a.chunks_exact(LANES), b.chunks_exact(LANES));
+    let rem: f32 = ca
+        .remainder()
+        .iter()
+        .zip(cb.remainder())
+        .map(|(&u, &v)| u * v)
+        .sum();
+    for (x, y) in ca.zip(cb) {
+        let (Ok(x), Ok(y)) = (<&[f32; LANES]>::try_from(x), <&[f32; LANES]>::try_from(y)) else {
+            continue;
+        };
+        for ((s, &u), &v) in acc.iter_mut().zip(x).zip(y) {
+            *s += u * v;
+        }
+    }
+    let [a0, a1, a2, a3, a4, a5, a6, a7] = acc;
+    // `black_box` is only an optimisation barrier here (the value is unchanged): without it
+    // LLVM's SLP vectoriser sees the whole horizontal reduction and falls back to 2-wide
+    // vectors for the products (2× the instructions on x86_64).
+    let [s0, s1, s2, s3] = core::hint::black_box([a0 + a4, a1 + a5, a2 + a6, a3 + a7]);
+    ((s0 + s2) + (s1 + s3)) + rem
 }
 
 /// Square-law envelope: `√(2 · LP(x²))` with a 2nd-order Butterworth low-pass. Cheap, but
@@ -248,6 +332,41 @@ mod tests {
             }
         }
         assert!(worst_sq < 0.1, "square-law error {worst_sq}");
+    }
+
+    /// The polyphase implementation equals the textbook direct form (every `N`, both
+    /// parities of the centre `m`), up to `f32` rounding order.
+    #[test]
+    fn matches_direct_form() {
+        fn check<const N: usize>() {
+            let mut h = HilbertEnvelope::<N>::new().unwrap();
+            let m = HilbertEnvelope::<N>::delay_samples();
+            let taps = (N + 1) / 4;
+            let c: [f64; 64] = core::array::from_fn(|i| f64::from(h.coeffs[i.min(N - 1)]));
+            let mut x = [0.0f64; 2000];
+            let mut seed = 99u32;
+            for v in x.iter_mut() {
+                seed = seed.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+                *v = f64::from(seed >> 8) / f64::from(1u32 << 24) - 0.5;
+            }
+            let at = |n: usize, d: usize| if n >= d { x[n - d] } else { 0.0 };
+            for (n, &xn) in x.iter().enumerate() {
+                let got = f64::from(h.process(xn as f32));
+                let q: f64 = (0..taps)
+                    .map(|j| c[j] * (at(n, m + 2 * j + 1) - at(n, m - 2 * j - 1)))
+                    .sum();
+                let want = libm::sqrt(at(n, m) * at(n, m) + q * q);
+                assert!((got - want).abs() < 1e-5, "N {N} n {n}: {got} vs {want}");
+            }
+        }
+        check::<7>();
+        check::<9>();
+        check::<11>();
+        check::<13>();
+        check::<31>();
+        check::<33>();
+        check::<61>();
+        check::<63>();
     }
 
     #[test]
