@@ -225,6 +225,20 @@ impl Biquad {
         }
     }
 
+    /// [`Biquad::process`] for an input the caller has already checked to be finite: only
+    /// the output is checked (an overflowed state reaches the output within two samples,
+    /// which then resets the section).
+    #[inline]
+    pub fn process_finite(&mut self, x: f32) -> f32 {
+        let y = self.step(x);
+        if y.is_finite() {
+            y
+        } else {
+            self.reset();
+            0.0
+        }
+    }
+
     /// One unchecked TDF-II step (the caller checks finiteness).
     #[inline(always)]
     fn step(&mut self, x: f32) -> f32 {
@@ -262,6 +276,13 @@ impl<const N: usize> Cascade<N> {
         if !x.is_finite() {
             return 0.0;
         }
+        self.process_finite(x)
+    }
+
+    /// [`Cascade::process`] for an input the caller has already checked to be finite (the
+    /// output is still checked: an overflow resets every section).
+    #[inline]
+    pub fn process_finite(&mut self, x: f32) -> f32 {
         let y = self.stages.iter_mut().fold(x, |v, s| s.step(v));
         if y.is_finite() {
             y

@@ -2,8 +2,9 @@
 //!
 //! [`HilbertEnvelope`] is the estimator's detector: a windowed FIR Hilbert transformer of
 //! odd length `N` (antisymmetric, every other tap zero; computed polyphase as one contiguous
-//! `2·(N+1)/4`-tap dot product per sample, see the type) gives the quadrature signal, the in-phase branch is the input delayed by the
-//! same `(N−1)/2` samples, and the envelope is `√(I² + Q²)`.
+//! `2·(N+1)/4`-tap dot product per sample, see the type) gives the quadrature signal, the
+//! in-phase branch is the input delayed by the same `(N−1)/2` samples, and the envelope is
+//! `√(I² + Q²)`.
 //!
 //! Why this one (for impulses ringing in a 1.5–5 kHz band at 20–48 kHz): the analytic
 //! envelope adds no smoothing of its own beyond the band-pass, its delay is an exact integer
@@ -62,14 +63,13 @@ pub struct HilbertEnvelope<const N: usize> {
     taps: [f32; N],
     /// `coeffs[i]` is the tap at offset `k = 2i + 1` from the centre; only `(N+1)/4` used.
     coeffs: [f32; N],
-    /// Two delay lines (by parity of the sample index), each a ring of `L` samples written
-    /// twice (`[p]` and `[p + L]` of its flattened `[[f32; N]; 2]`), so that the last `L`
-    /// samples of a line are always one contiguous slice: no wrap-around per tap.
+    /// Two delay lines (by parity of the sample index), line `r` at `[r·2N, r·2N + 2L)` of
+    /// the flattened array, each a ring of `L` samples written twice (`[p]` and `[p + L]`), so
+    /// that the last `L` samples of a line are always one contiguous slice: no wrap-around
+    /// per tap.
     lines: [[[f32; N]; 2]; 2],
-    /// Write position of each line's ring, `< L`.
-    pos: [usize; 2],
-    /// The line that receives the next sample.
-    phase: usize,
+    /// Sample counter modulo `2L`: the next sample goes to line `t & 1`, ring slot `t >> 1`.
+    t: usize,
 }
 
 /// Partial sums of the quadrature dot product (one SSE pair / NEON pair / FPU pipeline).
@@ -107,8 +107,7 @@ impl<const N: usize> HilbertEnvelope<N> {
             taps,
             coeffs,
             lines: [[[0.0; N]; 2]; 2],
-            pos: [0; 2],
-            phase: 0,
+            t: 0,
         })
     }
 
@@ -130,8 +129,7 @@ impl<const N: usize> HilbertEnvelope<N> {
     /// Clear the delay line.
     pub fn reset(&mut self) {
         self.lines = [[[0.0; N]; 2]; 2];
-        self.pos = [0; 2];
-        self.phase = 0;
+        self.t = 0;
     }
 
     /// Magnitude response of the quadrature branch at `f_hz` for sample rate `fs_hz`
@@ -161,31 +159,26 @@ impl<const N: usize> HilbertEnvelope<N> {
     #[inline]
     pub fn process_finite(&mut self, x: f32) -> f32 {
         let l = Self::line_len();
-        let cur = self.phase & 1;
-        self.phase = cur ^ 1;
-        let [line0, line1] = &mut self.lines;
-        let [pos0, pos1] = &mut self.pos;
-        let (cur_line, cur_pos, other_line, other_pos) = if cur == 0 {
-            (line0, pos0, &*line1, *pos1)
-        } else {
-            (line1, pos1, &*line0, *pos0)
-        };
-        let p = *cur_pos;
-        *cur_pos = if p + 1 >= l { 0 } else { p + 1 };
-        let flat = cur_line.as_flattened_mut();
-        if let Some(v) = flat.get_mut(p) {
+        let t = self.t;
+        self.t = if t + 1 >= 2 * l { 0 } else { t + 1 };
+        let (r, p) = (t & 1, t >> 1);
+        let flat = self.lines.as_flattened_mut().as_flattened_mut();
+        let base = r * 2 * N;
+        if let Some(v) = flat.get_mut(base + p) {
             *v = x;
         }
-        if let Some(v) = flat.get_mut(p + l) {
+        if let Some(v) = flat.get_mut(base + p + l) {
             *v = x;
         }
         // Windows (oldest first, newest at [L−1]) of the line just written (newest offset 0)
-        // and of the other line (newest offset 1).
-        let new_win = flat.get(p + 1..p + 1 + l).unwrap_or(&[]);
-        let old_win = other_line
-            .as_flattened()
-            .get(other_pos..other_pos + l)
-            .unwrap_or(&[]);
+        // and of the other line (newest offset 1, written at sample t−1 into slot
+        // `(t−1) >> 1`, i.e. `p` if `t` is odd and `p − 1` if even; for `t = 0` slot `L−1`,
+        // whose window `[L, 2L)` equals `[0, L)`).
+        let flat = &*flat;
+        let new_start = base + p + 1;
+        let old_start = (r ^ 1) * 2 * N + p + r;
+        let new_win = flat.get(new_start..new_start + l).unwrap_or(&[]);
+        let old_win = flat.get(old_start..old_start + l).unwrap_or(&[]);
         let m = Self::delay_samples();
         let (q_win, i_win) = if m % 2 == 1 {
             (new_win, old_win)
@@ -260,6 +253,13 @@ impl SquareLawEnvelope {
     #[inline]
     pub fn power(&mut self, x: f32) -> f32 {
         self.lp.process(x * x).max(0.0)
+    }
+
+    /// [`SquareLawEnvelope::power`] for a sample the caller has already checked to be finite
+    /// (only the filter output is checked; an overflow resets it).
+    #[inline]
+    pub fn power_finite(&mut self, x: f32) -> f32 {
+        self.lp.process_finite(x * x).max(0.0)
     }
 
     /// Push one sample; returns the envelope `√(2·LP(x²))`.

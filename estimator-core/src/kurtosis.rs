@@ -72,9 +72,14 @@ impl Moments {
     /// Add one value (non-finite values are ignored).
     #[inline]
     pub fn push(&mut self, p: f32) {
-        if !p.is_finite() {
-            return;
+        if p.is_finite() {
+            self.push_finite(p);
         }
+    }
+
+    /// [`Moments::push`] for a value the caller has already checked to be finite.
+    #[inline]
+    fn push_finite(&mut self, p: f32) {
         self.block_p += p;
         self.block_p2 += p * p;
         self.block_n += 1;
@@ -175,9 +180,11 @@ impl<const B: usize> BandBank<B> {
         if self.remaining == 0 || !x.is_finite() {
             return None;
         }
+        // `x` is finite, so only the filter outputs need checking (the `_finite` variants),
+        // and `power_finite` returns a finite, non-negative value.
         for b in self.bands.iter_mut() {
-            let y = b.filter.process(x);
-            b.moments.push(b.env.power(y));
+            let y = b.filter.process_finite(x);
+            b.moments.push_finite(b.env.power_finite(y));
         }
         self.remaining -= 1;
         if self.remaining == 0 {
