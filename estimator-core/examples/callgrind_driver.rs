@@ -7,6 +7,7 @@
 //!   mode = gen    generate the signal and build the estimator only (the baseline)
 //!          auto   + process with automatic band selection (1 s kurtogram learning first)
 //!          fixed  + process with a fixed 2–5 kHz band (steady state, no learning)
+//!          sizes  print size_of of the estimator and its parts (default capacities), exit
 //! ```
 //!
 //! The processing itself is in the non-inlined [`run`], so callgrind's `--toggle-collect`
@@ -30,9 +31,56 @@ fn run(est: &mut Estimator<'_>, x: &[f32]) {
     }
 }
 
+/// RAM of the estimator at the default capacities (it lives in one place: no heap).
+fn sizes() {
+    use core::mem::size_of;
+    use estimator_core::biquad::Cascade;
+    use estimator_core::envelope::HilbertEnvelope;
+    use estimator_core::estimator::{BANK_BANDS, DEFAULT_HIST, DEFAULT_PULSE, HILBERT_TAPS};
+    use estimator_core::fault::FaultAnalyzer;
+    use estimator_core::impulse::PulseDetector;
+    use estimator_core::kurtosis::BandBank;
+    use estimator_core::stats::History;
+    let rows = [
+        (
+            "Estimator<'_> (PULSE = 256, HIST = 64)",
+            size_of::<Estimator<'_>>(),
+        ),
+        (
+            "  BandBank<5> (Option, learning only)",
+            size_of::<Option<BandBank<BANK_BANDS>>>(),
+        ),
+        ("  Cascade<4> band-pass", size_of::<Cascade<4>>()),
+        (
+            "  HilbertEnvelope<63>",
+            size_of::<HilbertEnvelope<HILBERT_TAPS>>(),
+        ),
+        (
+            "  PulseDetector<256>",
+            size_of::<PulseDetector<DEFAULT_PULSE>>(),
+        ),
+        ("  FaultAnalyzer", size_of::<FaultAnalyzer>()),
+        (
+            "  History<64> (x2: outer, inner)",
+            size_of::<History<DEFAULT_HIST>>(),
+        ),
+        (
+            "Table<'_> (a view; the bytes stay in flash)",
+            size_of::<Table<'_>>(),
+        ),
+    ];
+    for (name, bytes) in rows {
+        println!("{name:<48} {bytes:>6} B");
+    }
+}
+
 fn main() {
     let mut args = std::env::args().skip(1);
     let mode = args.next().unwrap_or_else(|| "auto".into());
+    if mode == "sizes" {
+        sizes();
+        return;
+    }
     let seconds: f32 = args.next().map_or(10.0, |s| s.parse().expect("seconds"));
     let n = (seconds * common::FS) as usize;
     let x = common::signal(n);

@@ -61,13 +61,11 @@ pub struct HilbertEnvelope<const N: usize> {
     /// Quadrature taps for the window of the quadrature line, oldest sample first; the first
     /// `L` entries are used.
     taps: [f32; N],
-    /// `coeffs[i]` is the tap at offset `k = 2i + 1` from the centre; only `(N+1)/4` used.
-    coeffs: [f32; N],
-    /// Two delay lines (by parity of the sample index), line `r` at `[r·2N, r·2N + 2L)` of
-    /// the flattened array, each a ring of `L` samples written twice (`[p]` and `[p + L]`), so
-    /// that the last `L` samples of a line are always one contiguous slice: no wrap-around
-    /// per tap.
-    lines: [[[f32; N]; 2]; 2],
+    /// Two delay lines (by parity of the sample index), line `r` at `[r·2L, r·2L + 2L)` of
+    /// the flattened array (`4L ≤ 2N + 2` of the `3N` floats are used), each a ring of `L`
+    /// samples written twice (`[p]` and `[p + L]`), so that the last `L` samples of a line
+    /// are always one contiguous slice: no wrap-around per tap.
+    lines: [[f32; N]; 3],
     /// Sample counter modulo `2L`: the next sample goes to line `t & 1`, ring slot `t >> 1`.
     t: usize,
 }
@@ -105,8 +103,7 @@ impl<const N: usize> HilbertEnvelope<N> {
         }
         Ok(Self {
             taps,
-            coeffs,
-            lines: [[[0.0; N]; 2]; 2],
+            lines: [[0.0; N]; 3],
             t: 0,
         })
     }
@@ -121,6 +118,18 @@ impl<const N: usize> HilbertEnvelope<N> {
         2 * Self::taps()
     }
 
+    /// The design tap `c_j` at offset `k = 2j + 1` from the centre (`0.0` for `j ≥ (N+1)/4`),
+    /// read back from the quadrature taps.
+    fn coeff(&self, j: usize) -> f32 {
+        let (m, l) = (Self::delay_samples(), Self::line_len());
+        let k = 2 * j + 1;
+        if j >= Self::taps() {
+            return 0.0;
+        }
+        let older = l - 1 - (m + k - (m + 1) % 2) / 2;
+        self.taps.get(older).copied().unwrap_or(0.0)
+    }
+
     /// Delay of the envelope relative to the input, samples (`(N−1)/2`).
     pub const fn delay_samples() -> usize {
         (N - 1) / 2
@@ -128,7 +137,7 @@ impl<const N: usize> HilbertEnvelope<N> {
 
     /// Clear the delay line.
     pub fn reset(&mut self) {
-        self.lines = [[[0.0; N]; 2]; 2];
+        self.lines = [[0.0; N]; 3];
         self.t = 0;
     }
 
@@ -137,8 +146,7 @@ impl<const N: usize> HilbertEnvelope<N> {
     pub fn quadrature_gain(&self, fs_hz: f32, f_hz: f32) -> f32 {
         let w = 2.0 * PI * f64::from(f_hz) / f64::from(fs_hz);
         let s: f64 = (0..Self::taps())
-            .zip(self.coeffs.iter())
-            .map(|(i, &c)| f64::from(c) * libm::sin(w * (2 * i + 1) as f64))
+            .map(|i| f64::from(self.coeff(i)) * libm::sin(w * (2 * i + 1) as f64))
             .sum();
         (2.0 * s).abs() as f32
     }
@@ -162,8 +170,8 @@ impl<const N: usize> HilbertEnvelope<N> {
         let t = self.t;
         self.t = if t + 1 >= 2 * l { 0 } else { t + 1 };
         let (r, p) = (t & 1, t >> 1);
-        let flat = self.lines.as_flattened_mut().as_flattened_mut();
-        let base = r * 2 * N;
+        let flat = self.lines.as_flattened_mut();
+        let base = r * 2 * l;
         if let Some(v) = flat.get_mut(base + p) {
             *v = x;
         }
@@ -176,7 +184,7 @@ impl<const N: usize> HilbertEnvelope<N> {
         // whose window `[L, 2L)` equals `[0, L)`).
         let flat = &*flat;
         let new_start = base + p + 1;
-        let old_start = (r ^ 1) * 2 * N + p + r;
+        let old_start = (r ^ 1) * 2 * l + p + r;
         let new_win = flat.get(new_start..new_start + l).unwrap_or(&[]);
         let old_win = flat.get(old_start..old_start + l).unwrap_or(&[]);
         let m = Self::delay_samples();
@@ -342,7 +350,7 @@ mod tests {
             let mut h = HilbertEnvelope::<N>::new().unwrap();
             let m = HilbertEnvelope::<N>::delay_samples();
             let taps = (N + 1) / 4;
-            let c: [f64; 64] = core::array::from_fn(|i| f64::from(h.coeffs[i.min(N - 1)]));
+            let c: [f64; 64] = core::array::from_fn(|i| f64::from(h.coeff(i)));
             let mut x = [0.0f64; 2000];
             let mut seed = 99u32;
             for v in x.iter_mut() {
