@@ -17,14 +17,17 @@
 //!   revolution and the table is tabulated there (`FaultKind::Inner` doc). Revolutions are
 //!   counted from the shaft phase at capture completion (a constant latency, so the grouping
 //!   is only shifted).
-//! * **Spread**: `interval_spread_s = 1.4826·MAD` of the kept intervals (per-pulse σ);
-//!   `size_low_m`/`size_high_m` invert `median ∓ spread`.
+//! * **Spread**: `interval_spread_s = 1.4826·MAD` of the kept intervals (per-pulse σ).
+//! * **Bounds** `size_low_m`/`size_high_m`: the extreme sizes over the corners of
+//!   `median ± u` (`u` = 95 % interval of the median + [`Config::timing_tolerance_s`]),
+//!   `load ± load_tolerance` and `speed ± speed_tolerance`: an honest range for a reading
+//!   whose inputs are uncertain, not only the scatter of the pulses.
 //! * **Step 4** of the paper is available for comparison: [`Estimator::step4_size_m`].
 
 use crate::biquad::{butterworth_bandpass4, Cascade, DesignError};
 use crate::envelope::HilbertEnvelope;
 use crate::fault::{Evidence, FaultAnalyzer, FaultError, Verdict, DEFAULT_SNR_THRESHOLD_DB};
-use crate::impulse::{dual_impulse, DetectorConfig, PulseDetector, TimingConfig};
+use crate::impulse::{dual_impulse, DetectorConfig, Locate, PulseDetector, TimingConfig};
 use crate::kurtosis::BandBank;
 use crate::stats::{History, MAD_TO_SIGMA};
 use crate::table::{Clamp, FaultKind, LookupError, Table};
@@ -40,6 +43,11 @@ pub const HILBERT_TAPS: usize = 63;
 pub const BANK_BANDS: usize = 5;
 /// Lowest frequency of the automatic band selection, Hz.
 pub const BANK_LOW_HZ: f32 = 1000.0;
+/// Default systematic timing uncertainty of the envelope-peak interval, s: the largest
+/// |envelope-peak interval − event interval| seen on model recordings (`tests/tests/
+/// estimator_e2e.rs`: −25…+23 µs, largest for intervals below 1 ms where the two ringing
+/// responses overlap; MODEL.md §6 quotes ≤ 40 µs for the reference model).
+pub const DEFAULT_TIMING_TOLERANCE_S: f32 = 30e-6;
 /// Fraction of the samples that may be non-finite or clipped before the input is flagged.
 pub const INPUT_PROBLEM_FRACTION: f32 = 0.01;
 
@@ -95,6 +103,15 @@ pub struct Config {
     pub min_gap_s: f32,
     /// Intervals farther than `outlier_k·MAD` from the median are rejected (default 3).
     pub outlier_k: f32,
+    /// Which feature of each impulse is timed (default [`Locate::Peak`]).
+    pub locate: Locate,
+    /// Relative uncertainty of the supplied load, for the size bounds (default 0.05).
+    pub load_tolerance: f32,
+    /// Relative uncertainty of the supplied speed, for the size bounds (default 0.005).
+    pub speed_tolerance: f32,
+    /// Systematic uncertainty of the interval extraction, s, for the size bounds
+    /// (default [`DEFAULT_TIMING_TOLERANCE_S`]).
+    pub timing_tolerance_s: f32,
 }
 
 impl Config {
@@ -113,6 +130,10 @@ impl Config {
             threshold_k: 8.0,
             min_gap_s: 0.15e-3,
             outlier_k: 3.0,
+            locate: Locate::Peak,
+            load_tolerance: 0.05,
+            speed_tolerance: 0.005,
+            timing_tolerance_s: DEFAULT_TIMING_TOLERANCE_S,
         }
     }
 }
@@ -217,9 +238,10 @@ pub struct Estimate {
     pub interval_spread_s: Option<f32>,
     /// Fault size, m.
     pub size_m: Option<f32>,
-    /// Size for `median − spread`, m.
+    /// Lower size bound, m: see [`Estimator::estimate`] (interval, load and speed
+    /// uncertainties combined).
     pub size_low_m: Option<f32>,
-    /// Size for `median + spread`, m.
+    /// Upper size bound, m.
     pub size_high_m: Option<f32>,
     /// Intervals kept after outlier rejection.
     pub pulses_used: usize,
@@ -282,6 +304,7 @@ impl<'a, const PULSE: usize, const HIST: usize> Estimator<'a, PULSE, HIST> {
         check_speed(cfg.shaft_hz)?;
         check_load(cfg.load_n)?;
         let pos = |x: f32| x.is_finite() && x > 0.0;
+        let nonneg = |x: f32| x.is_finite() && x >= 0.0;
         if !(pos(cfg.learning_s)
             && pos(cfg.snr_threshold_db + 100.0)
             && pos(cfg.threshold_k)
@@ -289,7 +312,12 @@ impl<'a, const PULSE: usize, const HIST: usize> Estimator<'a, PULSE, HIST> {
             && cfg.min_gap_s.is_finite()
             && cfg.min_gap_s >= 0.0
             && cfg.min_pulses >= 1
-            && cfg.clip_level.is_none_or(pos))
+            && cfg.clip_level.is_none_or(pos)
+            && nonneg(cfg.load_tolerance)
+            && cfg.load_tolerance < 1.0
+            && nonneg(cfg.speed_tolerance)
+            && cfg.speed_tolerance < 1.0
+            && nonneg(cfg.timing_tolerance_s))
         {
             return Err(ConfigError::BadParameter);
         }
@@ -345,6 +373,7 @@ impl<'a, const PULSE: usize, const HIST: usize> Estimator<'a, PULSE, HIST> {
             counters: Counters::default(),
         };
         est.timing.min_gap_s = cfg.min_gap_s;
+        est.timing.locate = cfg.locate;
         est.update_max_gap();
         Ok(est)
     }
@@ -471,7 +500,7 @@ impl<'a, const PULSE: usize, const HIST: usize> Estimator<'a, PULSE, HIST> {
         }
     }
 
-    /// The current estimate.
+    /// The current estimate (median interval, its table inversion and the size bounds).
     pub fn estimate(&self) -> Estimate {
         let mut est = Estimate {
             kind: None,
@@ -535,17 +564,59 @@ impl<'a, const PULSE: usize, const HIST: usize> Estimator<'a, PULSE, HIST> {
                 return est;
             }
         }
-        est.size_low_m = match lookup(t - spread) {
-            Ok(s) => Some(s.size_m as f32),
-            // median − spread ≤ 0: the lower bound is the detection limit.
-            Err(_) => self
-                .table
-                .detection_limit_m(kind, q, n_hz)
-                .ok()
-                .map(|l| l as f32),
-        };
-        est.size_high_m = lookup(t + spread).ok().map(|s| s.size_m as f32);
+        let (lo, hi) = self.bounds(kind, t, spread, summary.used);
+        est.size_low_m = lo;
+        est.size_high_m = hi;
         est
+    }
+
+    /// Size bounds: the extreme sizes over the corners of `interval ± u`, `load ± tol`,
+    /// `speed ± tol` (load and speed clamped to the table), with
+    /// `u = 2·1.2533·σ/√n + timing_tolerance_s` (≈ 95 % interval of the median of `n`
+    /// intervals of per-pulse spread `σ`, plus the systematic timing uncertainty). A corner
+    /// whose interval is below the detection limit contributes the detection limit.
+    fn bounds(
+        &self,
+        kind: FaultKind,
+        t: f32,
+        spread: f32,
+        used: usize,
+    ) -> (Option<f32>, Option<f32>) {
+        let c = &self.cfg;
+        let n = used.max(1) as f32;
+        let u = f64::from(2.0 * 1.2533 * spread / libm::sqrtf(n) + c.timing_tolerance_s);
+        let axis = |a: crate::table::Axis<'_>, x: f64| {
+            let (lo, hi) = (a.first().unwrap_or(x), a.last().unwrap_or(x));
+            x.clamp(lo.min(hi), hi.max(lo))
+        };
+        let (q, f) = (f64::from(c.load_n), f64::from(c.shaft_hz));
+        let (tq, tf) = (f64::from(c.load_tolerance), f64::from(c.speed_tolerance));
+        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        for (dt, dq, df) in [
+            (-1.0, -1.0, -1.0),
+            (-1.0, -1.0, 1.0),
+            (-1.0, 1.0, -1.0),
+            (-1.0, 1.0, 1.0),
+            (1.0, -1.0, -1.0),
+            (1.0, -1.0, 1.0),
+            (1.0, 1.0, -1.0),
+            (1.0, 1.0, 1.0),
+        ] {
+            let qq = axis(self.table.load_axis_n(), q * (1.0 + dq * tq));
+            let ff = axis(self.table.speed_axis_hz(), f * (1.0 + df * tf));
+            let tt = f64::from(t) + dt * u;
+            let size = match self.table.size_m(kind, qq, ff, tt) {
+                Ok(s) => Some(s.size_m),
+                Err(_) if dt < 0.0 => self.table.detection_limit_m(kind, qq, ff).ok(),
+                Err(_) => None,
+            };
+            if let Some(s) = size {
+                lo = lo.min(s);
+                hi = hi.max(s);
+            }
+        }
+        let fin = |x: f64| x.is_finite().then_some(x as f32);
+        (fin(lo), fin(hi))
     }
 
     /// The paper's Step-4 size from the current median interval, for reference size `l0_m`

@@ -253,8 +253,25 @@ pub struct TimingConfig {
     pub min_gap_s: f32,
     /// … and at most this apart, s.
     pub max_gap_s: f32,
-    /// Refinement method.
+    /// Refinement method of the maxima.
     pub refine: Refine,
+    /// Which feature of each impulse is timed.
+    pub locate: Locate,
+}
+
+/// Which feature of each impulse's envelope is timed.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Locate {
+    /// The envelope maximum (MODEL.md §6), refined by [`TimingConfig::refine`].
+    Peak,
+    /// The rising edge: the last crossing before the maximum of
+    /// `base + fraction·(peak − base)`, linearly interpolated. `base` is the envelope minimum
+    /// before the impulse (for the later impulse: between the two maxima; for the earlier one:
+    /// over `min_gap_s` before it).
+    Rise {
+        /// Fraction of the rise, in `(0, 1)`.
+        fraction: f32,
+    },
 }
 
 impl TimingConfig {
@@ -266,6 +283,7 @@ impl TimingConfig {
             min_gap_s: 0.15e-3,
             max_gap_s: 2.5e-3,
             refine: Refine::LogParabolic,
+            locate: Locate::Peak,
         }
     }
 }
@@ -336,8 +354,25 @@ pub fn dual_impulse(env: &[f32], cfg: &TimingConfig) -> Result<DualImpulse, Timi
             _ => Some((i, v)),
         })
         .ok_or(TimingError::NoSecondPeak)?;
-    let t1 = refine(env, p1, cfg.refine);
-    let t2 = refine(env, p2, cfg.refine);
+    let (t1, t2) = match cfg.locate {
+        Locate::Peak => (refine(env, p1, cfg.refine), refine(env, p2, cfg.refine)),
+        Locate::Rise { fraction } => {
+            if !(fraction > 0.0 && fraction < 1.0) {
+                return Err(TimingError::BadParameter);
+            }
+            let (pa, pb) = (p1.min(p2), p1.max(p2));
+            let before = pa.saturating_sub((min_gap as usize).max(4));
+            let base_a = min_over(env, before, pa);
+            let base_b = min_over(env, pa, pb);
+            let ta = rise(env, pa, base_a, fraction);
+            let tb = rise(env, pb, base_b, fraction);
+            if p1 <= p2 {
+                (ta, tb)
+            } else {
+                (tb, ta)
+            }
+        }
+    };
     let ((ta, aa), (tb, ab)) = if t1 <= t2 {
         ((t1, a1), (t2, a2))
     } else {
@@ -350,6 +385,26 @@ pub fn dual_impulse(env: &[f32], cfg: &TimingConfig) -> Result<DualImpulse, Timi
         first_amp: aa,
         second_amp: ab,
     })
+}
+
+/// Smallest envelope value in `env[from..=to]` (0 if empty).
+fn min_over(env: &[f32], from: usize, to: usize) -> f32 {
+    env.get(from..=to)
+        .map_or(0.0, |w| w.iter().copied().fold(f32::INFINITY, f32::min))
+        .min(env.get(to).copied().unwrap_or(0.0))
+}
+
+/// Last crossing (fractional sample) before maximum `p` of `base + fraction·(env[p] − base)`.
+fn rise(env: &[f32], p: usize, base: f32, fraction: f32) -> f32 {
+    let at = |k: usize| env.get(k).copied().unwrap_or(0.0);
+    let level = base + fraction * (at(p) - base);
+    let mut k = p;
+    while k > 0 && at(k) > level {
+        k -= 1;
+    }
+    let (a, b) = (at(k), at(k + 1));
+    let frac = if b > a { (level - a) / (b - a) } else { 0.0 };
+    k as f32 + frac.clamp(0.0, 1.0)
 }
 
 /// Vertex offset of the parabola through `(−1, a), (0, b), (1, c)`, clamped to ±0.5.
@@ -483,6 +538,7 @@ mod tests {
                     min_gap_s: 0.15e-3,
                     max_gap_s: 2e-3,
                     refine: *m,
+                    locate: Locate::Peak,
                 };
                 let d = dual_impulse(&env, &cfg).unwrap();
                 let err = (f64::from(d.interval_s) - interval_ms * 1e-3) * f64::from(FS);
@@ -536,6 +592,7 @@ mod tests {
             min_gap_s: 0.15e-3,
             max_gap_s: 2e-3,
             refine: Refine::Sinc,
+            locate: Locate::Peak,
         };
         assert_eq!(dual_impulse(&[1.0; 32], &cfg), Err(TimingError::NoPeak));
         let mut one = [0.0f32; 64];

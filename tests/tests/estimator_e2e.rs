@@ -1,0 +1,268 @@
+//! End-to-end accuracy of the estimator on recordings made by the dynamic model
+//! (`table_gen::model`), at sizes, loads and speeds the table (`tables/NU1007.tbl`) was not
+//! built at, with in-band white noise down to 0 dB, a rig whose seat resonance and damping
+//! differ from the table's model, and speed / load known only to 0.5 % / 5 %.
+//!
+//! No parameter is adjusted per case: every case uses `Config::new` with the fault kind
+//! selected (the kind decision is tested elsewhere).
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+
+use estimator_core::biquad::{butterworth_bandpass4, Cascade};
+use estimator_core::estimator::{Config, Estimate, Estimator, FaultSelect, Status};
+use estimator_core::impulse::Locate;
+use estimator_core::table::{FaultKind, Table};
+use table_gen::bearing::Bearing;
+use table_gen::model::{Excitation, FaultSpec, Model, Scenario};
+use table_gen::signal;
+
+const FS: f64 = 20_000.0;
+
+fn nu1007() -> Bearing {
+    Bearing::load(concat!(env!("CARGO_MANIFEST_DIR"), "/../tables/NU1007.toml").as_ref()).unwrap()
+}
+
+fn table_bytes() -> Vec<u8> {
+    std::fs::read(concat!(env!("CARGO_MANIFEST_DIR"), "/../tables/NU1007.tbl")).unwrap()
+}
+
+/// Rig variants: the table's model, and a softer, more damped seat (other resonance).
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Rig {
+    Nominal,
+    /// Seat stiffness ×0.8, all dampings ×1.5.
+    Soft,
+}
+
+#[derive(Debug, Clone, Copy)]
+struct Case {
+    kind: FaultKind,
+    size_mm: f64,
+    load_n: f64,
+    speed_hz: f64,
+    /// In-band SNR, dB (`None`: no noise).
+    snr_db: Option<f64>,
+    rig: Rig,
+    /// Relative error of the speed and load given to the estimator.
+    speed_err: f64,
+    load_err: f64,
+    duration_s: f64,
+}
+
+/// The seat acceleration of a full record, at `FS`.
+fn record(c: &Case) -> Vec<f64> {
+    let mut b = nu1007();
+    if c.rig == Rig::Soft {
+        b.seat_stiffness_n_per_m *= 0.8;
+        b.seat_damping_n_s_per_m *= 1.5;
+        b.rotor_damping_n_s_per_m *= 1.5;
+        b.bearing_damping_n_s_per_m *= 1.5;
+    }
+    let model = Model::new(&b);
+    let sc = Scenario {
+        fault: Some(FaultSpec {
+            kind: c.kind,
+            size_m: c.size_mm * 1e-3,
+            excitation: Excitation::Paper,
+        }),
+        load_n: c.load_n,
+        speed_hz: c.speed_hz,
+        impact: false,
+        dt_s: 1e-5,
+    };
+    let (lead, _, _) = model.window(&sc);
+    let out = model.simulate(&sc, lead, c.duration_s, true).unwrap();
+    let tr = out.trace.unwrap();
+    signal::resample(&tr.seat_accel_y_m_s2, tr.dt_s, FS)
+}
+
+/// Mean square of `x` inside the band `(lo, hi)` (4th-order Butterworth).
+fn band_power(x: &[f64], band: (f32, f32)) -> f64 {
+    let mut bp = Cascade::new(butterworth_bandpass4(FS as f32, band.0, band.1).unwrap());
+    let skip = x.len() / 10;
+    let mut acc = 0.0;
+    for (i, &v) in x.iter().enumerate() {
+        let y = f64::from(bp.process(v as f32));
+        if i >= skip {
+            acc += y * y;
+        }
+    }
+    acc / (x.len() - skip) as f64
+}
+
+/// Add white Gaussian noise whose power inside `band` is `snr_db` below the signal's.
+fn add_band_noise(x: &mut [f64], band: (f32, f32), snr_db: f64, seed: u64) {
+    let ps = band_power(x, band);
+    let mut noise = vec![0.0; x.len()];
+    // Unit-power white noise (add_noise scales to the record's power; use a unit record).
+    noise.iter_mut().for_each(|v| *v = 1.0);
+    signal::add_noise(&mut noise, 0.0, seed);
+    noise.iter_mut().for_each(|v| *v -= 1.0);
+    let pn = band_power(&noise, band);
+    let g = (ps / pn / 10f64.powf(snr_db / 10.0)).sqrt();
+    for (v, n) in x.iter_mut().zip(&noise) {
+        *v += g * n;
+    }
+}
+
+fn run(table: Table<'_>, c: &Case, x: &[f64]) -> Estimate {
+    run_with(table, c, x, Config::new(1.0, 1.0, 1.0).locate)
+}
+
+fn run_with(table: Table<'_>, c: &Case, x: &[f64], locate: Locate) -> Estimate {
+    let mut cfg = Config::new(
+        FS as f32,
+        (c.speed_hz * (1.0 + c.speed_err)) as f32,
+        (c.load_n * (1.0 + c.load_err)) as f32,
+    );
+    cfg.locate = locate;
+    cfg.fault = match c.kind {
+        FaultKind::Outer => FaultSelect::Outer,
+        FaultKind::Inner => FaultSelect::Inner,
+    };
+    let mut est: Estimator<'_> = Estimator::new(cfg, table).unwrap();
+    let xf: Vec<f32> = x.iter().map(|&v| v as f32).collect();
+    est.process(&xf);
+    est.estimate()
+}
+
+struct Outcome {
+    case: Case,
+    est: Estimate,
+    t_true: f64,
+}
+
+fn evaluate(bytes: &[u8], c: &Case, seed: u64) -> Outcome {
+    let mut x = record(c);
+    let table = Table::from_bytes(bytes).unwrap();
+    let t_true = table
+        .interval_s(c.kind, c.load_n, c.speed_hz, c.size_mm * 1e-3)
+        .unwrap_or(f64::NAN);
+    if let Some(snr) = c.snr_db {
+        // The demodulation band is the one the estimator chooses on this rig.
+        let band = run(table, c, &x).band_hz.unwrap();
+        add_band_noise(&mut x, band, snr, seed);
+    }
+    Outcome {
+        case: *c,
+        est: run(table, c, &x),
+        t_true,
+    }
+}
+
+fn cases() -> Vec<Case> {
+    use FaultKind::{Inner, Outer};
+    use Rig::{Nominal, Soft};
+    let c = |kind, size_mm, load_n, speed_hz, snr_db, rig, speed_err, load_err| Case {
+        kind,
+        size_mm,
+        load_n,
+        speed_hz,
+        snr_db,
+        rig,
+        speed_err,
+        load_err,
+        duration_s: match (kind, speed_hz) {
+            (Outer, s) if s < 2.0 => 4.5,
+            (Outer, _) => 3.5,
+            (Inner, s) if s < 4.0 => 8.5,
+            (Inner, _) => 5.5,
+        },
+    };
+    vec![
+        c(Outer, 0.37, 350.0, 3.0, None, Nominal, 0.0, 0.0),
+        c(Outer, 0.62, 1100.0, 3.0, None, Nominal, 0.005, -0.05),
+        c(Outer, 0.93, 2350.0, 5.0, Some(10.0), Nominal, -0.005, 0.05),
+        c(Outer, 1.27, 1100.0, 1.5, Some(0.0), Nominal, 0.005, 0.05),
+        c(Outer, 0.62, 2350.0, 5.0, Some(6.0), Nominal, 0.0, -0.05),
+        c(Outer, 0.93, 350.0, 1.5, Some(0.0), Soft, -0.005, 0.05),
+        c(Outer, 1.27, 2350.0, 3.0, Some(3.0), Soft, 0.005, -0.05),
+        c(Outer, 0.37, 350.0, 5.0, Some(10.0), Soft, -0.005, -0.05),
+        c(Outer, 0.62, 1100.0, 1.5, Some(0.0), Soft, 0.0, 0.05),
+        c(Outer, 0.93, 1100.0, 3.0, None, Soft, 0.005, 0.0),
+        c(Inner, 0.62, 1100.0, 5.0, None, Nominal, 0.0, 0.0),
+        c(Inner, 0.93, 350.0, 3.0, Some(10.0), Nominal, 0.005, 0.05),
+        c(Inner, 1.27, 2350.0, 5.0, Some(0.0), Nominal, -0.005, -0.05),
+        c(Inner, 0.37, 350.0, 5.0, Some(6.0), Soft, 0.005, -0.05),
+        c(Inner, 0.93, 1100.0, 5.0, Some(0.0), Soft, -0.005, 0.05),
+        c(Inner, 0.62, 2350.0, 3.0, None, Soft, 0.0, 0.05),
+    ]
+}
+
+#[test]
+fn size_within_3_percent_on_model_recordings() {
+    let bytes = table_bytes();
+    let cases = cases();
+    let threads = std::thread::available_parallelism()
+        .map_or(2, |n| n.get())
+        .min(4);
+    let mut outcomes: Vec<Outcome> = std::thread::scope(|s| {
+        let handles: Vec<_> = (0..threads)
+            .map(|t| {
+                let (bytes, cases) = (&bytes, &cases);
+                s.spawn(move || {
+                    cases
+                        .iter()
+                        .enumerate()
+                        .filter(|(i, _)| i % threads == t)
+                        .map(|(i, c)| (i, evaluate(bytes, c, 1000 + i as u64)))
+                        .collect::<Vec<_>>()
+                })
+            })
+            .collect();
+        let mut all: Vec<_> = handles
+            .into_iter()
+            .flat_map(|h| h.join().unwrap())
+            .collect();
+        all.sort_by_key(|(i, _)| *i);
+        all.into_iter().map(|(_, o)| o).collect()
+    });
+    eprintln!(
+        "{:>5} {:>5} {:>6} {:>4} {:>5} {:>7} | {:>7} {:>7} {:>7} | {:>6} {:>6} | {:>7} {:>15} {:>7} {:>4}",
+        "kind", "L mm", "Q N", "n Hz", "SNR", "rig", "T tab", "T est", "dT us", "L est", "err %", "bound", "", "status", "used"
+    );
+    let mut abs_err = Vec::new();
+    let mut inside = 0;
+    for o in &mut outcomes {
+        let c = &o.case;
+        let e = &o.est;
+        let l = f64::from(e.size_m.unwrap_or(f32::NAN)) * 1e3;
+        let lo = f64::from(e.size_low_m.unwrap_or(f32::NAN)) * 1e3;
+        let hi = f64::from(e.size_high_m.unwrap_or(f32::NAN)) * 1e3;
+        let err = 100.0 * (l / c.size_mm - 1.0);
+        let t = f64::from(e.interval_s.unwrap_or(f32::NAN));
+        let ok = lo <= c.size_mm && c.size_mm <= hi;
+        inside += usize::from(ok);
+        abs_err.push(if err.is_finite() { err.abs() } else { 100.0 });
+        eprintln!(
+            "{:>5} {:>5.2} {:>6.0} {:>4.1} {:>5} {:>7} | {:>7.4} {:>7.4} {:>7.1} | {:>6.3} {:>+6.2} | [{:.3}, {:.3}] {:>3} {:>7} {:>4}",
+            c.kind.as_str(),
+            c.size_mm,
+            c.load_n,
+            c.speed_hz,
+            c.snr_db.map_or("inf".into(), |s| format!("{s:.0}")),
+            format!("{:?}", c.rig),
+            o.t_true * 1e3,
+            t * 1e3,
+            (t - o.t_true) * 1e6,
+            l,
+            err,
+            lo,
+            hi,
+            if ok { "in" } else { "OUT" },
+            format!("{:?}", e.status),
+            e.pulses_used
+        );
+    }
+    let mae = abs_err.iter().sum::<f64>() / abs_err.len() as f64;
+    let coverage = inside as f64 / outcomes.len() as f64;
+    eprintln!(
+        "mean |error| {mae:.2} %, bound coverage {:.0} %",
+        100.0 * coverage
+    );
+    for o in &outcomes {
+        assert_eq!(o.est.status, Status::Ok, "{:?}", o.case);
+        assert!(o.est.pulses_used >= 8, "{:?}", o.case);
+    }
+    assert!(mae <= 3.0, "mean absolute error {mae:.2} %");
+    assert!(coverage >= 0.9, "bound coverage {coverage}");
+}
