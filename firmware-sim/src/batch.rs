@@ -243,7 +243,11 @@ impl fmt::Display for BatchRow {
             num(self.true_size_mm, 4),
             num(self.size_error_pct, 1),
             num(self.interval_samples, 1),
-            num(self.load_n, 0),
+            match (self.load_n, self.load_source.as_deref()) {
+                (Some(q), Some("given" | "file")) => format!("{q:.0}"),
+                (Some(q), _) => format!("{q:.0}?"),
+                (None, _) => "-".into(),
+            },
         )?;
         if let Some(e) = &self.error {
             write!(f, "  error: {e}")?;
@@ -276,6 +280,12 @@ impl BatchResults {
             let _ = write!(s, "; wrong: {}", wrong.join(", "));
         }
         let errs: Vec<f64> = self.rows.iter().filter_map(|r| r.size_error_pct).collect();
+        let assumed = self
+            .rows
+            .iter()
+            .filter(|r| r.size_error_pct.is_some())
+            .filter(|r| !matches!(r.load_source.as_deref(), Some("given" | "file")))
+            .count();
         if errs.is_empty() {
             s.push_str("; no file with a known size has status ok (no size error to report)");
         } else {
@@ -286,6 +296,12 @@ impl BatchResults {
                 "; size error over {} files with known size and status ok: mean |err| {mean_abs:.1} %, max |err| {max_abs:.1} %",
                 errs.len()
             );
+            if assumed > 0 {
+                let _ = write!(
+                    s,
+                    " ({assumed} of them at the table's rig load: radial load unknown)"
+                );
+            }
         }
         let mut by_status: Vec<(String, usize)> = Vec::new();
         for r in &self.rows {

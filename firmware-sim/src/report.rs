@@ -71,6 +71,10 @@ pub struct RunReport {
     pub size_at_load_range_mm: Option<[Option<f64>; 2]>,
     /// Smallest measurable size at this load and speed, mm.
     pub detection_limit_mm: Option<f64>,
+    /// Samples it takes to cross a fault at the detection limit (fewer than 5: unresolved).
+    pub detection_limit_crossing_samples: Option<f64>,
+    /// Fault size worth one sample of interval (surface speed / fs), mm.
+    pub size_per_sample_mm: f64,
     /// Intervals kept after outlier rejection.
     pub pulses_used: usize,
     /// Pulses captured.
@@ -158,10 +162,15 @@ impl RunReport {
                     .unwrap_or_default()
             ),
             "interval_unresolved" => format!(
-                "the interval ({}, {:.1} samples) is shorter than the data resolves ({}): no size",
+                "the data cannot resolve the dual-impulse interval: measured {} ({:.1} samples, shortest resolvable {}); \
+                 a fault at the detection limit is crossed in {} samples, one sample is worth {:.3} mm: no size",
                 opt(self.interval_s, 1e3, 4, "ms"),
                 self.interval_samples.unwrap_or(f64::NAN),
-                opt(Some(self.resolution_s), 1e3, 4, "ms")
+                opt(Some(self.resolution_s), 1e3, 4, "ms"),
+                self.detection_limit_crossing_samples
+                    .map(|n| format!("{n:.1}"))
+                    .unwrap_or_else(|| "-".into()),
+                self.size_per_sample_mm
             ),
             "no_fault_found" => "no fault found in the envelope spectrum".to_string(),
             "measuring" => "not enough data for an estimate (still measuring)".to_string(),
@@ -236,7 +245,14 @@ impl fmt::Display for RunReport {
         writeln!(f, "status     {}", self.status)?;
         writeln!(f, "result     {}", self.size_sentence())?;
         if let Some(l) = self.detection_limit_mm {
-            writeln!(f, "           detection limit here {l:.3} mm")?;
+            writeln!(
+                f,
+                "           detection limit here {l:.3} mm (crossed in {} samples); one sample of interval = {:.4} mm",
+                self.detection_limit_crossing_samples
+                    .map(|n| format!("{n:.1}"))
+                    .unwrap_or_else(|| "-".into()),
+                self.size_per_sample_mm
+            )?;
         }
         writeln!(f, "estimator  {} bytes of RAM", self.estimator_ram_bytes)?;
         for p in &self.plots {

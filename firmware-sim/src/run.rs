@@ -315,14 +315,27 @@ pub fn run(opts: &RunOptions) -> Result<RunOutcome, RunError> {
     }
     let e = est.estimate();
 
-    // Harness-level resolution check on the measured interval.
+    // Harness-level resolution checks: (a) the measured interval must span at least
+    // MIN_RESOLVED_SAMPLES and the envelope's time resolution 1/bandwidth; (b) a fault at the
+    // table's detection limit (here) must take at least MIN_RESOLVED_SAMPLES to cross,
+    // else the sampling rate cannot time the dual impulse of faults in the measurable range
+    // (CWRU 12 kHz: a pit is crossed in 1-4 samples).
     let band_width = e.band_hz.map(|(lo, hi)| f64::from(hi - lo));
     let resolution_s = (MIN_RESOLVED_SAMPLES / fs_hz).max(band_width.map_or(0.0, |b| 1.0 / b));
+    let detection_limit_m = e
+        .kind
+        .and_then(|k| table.detection_limit_m(k, load_n, shaft_hz).ok())
+        .filter(|l| l.is_finite());
+    let surface_speed = table.geometry().surface_speed_m_s(shaft_hz);
+    let limit_crossing_samples = detection_limit_m.map(|l| l / surface_speed * fs_hz);
     let sized = matches!(
         e.status,
         Status::Ok | Status::BelowDetectionLimit | Status::OutsideTable
     );
-    let unresolved = sized && e.interval_s.is_some_and(|t| f64::from(t) < resolution_s);
+    // (b) does not depend on the measurement: it also applies while still measuring.
+    let faulted = sized || (e.status == Status::Measuring && e.kind.is_some());
+    let unresolved = (sized && e.interval_s.is_some_and(|t| f64::from(t) < resolution_s))
+        || (faulted && limit_crossing_samples.is_some_and(|n| n < MIN_RESOLVED_SAMPLES));
     let status = if unresolved {
         RunStatus::IntervalUnresolved
     } else {
@@ -345,11 +358,7 @@ pub fn run(opts: &RunOptions) -> Result<RunOutcome, RunError> {
         }
         _ => None,
     };
-    let detection_limit_mm = e
-        .kind
-        .and_then(|k| table.detection_limit_m(k, load_n, shaft_hz).ok())
-        .filter(|l| l.is_finite())
-        .map(|l| l * 1e3);
+    let detection_limit_mm = detection_limit_m.map(|l| l * 1e3);
     let freqs = table.geometry().frequencies(shaft_hz);
     let keep_size = !unresolved;
     let mm = |x: Option<f32>| x.filter(|_| keep_size).map(|v| f64::from(v) * 1e3);
@@ -392,6 +401,8 @@ pub fn run(opts: &RunOptions) -> Result<RunOutcome, RunError> {
         load_range_n: load_range.map(|(r, _)| [r.0, r.1]),
         size_at_load_range_mm: load_range.map(|(_, s)| [s.0, s.1]),
         detection_limit_mm,
+        detection_limit_crossing_samples: limit_crossing_samples,
+        size_per_sample_mm: surface_speed / fs_hz * 1e3,
         pulses_used: e.pulses_used,
         pulses: e.counters.pulses,
         unpaired_pulses: e.counters.unpaired_pulses,
