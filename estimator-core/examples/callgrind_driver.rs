@@ -8,6 +8,8 @@
 //!          auto   + process with automatic band selection (1 s kurtogram learning first)
 //!          fixed  + process with a fixed 2–5 kHz band (steady state, no learning)
 //!          sizes  print size_of of the estimator and its parts (default capacities), exit
+//!          time   wall-clock throughput, best and median of 30 × 1 s (fixed band, warmed
+//!                 up): best-of is robust to a loaded machine, unlike a mean
 //! ```
 //!
 //! The processing itself is in the non-inlined [`run`], so callgrind's `--toggle-collect`
@@ -29,6 +31,32 @@ fn run(est: &mut Estimator<'_>, x: &[f32]) {
     for block in x.chunks(480) {
         est.process(black_box(block));
     }
+}
+
+/// Best and median wall-clock throughput of the steady state over 30 runs of 1 s.
+fn wall_clock() {
+    let fs = common::FS as usize;
+    let x = common::signal(3 * fs);
+    let table = Table::from_bytes(common::TABLE).expect("table");
+    let mut cfg = Config::new(common::FS, common::SHAFT_HZ, common::LOAD_N);
+    let (low_hz, high_hz) = common::FIXED_BAND_HZ;
+    cfg.band = BandSelect::Fixed { low_hz, high_hz };
+    let mut est: Estimator<'_> = Estimator::new(cfg, table).expect("estimator");
+    run(&mut est, &x[..2 * fs]);
+    let mut rates: Vec<f64> = (0..30)
+        .map(|_| {
+            let t = std::time::Instant::now();
+            run(&mut est, &x[2 * fs..]);
+            fs as f64 / t.elapsed().as_secs_f64()
+        })
+        .collect();
+    rates.sort_by(f64::total_cmp);
+    println!(
+        "steady state (fixed band): best {:.2} Msamples/s, median {:.2} Msamples/s ({} pulses)",
+        rates[rates.len() - 1] / 1e6,
+        rates[rates.len() / 2] / 1e6,
+        est.estimate().counters.pulses
+    );
 }
 
 /// RAM of the estimator at the default capacities (it lives in one place: no heap).
@@ -79,6 +107,10 @@ fn main() {
     let mode = args.next().unwrap_or_else(|| "auto".into());
     if mode == "sizes" {
         sizes();
+        return;
+    }
+    if mode == "time" {
+        wall_clock();
         return;
     }
     let seconds: f32 = args.next().map_or(10.0, |s| s.parse().expect("seconds"));
