@@ -454,7 +454,8 @@ impl<'a, const PULSE: usize, const HIST: usize> Estimator<'a, PULSE, HIST> {
             }
             return;
         }
-        let e = self.envelope.process(self.bandpass.process(x));
+        // `x` is finite here: the filters skip their own input checks.
+        let e = self.envelope.process_finite(self.bandpass.process_finite(x));
         self.spectrum.push(e);
         if self.detector.process(e).is_some() {
             self.on_pulse();
