@@ -205,7 +205,7 @@ fn plot_spectrum(
 pub fn average_pulse(env: &[f64], fs: f64, f_fault: f64) -> (Vec<(f64, f64)>, usize) {
     let period = (fs / f_fault).floor() as usize;
     let win = DEFAULT_PULSE.min(period.max(16));
-    let pre = win / 4;
+    let pre = win / 2;
     let mut acc = vec![0.0; win];
     let mut count = 0;
     if period == 0 {
@@ -263,12 +263,12 @@ fn plot_pulse_average(
             labels.push((t0 + f64::from(d.first_s), "first impulse".into()));
             labels.push((t0 + f64::from(d.second_s), "second impulse".into()));
             format!(
-                "Averaged fault pulse ({count} periods): interval on the average {:.3} ms, estimator median {est}",
+                "Averaged pulse ({count} periods): T {:.3} ms on the average, estimator median {est}",
                 f64::from(d.interval_s) * 1e3
             )
         }
         Err(_) => format!(
-            "Averaged fault pulse ({count} periods): no dual impulse on the average, estimator median {est}"
+            "Averaged pulse ({count} periods): no dual impulse on it, estimator median {est}"
         ),
     };
     let vlines: Vec<VLine<'_>> = labels
