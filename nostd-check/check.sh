@@ -15,3 +15,15 @@ fi
 #    run it: it exits 0 when the estimator processed the embedded recording.
 cargo run --release --locked -q
 echo "ok: estimator-core links and runs without std, libc or a C runtime"
+
+# 3. Information only (never fails): functions in which a panic path survived optimisation
+#    (LTO, opt-level s) — each is a place the compiler could not prove panic-free, e.g. an
+#    `f32::clamp` with run-time bounds (it asserts min <= max) or a `%` by a run-time value.
+bin=${CARGO_TARGET_DIR:-target}/x86_64-unknown-linux-gnu/release/nostd-check
+if command -v objdump >/dev/null && [ -f "$bin" ]; then
+  sites=$(objdump -d --no-show-raw-insn -C "$bin" |
+    awk '/^[0-9a-f]+ <.*>:$/ { f = $0; sub(/^[0-9a-f]+ </, "", f); sub(/>:$/, "", f) }
+         /call.*<core::panicking::/ && f !~ /^core::panicking::/ { print "  " f }' | sort | uniq -c)
+  echo "panic call sites left after optimisation (checks the compiler could not prove false; info only):"
+  echo "${sites:-  none}"
+fi
