@@ -179,10 +179,8 @@ fn batch_over_the_shared_recordings() {
     let mut wrong = Vec::new();
     for r in rows {
         assert!(r["error"].is_null(), "{}: {}", r["file"], r["error"]);
-        let want = match r["true_kind"].as_str().unwrap() {
-            "none" => "none",
-            k => k,
-        };
+        // The manifest's kinds (outer, inner, none) are the decided kinds' names.
+        let want = r["true_kind"].as_str().unwrap();
         if r["decided_kind"] != want {
             wrong.push(format!("{} ({} -> {})", r["file"], want, r["decided_kind"]));
         }
