@@ -157,6 +157,8 @@ pub enum ConfigError {
     BadCapacity,
     /// The table has no values for the selected fault kind.
     KindNotInTable(FaultKind),
+    /// The table was built for another bearing (name or definition hash differ).
+    WrongBearing,
 }
 
 impl fmt::Display for ConfigError {
@@ -172,6 +174,7 @@ impl fmt::Display for ConfigError {
             Self::BadParameter => f.write_str("a tuning parameter is not finite and positive"),
             Self::BadCapacity => f.write_str("pulse capacity must be >= 64 and history >= 4"),
             Self::KindNotInTable(k) => write!(f, "table has no {k}-ring values"),
+            Self::WrongBearing => f.write_str("table is for another bearing"),
         }
     }
 }
@@ -221,6 +224,9 @@ pub struct Counters {
     pub nonfinite_samples: u64,
     /// Samples at or above the clip level (still processed).
     pub clipped_samples: u64,
+    /// Finite samples exactly equal to the previous finite sample (a silent or stuck input
+    /// makes this ≈ `samples`).
+    pub flat_samples: u64,
     /// Pulses captured.
     pub pulses: u32,
     /// Captures without an admissible second impulse.
@@ -253,6 +259,9 @@ pub struct Estimate {
     pub band_hz: Option<(f32, f32)>,
     /// Counters.
     pub counters: Counters,
+    /// Why the table could not invert the interval (e.g. which axis is out of range), when
+    /// the status is `OutsideTable` or `BelowDetectionLimit` because of a lookup error.
+    pub lookup_error: Option<LookupError>,
 }
 
 /// Size by the paper's Step 4: `L = L0 + v(n)·(T_meas − T_sim(L0, Q, n))`, with `T_sim` from
@@ -289,9 +298,26 @@ pub struct Estimator<'a, const PULSE: usize = DEFAULT_PULSE, const HIST: usize =
     /// Strongest pulse of the current revolution: (revolution, peak, normalised interval).
     rev_best: Option<(u32, f32, f32)>,
     counters: Counters,
+    /// Bits of the previous finite sample (for `flat_samples`).
+    last_bits: u32,
 }
 
 impl<'a, const PULSE: usize, const HIST: usize> Estimator<'a, PULSE, HIST> {
+    /// Build an estimator for `table`, checking first that the table was built for the
+    /// bearing `name` with model definition hash `definition_hash`
+    /// ([`ConfigError::WrongBearing`] otherwise).
+    pub fn for_bearing(
+        cfg: Config,
+        table: Table<'a>,
+        name: &str,
+        definition_hash: u64,
+    ) -> Result<Self, ConfigError> {
+        table
+            .check_bearing(name, definition_hash)
+            .map_err(|_| ConfigError::WrongBearing)?;
+        Self::new(cfg, table)
+    }
+
     /// Build an estimator for `table`.
     pub fn new(cfg: Config, table: Table<'a>) -> Result<Self, ConfigError> {
         if PULSE < 64 || HIST < 4 {
@@ -371,6 +397,7 @@ impl<'a, const PULSE: usize, const HIST: usize> Estimator<'a, PULSE, HIST> {
             revolution: 0,
             rev_best: None,
             counters: Counters::default(),
+            last_bits: f32::NAN.to_bits(),
         };
         est.timing.min_gap_s = cfg.min_gap_s;
         est.timing.locate = cfg.locate;
@@ -434,6 +461,10 @@ impl<'a, const PULSE: usize, const HIST: usize> Estimator<'a, PULSE, HIST> {
             self.counters.nonfinite_samples += 1;
             return;
         }
+        if x.to_bits() == self.last_bits {
+            self.counters.flat_samples += 1;
+        }
+        self.last_bits = x.to_bits();
         if let Some(c) = self.cfg.clip_level {
             if x.abs() >= c {
                 self.counters.clipped_samples += 1;
@@ -515,6 +546,7 @@ impl<'a, const PULSE: usize, const HIST: usize> Estimator<'a, PULSE, HIST> {
             evidence: self.spectrum.evidence(),
             band_hz: self.band_hz,
             counters: self.counters,
+            lookup_error: None,
         };
         let n = self.counters.samples.max(1) as f32;
         if self.counters.nonfinite_samples as f32 > INPUT_PROBLEM_FRACTION * n {
@@ -562,6 +594,7 @@ impl<'a, const PULSE: usize, const HIST: usize> Estimator<'a, PULSE, HIST> {
             }
             Err(e) => {
                 est.status = lookup_status(e);
+                est.lookup_error = Some(e);
                 return est;
             }
         }

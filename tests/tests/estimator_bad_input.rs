@@ -1,0 +1,202 @@
+//! The estimator on unusable or inconsistent input: each case gives its own status or error.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+
+use estimator_core::biquad::DesignError;
+use estimator_core::estimator::{
+    BandSelect, Config, ConfigError, Estimate, Estimator, FaultSelect, InputProblem, Status,
+};
+use estimator_core::table::{FaultKind, LookupError, Table, TableError};
+use table_gen::bearing::Bearing;
+use table_gen::model::{Excitation, FaultSpec, Model, Scenario};
+use table_gen::signal;
+
+const FS: f32 = 20_000.0;
+
+fn path(rel: &str) -> String {
+    format!("{}/../{rel}", env!("CARGO_MANIFEST_DIR"))
+}
+
+fn nu1007() -> Bearing {
+    Bearing::load(path("tables/NU1007.toml").as_ref()).unwrap()
+}
+
+fn bytes(name: &str) -> Vec<u8> {
+    std::fs::read(path(&format!("tables/{name}.tbl"))).unwrap()
+}
+
+/// 3.5 s of seat acceleration, outer fault 0.62 mm, 1100 N, 3 Hz, at `FS`.
+fn recording() -> Vec<f32> {
+    let model = Model::new(&nu1007());
+    let sc = Scenario {
+        fault: Some(FaultSpec {
+            kind: FaultKind::Outer,
+            size_m: 0.62e-3,
+            excitation: Excitation::Paper,
+        }),
+        load_n: 1100.0,
+        speed_hz: 3.0,
+        impact: false,
+        dt_s: 1e-5,
+    };
+    let (lead, _, _) = model.window(&sc);
+    let tr = model.simulate(&sc, lead, 3.5, true).unwrap().trace.unwrap();
+    signal::resample(&tr.seat_accel_y_m_s2, tr.dt_s, f64::from(FS))
+        .into_iter()
+        .map(|v| v as f32)
+        .collect()
+}
+
+fn config(speed_hz: f32, load_n: f32) -> Config {
+    let mut c = Config::new(FS, speed_hz, load_n);
+    c.fault = FaultSelect::Outer;
+    c
+}
+
+fn run(table: Table<'_>, cfg: Config, x: &[f32]) -> Estimate {
+    let mut est: Estimator<'_> = Estimator::new(cfg, table).unwrap();
+    est.process(x);
+    let e = est.estimate();
+    eprintln!("{e:?}");
+    e
+}
+
+fn new_est(cfg: Config, table: Table<'_>) -> Result<Estimator<'_>, ConfigError> {
+    Estimator::new(cfg, table)
+}
+
+fn finite(e: &Estimate) -> bool {
+    let ok = |v: Option<f32>| v.is_none_or(f32::is_finite);
+    ok(e.interval_s)
+        && ok(e.interval_spread_s)
+        && ok(e.size_m)
+        && ok(e.size_low_m)
+        && ok(e.size_high_m)
+        && ok(e.evidence.outer_snr_db)
+        && ok(e.evidence.inner_snr_db)
+}
+
+#[test]
+fn bad_input_statuses() {
+    let b = bytes("NU1007");
+    let table = Table::from_bytes(&b).unwrap();
+    let x = recording();
+    let clean = run(table, config(3.0, 1100.0), &x);
+    assert_eq!(clean.status, Status::Ok);
+
+    // A few NaN / ±inf samples (0.2 %) are counted and skipped; the result stays finite and
+    // close to the clean one.
+    let mut y = x.clone();
+    let mut injected = 0u64;
+    for (i, v) in y.iter_mut().enumerate().skip(7).step_by(500) {
+        *v = [f32::NAN, f32::INFINITY, f32::NEG_INFINITY][i % 3];
+        injected += 1;
+    }
+    let e = run(table, config(3.0, 1100.0), &y);
+    assert_eq!(e.counters.nonfinite_samples, injected);
+    assert_eq!(e.counters.samples, x.len() as u64);
+    assert_eq!(e.status, Status::Ok);
+    assert!(finite(&e));
+    let rel = e.size_m.unwrap() / clean.size_m.unwrap() - 1.0;
+    assert!(rel.abs() < 0.01, "{rel}");
+
+    // Many (5 %): flagged as an input problem, state still finite.
+    for v in y.iter_mut().skip(3).step_by(20) {
+        *v = f32::NAN;
+    }
+    let e = run(table, config(3.0, 1100.0), &y);
+    assert_eq!(e.status, Status::InputProblem(InputProblem::NonFinite));
+    assert!(finite(&e));
+
+    // A silent (all-zero) stream: the band search never completes, nothing is measured, and
+    // the flat-sample counter shows why (every sample after the first equals its predecessor).
+    let zeros = vec![0.0f32; x.len()];
+    let e = run(table, config(3.0, 1100.0), &zeros);
+    assert!(finite(&e));
+    assert_eq!(e.status, Status::Measuring);
+    assert_eq!(e.band_hz, None);
+    assert_eq!(e.counters.pulses, 0);
+    assert_eq!(e.counters.flat_samples, x.len() as u64 - 1);
+    assert_eq!(clean.counters.flat_samples, 0);
+
+    // A clipped stream: the recording amplified so that 5 % of it sits at the rails.
+    let peak = x.iter().fold(0.0f32, |m, v| m.max(v.abs()));
+    let rail = 0.05 * peak;
+    let clipped: Vec<f32> = x.iter().map(|v| v.clamp(-rail, rail)).collect();
+    let mut cfg = config(3.0, 1100.0);
+    cfg.clip_level = Some(rail);
+    let e = run(table, cfg, &clipped);
+    assert_eq!(e.status, Status::InputProblem(InputProblem::Clipping));
+    assert!(e.counters.clipped_samples > x.len() as u64 / 100);
+
+    // Load above and speed below the table: the lookup error says which.
+    let e = run(table, config(3.0, 5000.0), &x);
+    assert_eq!(e.status, Status::OutsideTable);
+    assert_eq!(e.size_m, None);
+    assert!(
+        matches!(e.lookup_error, Some(LookupError::LoadOutOfRange { .. })),
+        "{:?}",
+        e.lookup_error
+    );
+    let e = run(table, config(0.5, 1100.0), &x);
+    assert_eq!(e.status, Status::OutsideTable);
+    assert!(
+        matches!(e.lookup_error, Some(LookupError::SpeedOutOfRange { .. })),
+        "{:?}",
+        e.lookup_error
+    );
+    // Negative load and zero speed are configuration errors.
+    assert_eq!(
+        new_est(config(3.0, -1.0), table).err(),
+        Some(ConfigError::BadLoad)
+    );
+    assert_eq!(
+        new_est(config(0.0, 1100.0), table).err(),
+        Some(ConfigError::BadSpeed)
+    );
+}
+
+#[test]
+fn configuration_errors() {
+    let b = bytes("NU1007");
+    let table = Table::from_bytes(&b).unwrap();
+    // 4 kHz cannot hold the automatic band search (1 kHz … 0.45·fs).
+    let cfg = Config::new(4000.0, 3.0, 1100.0);
+    assert_eq!(
+        new_est(cfg, table).err(),
+        Some(ConfigError::SampleRateTooLow)
+    );
+    // A fixed 1.5–5 kHz band at 8 kHz: above Nyquist.
+    let mut cfg = Config::new(8000.0, 3.0, 1100.0);
+    cfg.band = BandSelect::Fixed {
+        low_hz: 1500.0,
+        high_hz: 5000.0,
+    };
+    assert_eq!(
+        new_est(cfg, table).err(),
+        Some(ConfigError::BadBand(DesignError::AboveNyquist))
+    );
+    // A non-finite sample rate.
+    assert_eq!(
+        new_est(Config::new(f32::NAN, 3.0, 1100.0), table).err(),
+        Some(ConfigError::BadSampleRate)
+    );
+    // A table for another bearing (6205) with NU1007 assumptions.
+    let other = bytes("6205");
+    let t6205 = Table::from_bytes(&other).unwrap();
+    let hash = nu1007().definition_hash();
+    assert_eq!(table.check_bearing("NU1007", hash), Ok(()));
+    assert_eq!(
+        t6205.check_bearing("NU1007", hash),
+        Err(TableError::BearingMismatch)
+    );
+    let cfg = config(3.0, 1100.0);
+    assert!(Estimator::<'_, 256, 64>::for_bearing(cfg, table, "NU1007", hash).is_ok());
+    assert_eq!(
+        Estimator::<'_, 256, 64>::for_bearing(cfg, t6205, "NU1007", hash).err(),
+        Some(ConfigError::WrongBearing)
+    );
+    assert_eq!(
+        Estimator::<'_, 256, 64>::for_bearing(cfg, table, "NU1007", hash ^ 1).err(),
+        Some(ConfigError::WrongBearing)
+    );
+}
