@@ -10,6 +10,8 @@
 #   diff    total(mode) − total(gen), where `gen` builds the signal and estimator only
 # Modes: fixed = fixed 2–5 kHz band (steady state), auto = automatic band selection (1 s
 # kurtogram learning, then steady state), both with per-pulse work (timing, history).
+# Exit status 1 if the two counts disagree by > 2 %, or if MAX_INSTR_PER_SAMPLE is set and a
+# mode exceeds it (a CI regression guard, e.g. MAX_INSTR_PER_SAMPLE=300).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -43,9 +45,14 @@ for mode in fixed auto; do
   awk -v m="$mode" -v t="$tog" -v d="$diff" -v n="$samples" -v out="$(cat "$tmp/$mode.stdout")" 'BEGIN {
     printf "%-6s %12d %12d %10.1f %10.1f   %s\n", m, t, d, t / n, d / n, out
     if (t <= 0 || (t - d) / t > 0.02 || (d - t) / t > 0.02) exit 1 }' || {
-    echo "WARN: the two counts disagree by more than 2 % (or toggle-collect matched nothing)" >&2
+    echo "FAIL: the two counts disagree by more than 2 % (or toggle-collect matched nothing)" >&2
     status=1
   }
+  if [ -n "${MAX_INSTR_PER_SAMPLE:-}" ] &&
+    ! awk -v t="$tog" -v n="$samples" -v m="$MAX_INSTR_PER_SAMPLE" 'BEGIN { exit !(t / n <= m) }'; then
+    echo "FAIL: $mode exceeds MAX_INSTR_PER_SAMPLE=$MAX_INSTR_PER_SAMPLE" >&2
+    status=1
+  fi
 done
 echo "($samples samples = $secs s at 48 kHz; instr/smp includes per-pulse work; goal <= 150)"
 exit $status
