@@ -486,7 +486,9 @@ impl<'a, const PULSE: usize, const HIST: usize> Estimator<'a, PULSE, HIST> {
             return;
         }
         // `x` is finite here: the filters skip their own input checks.
-        let e = self.envelope.process_finite(self.bandpass.process_finite(x));
+        let e = self
+            .envelope
+            .process_finite(self.bandpass.process_finite(x));
         self.spectrum.push(e);
         if self.detector.process(e).is_some() {
             self.on_pulse();
