@@ -41,7 +41,7 @@ static SIGNAL: [f32; LEN] = make_signal();
 const fn make_signal() -> [f32; LEN] {
     // Resonator y[n] = 2r·cos(ω)·y[n−1] − r²·y[n−2] + u[n]: ω = 2π·3000/48000,
     // r = exp(−1/(48000 · 0.2e-3)).
-    const A1: f32 = 1.664_970;
+    const A1: f32 = 1.664_97;
     const A2: f32 = 0.811_945;
     const PERIOD: usize = 1732; // 48000 / 27.711
     const GAP: usize = 19;
@@ -105,6 +105,9 @@ extern "C" fn main_entry() -> ! {
 
 /// Process entry point (no C runtime): align the stack as the System V ABI requires at a
 /// call, then call [`main_entry`].
+///
+/// # Safety
+/// Only the kernel calls this, once, as the ELF entry point.
 #[cfg(all(target_arch = "x86_64", target_os = "linux"))]
 #[unsafe(naked)]
 #[unsafe(no_mangle)]
