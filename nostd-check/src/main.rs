@@ -42,7 +42,7 @@ const fn make_signal() -> [f32; LEN] {
     // Resonator y[n] = 2r·cos(ω)·y[n−1] − r²·y[n−2] + u[n]: ω = 2π·3000/48000,
     // r = exp(−1/(48000 · 0.2e-3)).
     const A1: f32 = 1.664_97;
-    const A2: f32 = 0.811_945;
+    const A2: f32 = 0.811_936;
     const PERIOD: usize = 1732; // 48000 / 27.711
     const GAP: usize = 19;
     let mut out = [0.0f32; LEN];
