@@ -2,6 +2,8 @@
 # no_std link check of estimator-core (see README.md). Needs only the Rust toolchain.
 set -euo pipefail
 cd "$(dirname "$0")"
+# RUSTFLAGS from the environment would replace the link flags of .cargo/config.toml.
+unset RUSTFLAGS CARGO_ENCODED_RUSTFLAGS
 
 # 1. No dependency of estimator-core has a std/alloc feature enabled (firmware's view:
 #    this crate is its own workspace, so features are not unified with table-gen & co).
