@@ -45,7 +45,7 @@ pub const BANK_BANDS: usize = 5;
 pub const BANK_LOW_HZ: f32 = 1000.0;
 /// Default systematic timing uncertainty of the envelope-peak interval, s: the largest
 /// |envelope-peak interval − event interval| seen on model recordings (`tests/tests/
-/// estimator_e2e.rs`: −25…+23 µs, largest for intervals below 1 ms where the two ringing
+/// estimator_e2e.rs`: −25…+24 µs, largest for intervals below 1 ms where the two ringing
 /// responses overlap; MODEL.md §6 quotes ≤ 40 µs for the reference model).
 pub const DEFAULT_TIMING_TOLERANCE_S: f32 = 30e-6;
 /// Fraction of the samples that may be non-finite or clipped before the input is flagged.

@@ -10,7 +10,25 @@
 //! (b) [`dual_impulse`] finds, inside a capture, the largest envelope maximum and the
 //! largest other maximum at least `min_gap_s` (and at most `max_gap_s`) away from it, and
 //! refines each to a fraction of a sample (see [`Refine`]). The interval is their separation;
-//! the envelope's group delay is common to both and cancels.
+//! the envelope's group delay is common to both and cancels. [`Locate::Rise`] times the
+//! rising edges instead.
+//!
+//! **Accuracy on model recordings** (`tests/tests/estimator_e2e.rs`: NU1007 model, 16 cases,
+//! off-grid size/load/speed, a softer and more damped seat, noise to 0 dB in band), envelope
+//! interval − event interval (δ sign changes, what the table stores):
+//!
+//! | method | long intervals (> 1.5 ms) | short intervals (0.55–1.3 ms) | size MAE |
+//! |---|---|---|---|
+//! | [`Locate::Peak`] (default) | −11 … +1 µs | −25 … +24 µs | 0.99 % |
+//! | [`Locate::Rise`] 50 % | −30 … −9 µs | −32 … +0.5 µs | 1.19 % |
+//! | [`Locate::Rise`] 30 % / 70 % | −36 … −18 / −26 … −3 µs | −41 … −8 / −33 … +6 µs | 1.42 / 1.11 % |
+//!
+//! The rising edges of the two impulses differ in shape (losing and regaining compression
+//! are not mirror images once filtered), so the rise method carries a bias of its own even
+//! without overlap; the peaks do not. For short intervals the two ringing responses overlap
+//! and interfere with a phase `ω·T` that is the same in every pulse, so the bias does not
+//! average out (it depends on the rig's resonance, hence is not subtracted). The estimator
+//! carries it as a systematic timing tolerance in its size bounds.
 
 use core::f32::consts::PI;
 use core::fmt;
@@ -569,8 +587,8 @@ mod tests {
 
     /// Documented limitation: closer pairs overlap inside the (causal) band-pass response and
     /// the magnitude-only peak positions are biased by the interference of the two
-    /// responses (phase dependent). The bias is deterministic for a given band and
-    /// resonance, so a table built with the same extraction chain absorbs it.
+    /// responses (phase dependent). The table stores event intervals, so the estimator does
+    /// not correct it; it is part of `Config::timing_tolerance_s` in the size bounds.
     #[test]
     fn overlapping_pairs_have_bounded_bias() {
         for (interval_ms, bound) in [

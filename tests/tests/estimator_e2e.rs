@@ -164,8 +164,8 @@ fn cases() -> Vec<Case> {
         duration_s: match (kind, speed_hz) {
             (Outer, s) if s < 2.0 => 4.5,
             (Outer, _) => 3.5,
-            (Inner, s) if s < 4.0 => 8.5,
-            (Inner, _) => 5.5,
+            (Inner, s) if s < 4.0 => 9.0,
+            (Inner, _) => 6.5,
         },
     };
     vec![
@@ -261,7 +261,8 @@ fn size_within_3_percent_on_model_recordings() {
     );
     for o in &outcomes {
         assert_eq!(o.est.status, Status::Ok, "{:?}", o.case);
-        assert!(o.est.pulses_used >= 8, "{:?}", o.case);
+        assert!(o.est.pulses_used >= 16, "{:?}", o.case);
+        assert!(o.est.counters.pulses >= 20, "{:?}", o.case);
     }
     assert!(mae <= 3.0, "mean absolute error {mae:.2} %");
     assert!(coverage >= 0.9, "bound coverage {coverage}");
