@@ -167,7 +167,9 @@ impl<const N: usize> HilbertEnvelope<N> {
     #[inline]
     pub fn process_finite(&mut self, x: f32) -> f32 {
         let l = Self::line_len();
-        let t = self.t;
+        // `% 2L` (an AND when L is a power of two, e.g. N = 63) lets the compiler see
+        // `p < L`, `r < 2` and drop the bounds checks below.
+        let t = self.t % (2 * l);
         self.t = if t + 1 >= 2 * l { 0 } else { t + 1 };
         let (r, p) = (t & 1, t >> 1);
         let flat = self.lines.as_flattened_mut();
