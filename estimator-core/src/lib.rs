@@ -1,18 +1,39 @@
 //! # estimator-core
 //!
-//! The part of spallgauge that runs inside edge firmware: bearing kinematics, the calibration
-//! table format, and (in later modules) the streaming dual-impulse estimator.
+//! The part of spallgauge that runs inside edge firmware: it streams accelerometer samples
+//! through band-pass filtering and envelope detection, times the two impulses a rolling
+//! element makes as it crosses a spall (losing, then regaining, compression), decides the
+//! fault kind from the envelope spectrum, and inverts a calibration table (built offline by
+//! `table-gen` from the dynamic model) to report the spall size with a bound.
 //!
-//! `#![no_std]`, no allocation, no panics. Everything is in SI units (m, N, s, Hz) unless a
-//! name says otherwise.
+//! `#![no_std]`, no allocation, no panics (clippy denies `unwrap`, `expect`, `panic` and
+//! indexing), a fixed memory budget (`size_of::<Estimator>()` is 5.5 KiB at default
+//! capacities) and a bounded cost per sample (see `docs/cost.md`). SI units everywhere
+//! (m, N, s, Hz) unless a name says otherwise.
+//!
+//! Modules, in signal order: [`biquad`] (band-pass), [`kurtosis`] (automatic band choice),
+//! [`envelope`], [`impulse`] (pulse detection and dual-impulse timing), [`stats`] (robust
+//! aggregation), [`goertzel`] and [`fault`] (fault-kind decision), [`table`] (the calibration
+//! table, zero-copy), [`estimator`] (all of it, block by block); [`kinematics`] is shared by
+//! every crate.
 //!
 //! ```
-//! use estimator_core::kinematics::Geometry;
-//! // The paper's NU1007: 16 rollers of 6.5 mm on a 48.5 mm pitch circle.
-//! let g = Geometry::new(16, 6.5e-3, 48.5e-3, 0.0).unwrap();
-//! let f = g.frequencies(4.0);
-//! assert!((f.bpfo_hz - 27.711).abs() < 1e-3);
-//! assert!((f.bpfi_hz - 36.289).abs() < 1e-3);
+//! use estimator_core::estimator::{Config, Estimator, Status};
+//! use estimator_core::Table;
+//!
+//! // In firmware the table sits in flash: `include_bytes!("NU1007.tbl")`.
+//! static TABLE: &[u8] = include_bytes!("../../tables/NU1007.tbl");
+//! let table = Table::from_bytes(TABLE).unwrap();
+//! assert!((table.geometry().frequencies(4.0).bpfo_hz - 27.711).abs() < 1e-3);
+//!
+//! // 20 kHz accelerometer, shaft at 4 Hz (tachometer), 1000 N radial load (load cell).
+//! let mut est: Estimator = Estimator::new(Config::new(20_000.0, 4.0, 1000.0), table).unwrap();
+//! let dma_half_buffer = [0.0f32; 512];
+//! est.process(&dma_half_buffer); // call from the DMA half-transfer interrupt
+//! est.set_speed_hz(4.1).unwrap(); // runtime updates
+//! let e = est.estimate();
+//! assert!(matches!(e.status, Status::Measuring | Status::InputProblem(_)));
+//! assert_eq!(e.counters.samples, 512);
 //! ```
 #![no_std]
 #![deny(missing_docs)]
