@@ -23,6 +23,13 @@
 //!   `load ± load_tolerance` and `speed ± speed_tolerance`: an honest range for a reading
 //!   whose inputs are uncertain, not only the scatter of the pulses.
 //! * **Step 4** of the paper is available for comparison: [`Estimator::step4_size_m`].
+//! * **Pair admission**: both impulses must exceed the trigger threshold and the envelope
+//!   must dip between them ([`crate::impulse::TimingConfig::max_valley`]); otherwise the
+//!   capture is counted as unpaired.
+//! * **Limit** (model recordings, `tests/tests/estimator_e2e.rs`): to 0 dB in-band SNR
+//!   (mean-square power in the demodulation band) the size error stays within a few per cent;
+//!   at −6 dB some cases stay `Measuring` but some report wrong sizes (±10–30 %, bounds
+//!   missing the true size), mostly inner faults.
 
 use crate::biquad::{butterworth_bandpass4, Cascade, DesignError};
 use crate::envelope::HilbertEnvelope;
@@ -490,18 +497,24 @@ impl<'a, const PULSE: usize, const HIST: usize> Estimator<'a, PULSE, HIST> {
             .envelope
             .process_finite(self.bandpass.process_finite(x));
         self.spectrum.push(e);
-        if self.detector.process(e).is_some() {
-            self.on_pulse();
+        if let Some(ev) = self.detector.process(e) {
+            self.on_pulse(ev.threshold);
         }
     }
 
-    /// Per-pulse work: time the dual impulse and file the interval.
-    fn on_pulse(&mut self) {
+    /// Per-pulse work: time the dual impulse and file the interval. Both impulses must
+    /// exceed the trigger threshold `threshold`: a second maximum below it is noise (at low
+    /// SNR the largest other maximum is otherwise a noise peak near `min_gap_s`, which gives
+    /// a consistent but wrong interval), and the capture counts as unpaired.
+    fn on_pulse(&mut self, threshold: f32) {
         self.counters.pulses = self.counters.pulses.saturating_add(1);
         let capture = self.detector.capture();
-        let Ok(d) = dual_impulse(capture, &self.timing) else {
-            self.counters.unpaired_pulses = self.counters.unpaired_pulses.saturating_add(1);
-            return;
+        let d = match dual_impulse(capture, &self.timing) {
+            Ok(d) if d.first_amp.min(d.second_amp) > threshold => d,
+            _ => {
+                self.counters.unpaired_pulses = self.counters.unpaired_pulses.saturating_add(1);
+                return;
+            }
         };
         let g = d.interval_s * self.cfg.shaft_hz;
         let peak = d.first_amp.max(d.second_amp);

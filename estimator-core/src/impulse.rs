@@ -262,6 +262,9 @@ pub enum Refine {
 /// Half-length of the interpolation kernel of [`Refine::Sinc`], samples.
 pub const SINC_HALF: usize = 8;
 
+/// Default [`TimingConfig::max_valley`].
+pub const DEFAULT_MAX_VALLEY: f32 = 0.7;
+
 /// Dual-impulse search settings.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TimingConfig {
@@ -275,6 +278,10 @@ pub struct TimingConfig {
     pub refine: Refine,
     /// Which feature of each impulse is timed.
     pub locate: Locate,
+    /// The envelope must dip between the two maxima to at most this fraction of the smaller
+    /// one (a prominence test: ripple on one impulse's decay is not a second impulse).
+    /// `1.0` disables the test.
+    pub max_valley: f32,
 }
 
 /// Which feature of each impulse's envelope is timed.
@@ -302,6 +309,7 @@ impl TimingConfig {
             max_gap_s: 2.5e-3,
             refine: Refine::LogParabolic,
             locate: Locate::Peak,
+            max_valley: DEFAULT_MAX_VALLEY,
         }
     }
 }
@@ -363,9 +371,11 @@ pub fn dual_impulse(env: &[f32], cfg: &TimingConfig) -> Result<DualImpulse, Timi
         })
         .ok_or(TimingError::NoPeak)?;
     let (p2, a2) = maxima()
-        .filter(|&(i, _)| {
+        .filter(|&(i, v)| {
             let d = i.abs_diff(p1) as f32;
-            d > min_gap && d <= max_gap
+            d > min_gap
+                && d <= max_gap
+                && min_over(env, i.min(p1), i.max(p1)) <= cfg.max_valley * v.min(a1)
         })
         .fold(None, |best: Option<(usize, f32)>, (i, v)| match best {
             Some((_, bv)) if bv >= v => best,
@@ -557,6 +567,7 @@ mod tests {
                     max_gap_s: 2e-3,
                     refine: *m,
                     locate: Locate::Peak,
+                    max_valley: 1.0,
                 };
                 let d = dual_impulse(&env, &cfg).unwrap();
                 let err = (f64::from(d.interval_s) - interval_ms * 1e-3) * f64::from(FS);
@@ -611,6 +622,7 @@ mod tests {
             max_gap_s: 2e-3,
             refine: Refine::Sinc,
             locate: Locate::Peak,
+            max_valley: 1.0,
         };
         assert_eq!(dual_impulse(&[1.0; 32], &cfg), Err(TimingError::NoPeak));
         let mut one = [0.0f32; 64];
