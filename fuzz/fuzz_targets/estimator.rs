@@ -1,0 +1,303 @@
+//! The streaming `Estimator` on arbitrary configurations and sample streams: raw `f32` blocks
+//! (NaN, ±∞, subnormals, huge values), synthesized blocks (noise, dual-impulse trains, DC,
+//! clipping, NaN-laced), arbitrary block sizes, speed and load changes mid-stream, and
+//! `estimate()` / `step4_size_m()` at any point.
+//!
+//! Checked besides "no panic": every reported number is finite (sizes inside the table),
+//! the sample counters match what was fed, and `pulses_used` never exceeds the history.
+#![no_main]
+
+use arbitrary::Arbitrary;
+use estimator_core::estimator::{BandSelect, Config, Estimate, Estimator, FaultSelect, Status};
+use estimator_core::table::Table;
+use libfuzzer_sys::fuzz_target;
+
+const TABLES: [&[u8]; 4] = [
+    include_bytes!("../../tables/NU1007.tbl"),
+    include_bytes!("../../tables/6205.tbl"),
+    include_bytes!("../../tables/6203.tbl"),
+    include_bytes!("../../tables/MFPT.tbl"),
+];
+
+/// Total samples per input (keeps one execution around a millisecond).
+const MAX_SAMPLES: usize = 12_000;
+
+/// A number: mostly from a list of sensible values (so construction succeeds and the
+/// streaming code is reached), sometimes raw.
+#[derive(Arbitrary, Debug, Clone, Copy)]
+enum Param {
+    Pick(u8),
+    /// Fraction of the table's axis range, −10 % … +110 %.
+    Axis(u16),
+    Raw(f32),
+}
+
+#[derive(Arbitrary, Debug)]
+enum Op {
+    Raw(Vec<f32>),
+    Synth {
+        kind: u8,
+        len: u16,
+        amp: f32,
+        seed: u32,
+        period: u16,
+        gap: u8,
+    },
+    SetSpeed(Param),
+    SetLoad(Param),
+    Estimate,
+    Step4(u16),
+}
+
+#[derive(Arbitrary, Debug)]
+struct Input {
+    table: u8,
+    fs: Param,
+    shaft: Param,
+    load: Param,
+    fault: u8,
+    band: Option<(Param, Param)>,
+    learning: u8,
+    min_pulses: u8,
+    clip: Option<Param>,
+    threshold_k: Option<Param>,
+    outlier_k: Option<Param>,
+    min_gap: Option<Param>,
+    snr_db: Option<Param>,
+    small: bool,
+    ops: Vec<Op>,
+}
+
+const FS: [f32; 8] = [
+    20_000.0, 12_000.0, 48_000.0, 25_600.0, 8_000.0, 4_000.0, 97_656.0, 1_000.0,
+];
+
+fn value(p: Param, list: &[f32], axis: Option<(f64, f64)>) -> f32 {
+    match p {
+        Param::Pick(i) => list[usize::from(i) % list.len()],
+        Param::Axis(f) => match axis {
+            Some((lo, hi)) => {
+                (lo + (hi - lo) * (1.2 * f64::from(f) / f64::from(u16::MAX) - 0.1)) as f32
+            }
+            None => list[usize::from(f) % list.len()],
+        },
+        Param::Raw(x) => x,
+    }
+}
+
+fn axis_range(a: estimator_core::table::Axis<'_>) -> Option<(f64, f64)> {
+    Some((a.first()?, a.last()?))
+}
+
+/// Damped sinusoid at `f` (cycles per sample) from sample `t0`.
+fn ring(i: f32, t0: f32, f: f32) -> f32 {
+    if i < t0 {
+        0.0
+    } else {
+        let d = i - t0;
+        (-d / 4.0).exp() * (std::f32::consts::TAU * f * d).sin()
+    }
+}
+
+fn synth(kind: u8, len: usize, amp: f32, seed: u32, period: u16, gap: u8, pos: usize) -> Vec<f32> {
+    let mut s = seed | 1;
+    let mut noise = move || {
+        s ^= s << 13;
+        s ^= s >> 17;
+        s ^= s << 5;
+        (s as f32 / u32::MAX as f32) - 0.5
+    };
+    let period = f32::from(period.max(8));
+    let gap = f32::from(gap.max(1));
+    (0..len)
+        .map(|k| {
+            let i = (pos + k) as f32;
+            match kind % 12 {
+                0 => amp * noise(),
+                1 => {
+                    let t0 = (i / period).floor() * period;
+                    amp * (ring(i, t0, 0.14) + 0.8 * ring(i, t0 + gap, 0.14)) + 0.01 * noise()
+                }
+                2 => amp,
+                3 => amp * (0.05 * i).sin(),
+                4 => {
+                    if k % 7 == 0 {
+                        f32::NAN
+                    } else {
+                        amp * noise()
+                    }
+                }
+                5 => f32::INFINITY,
+                6 => f32::NEG_INFINITY,
+                7 => 1e38 * if k % 2 == 0 { 1.0 } else { -1.0 },
+                8 => f32::MIN_POSITIVE * 0.5 * noise(),
+                9 => 0.0,
+                10 => amp + 1e30 * noise(),
+                _ => {
+                    // Clipped impulse train.
+                    let t0 = (i / period).floor() * period;
+                    (amp * (ring(i, t0, 0.1) + ring(i, t0 + gap, 0.1))).clamp(-0.5, 0.5)
+                }
+            }
+        })
+        .collect()
+}
+
+fn check(e: &Estimate, top_m: f32, hist: usize, fed: u64, nonfinite: u64) {
+    for x in [
+        e.interval_s,
+        e.interval_spread_s,
+        e.size_m,
+        e.size_low_m,
+        e.size_high_m,
+    ]
+    .into_iter()
+    .flatten()
+    {
+        assert!(x.is_finite(), "non-finite number in {e:?}");
+    }
+    for s in [e.size_m, e.size_low_m, e.size_high_m]
+        .into_iter()
+        .flatten()
+    {
+        assert!(
+            s >= 0.0 && s <= top_m * 1.000_001,
+            "size {s} outside the table: {e:?}"
+        );
+    }
+    if let Some(sp) = e.interval_spread_s {
+        assert!(sp >= 0.0, "negative spread: {e:?}");
+    }
+    for x in [e.evidence.outer_snr_db, e.evidence.inner_snr_db]
+        .into_iter()
+        .flatten()
+    {
+        assert!(!x.is_nan(), "NaN SNR: {e:?}");
+    }
+    if let Some((lo, hi)) = e.band_hz {
+        assert!(lo.is_finite() && hi.is_finite() && lo < hi, "band {e:?}");
+    }
+    assert!(e.pulses_used <= hist, "{e:?}");
+    assert_eq!(e.counters.samples, fed);
+    assert_eq!(e.counters.nonfinite_samples, nonfinite);
+    if e.status == Status::Ok {
+        assert!(e.size_m.is_some() && e.kind.is_some(), "{e:?}");
+    }
+}
+
+fn run<const P: usize, const H: usize>(input: &Input, table: Table<'_>, cfg: Config) {
+    let Ok(mut est) = Estimator::<'_, P, H>::new(cfg, table) else {
+        return;
+    };
+    let top = table.size_axis_m().last().unwrap() as f32;
+    let loads = axis_range(table.load_axis_n());
+    let speeds = axis_range(table.speed_axis_hz());
+    let (mut fed, mut nonfinite, mut budget) = (0u64, 0u64, MAX_SAMPLES);
+    let mut feed = |est: &mut Estimator<'_, P, H>, x: &[f32]| {
+        est.process(x);
+        fed += x.len() as u64;
+        nonfinite += x.iter().filter(|v| !v.is_finite()).count() as u64;
+        (fed, nonfinite)
+    };
+    let mut counts = (0u64, 0u64);
+    for op in &input.ops {
+        match op {
+            Op::Raw(x) => {
+                let n = x.len().min(budget);
+                budget -= n;
+                counts = feed(&mut est, &x[..n]);
+            }
+            Op::Synth {
+                kind,
+                len,
+                amp,
+                seed,
+                period,
+                gap,
+            } => {
+                let n = usize::from(*len).min(budget);
+                budget -= n;
+                let x = synth(*kind, n, *amp, *seed, *period, *gap, counts.0 as usize);
+                counts = feed(&mut est, &x);
+            }
+            Op::SetSpeed(p) => {
+                let v = value(*p, &[4.0, 1.0, 8.0, 29.95, 0.0, -1.0, f32::NAN], speeds);
+                let before = est.config().shaft_hz;
+                match est.set_speed_hz(v) {
+                    Ok(()) => assert_eq!(est.config().shaft_hz, v),
+                    Err(_) => assert_eq!(est.config().shaft_hz.to_bits(), before.to_bits()),
+                }
+            }
+            Op::SetLoad(p) => {
+                let v = value(*p, &[1000.0, 10.0, 3000.0, 0.0, -5.0, f32::INFINITY], loads);
+                let before = est.config().load_n;
+                match est.set_load_n(v) {
+                    Ok(()) => assert_eq!(est.config().load_n, v),
+                    Err(_) => assert_eq!(est.config().load_n.to_bits(), before.to_bits()),
+                }
+            }
+            Op::Estimate => check(&est.estimate(), top, H, counts.0, counts.1),
+            Op::Step4(l) => {
+                let l0 = f64::from(*l) * 1e-7;
+                if let Some(s) = est.step4_size_m(l0) {
+                    assert!(s.is_finite(), "step 4 size {s}");
+                }
+            }
+        }
+        if budget == 0 {
+            break;
+        }
+    }
+    check(&est.estimate(), top, H, counts.0, counts.1);
+}
+
+fuzz_target!(|input: Input| {
+    let Ok(table) = Table::from_bytes(TABLES[usize::from(input.table) % TABLES.len()]) else {
+        panic!("committed table does not parse");
+    };
+    let fs = value(input.fs, &FS, None);
+    let shaft = value(
+        input.shaft,
+        &[4.0, 2.0, 1.0, 8.0, 29.95, 0.0],
+        axis_range(table.speed_axis_hz()),
+    );
+    let load = value(
+        input.load,
+        &[1000.0, 10.0, 3000.0, 500.0, 0.0],
+        axis_range(table.load_axis_n()),
+    );
+    let mut cfg = Config::new(fs, shaft, load);
+    cfg.fault = match input.fault % 4 {
+        0 | 3 => FaultSelect::Auto,
+        1 => FaultSelect::Outer,
+        _ => FaultSelect::Inner,
+    };
+    cfg.learning_s = [0.002, 0.01, 0.05, 0.0, -1.0][usize::from(input.learning) % 5];
+    cfg.min_pulses = usize::from(input.min_pulses % 12);
+    if let Some((lo, hi)) = input.band {
+        cfg.band = BandSelect::Fixed {
+            low_hz: value(lo, &[2000.0, 1000.0, 500.0, 3000.0, 0.0], None),
+            high_hz: value(hi, &[4000.0, 3500.0, 9000.0, 6000.0, 50_000.0], None),
+        };
+    }
+    if let Some(c) = input.clip {
+        cfg.clip_level = Some(value(c, &[0.5, 1.0, 1e-3, 10.0], None));
+    }
+    if let Some(k) = input.threshold_k {
+        cfg.threshold_k = value(k, &[8.0, 1.0, 3.0, 0.1, 50.0], None);
+    }
+    if let Some(k) = input.outlier_k {
+        cfg.outlier_k = value(k, &[3.0, 0.5, 10.0, 1e-6], None);
+    }
+    if let Some(g) = input.min_gap {
+        cfg.min_gap_s = value(g, &[0.15e-3, 0.0, 1e-3, 1.0], None);
+    }
+    if let Some(s) = input.snr_db {
+        cfg.snr_threshold_db = value(s, &[6.0, 0.0, -20.0, 40.0], None);
+    }
+    if input.small {
+        run::<64, 4>(&input, table, cfg);
+    } else {
+        run::<256, 64>(&input, table, cfg);
+    }
+});

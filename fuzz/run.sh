@@ -1,0 +1,99 @@
+#!/usr/bin/env bash
+# Run every cargo-fuzz target for a bounded time.
+#
+#   bash fuzz/run.sh [SECONDS] [TARGET...]     (default: 60 s each, all targets)
+#
+# Prints the executions per target, exits non-zero if any target crashed (panic, abort,
+# out-of-memory, timeout). Needs the nightly toolchain (`cargo +nightly`); without it the
+# run is skipped with a message and exit 0. Installs cargo-fuzz from crates.io if missing.
+#
+# Each target runs as one libFuzzer process (one job, one worker: the machine's cores are
+# shared), reniced, starting from the committed seeds in fuzz/corpus/<target>/ plus what
+# earlier runs kept in fuzz/work/<target>/ (git-ignored). Crash inputs go to
+# fuzz/artifacts/<target>/; reproduce one with
+#   cargo +nightly fuzz run -s none -a <target> fuzz/artifacts/<target>/<file>
+#
+# Built with `-s none` (no AddressSanitizer: the crates forbid unsafe code, and ASan halves
+# the throughput) and `-a` (debug assertions and overflow checks on, so arithmetic overflow
+# is found as a panic too).
+#
+# Environment: FUZZ_NICE (default 10), FUZZ_RSS_MB (default 2048), FUZZ_TIMEOUT_S (per
+# input, default 10).
+set -u
+
+secs="${1:-60}"
+if [ "$#" -gt 0 ]; then shift; fi
+case "$secs" in
+'' | *[!0-9]*)
+    echo "usage: $0 [SECONDS] [TARGET...]" >&2
+    exit 2
+    ;;
+esac
+
+here="$(cd "$(dirname "$0")" && pwd)"
+cd "$here" || exit 2
+
+targets=("$@")
+if [ "${#targets[@]}" -eq 0 ]; then
+    targets=(table_from_bytes estimator recordings)
+fi
+
+if ! cargo +nightly --version >/dev/null 2>&1; then
+    echo "fuzz: SKIPPED: no nightly Rust toolchain here (cargo +nightly fails); cargo-fuzz needs nightly"
+    exit 0
+fi
+
+if ! cargo fuzz --version >/dev/null 2>&1; then
+    echo "fuzz: cargo-fuzz not found, installing it from crates.io (takes a few minutes)"
+    if ! cargo install cargo-fuzz --locked; then
+        echo "fuzz: FAILED: could not install cargo-fuzz" >&2
+        exit 1
+    fi
+fi
+
+nice_level="${FUZZ_NICE:-10}"
+flags=(-s none -a)
+
+echo "fuzz: building ${#targets[@]} target(s) (nightly, release, debug assertions)"
+if ! nice -n "$nice_level" cargo +nightly fuzz build "${flags[@]}"; then
+    echo "fuzz: FAILED: build" >&2
+    exit 1
+fi
+
+passed=0
+failed=0
+total_execs=0
+for t in "${targets[@]}"; do
+    mkdir -p "work/$t" "artifacts/$t"
+    log="work/$t.log"
+    seeds=()
+    if [ -d "corpus/$t" ]; then seeds=("corpus/$t"); fi
+    echo "fuzz: $t: running for ${secs} s"
+    nice -n "$nice_level" cargo +nightly fuzz run "${flags[@]}" "$t" "work/$t" "${seeds[@]}" -- \
+        -max_total_time="$secs" -timeout="${FUZZ_TIMEOUT_S:-10}" \
+        -rss_limit_mb="${FUZZ_RSS_MB:-2048}" -print_final_stats=1 >"$log" 2>&1
+    rc=$?
+    runs="$(grep -aoE 'Done [0-9]+ runs' "$log" | tail -n 1 | grep -oE '[0-9]+')"
+    if [ -z "$runs" ]; then
+        runs="$(grep -aoE 'stat::number_of_executed_units: *[0-9]+' "$log" | tail -n 1 | grep -oE '[0-9]+$')"
+    fi
+    runs="${runs:-0}"
+    total_execs=$((total_execs + runs))
+    if [ "$rc" -eq 0 ]; then
+        echo "fuzz: $t: ok, $runs executions in ${secs} s"
+        passed=$((passed + 1))
+    elif grep -aq "error: could not compile" "$log"; then
+        echo "fuzz: $t: BUILD FAILED (exit $rc); log $here/$log" >&2
+        grep -aE "^error" "$log" | head -n 10 >&2
+        failed=$((failed + 1))
+    else
+        echo "fuzz: $t: CRASH (exit $rc) after $runs executions; log $here/$log" >&2
+        grep -aE "panicked at|ERROR: libFuzzer|SUMMARY|Test unit written to|^Output of" "$log" | head -n 20 >&2
+        grep -aA 30 "panicked at" "$log" | grep -aE '^ *[0-9]+: |at ' | head -n 30 >&2
+        failed=$((failed + 1))
+    fi
+done
+
+echo "fuzz: $total_execs executions in all"
+echo "fuzz: $passed passed, $failed failed"
+[ "$failed" -eq 0 ]
