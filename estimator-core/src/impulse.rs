@@ -614,6 +614,50 @@ mod tests {
         }
     }
 
+    /// Ripple on one impulse's decay (no dip between the maxima) is not a second impulse;
+    /// a real second impulse (deep dip) is.
+    #[test]
+    fn second_maximum_needs_a_dip() {
+        let mut env = [0.0f32; 128];
+        for (i, v) in env.iter_mut().enumerate() {
+            let t = i as f32;
+            let decay = if t >= 20.0 {
+                libm::expf(-(t - 20.0) / 15.0)
+            } else {
+                0.0
+            };
+            // 25 % ripple every 12 samples on the decay.
+            *v = decay * (1.0 + 0.25 * libm::sinf(2.0 * PI * t / 12.0)) + 1e-3;
+        }
+        let cfg = TimingConfig {
+            min_gap_s: 3.0 / FS,
+            max_gap_s: 100.0 / FS,
+            ..TimingConfig::new(FS)
+        };
+        assert_eq!(dual_impulse(&env, &cfg), Err(TimingError::NoSecondPeak));
+        let lax = TimingConfig {
+            max_valley: 1.0,
+            ..cfg
+        };
+        assert!(dual_impulse(&env, &lax).is_ok());
+        // A genuine pair 1.2 ms apart is admitted by the default, and timed by both methods.
+        let env = envelope_of_pair(2e-3, 1.2e-3, 0.8);
+        let d = dual_impulse(&env, &TimingConfig::new(FS)).unwrap();
+        assert!((d.interval_s - 1.2e-3).abs() < 0.15 / FS, "{d:?}");
+        let rise = TimingConfig {
+            locate: Locate::Rise { fraction: 0.5 },
+            ..TimingConfig::new(FS)
+        };
+        // The later rise sits on the earlier impulse's tail: ~1 sample early here.
+        let d = dual_impulse(&env, &rise).unwrap();
+        assert!((d.interval_s - 1.2e-3).abs() < 1.5 / FS, "{d:?}");
+        let bad = TimingConfig {
+            locate: Locate::Rise { fraction: 1.5 },
+            ..rise
+        };
+        assert_eq!(dual_impulse(&env, &bad), Err(TimingError::BadParameter));
+    }
+
     #[test]
     fn timing_errors() {
         let cfg = TimingConfig {
