@@ -798,3 +798,57 @@ fn missing_file() {
     let p = std::env::temp_dir().join("spallgauge-no-such-dir/none.wav");
     assert!(matches!(open_err(&p, None), RecordingError::Io { .. }));
 }
+
+/// Regression (fuzz target `recordings`, timeout): a struct array with no fields and forged
+/// dimensions 1x1677721600 made `mat::parse` build 1.6e9 empty element lists (minutes, tens
+/// of GB). It is now refused as unsupported.
+#[test]
+fn mat_fieldless_struct_with_huge_dims_does_not_hang() {
+    use firmware_sim::recording::mat;
+    fn el(ty: u32, data: &[u8]) -> Vec<u8> {
+        let mut v = ty.to_le_bytes().to_vec();
+        v.extend_from_slice(&(data.len() as u32).to_le_bytes());
+        v.extend_from_slice(data);
+        v.resize(v.len().div_ceil(8) * 8, 0);
+        v
+    }
+    let mut body = el(6, &[2, 0, 0, 0, 0, 0, 0, 0]); // array flags: mxSTRUCT_CLASS
+    body.extend(el(5, &[1, 0, 0, 0, 0, 0, 0, 0x64])); // dims 1 x 0x64000000
+    body.extend(el(1, b"bearing"));
+    body.extend(el(5, &32i32.to_le_bytes())); // field name length 32
+    body.extend(el(1, &[])); // no field names
+    let mut b = mat_header(b"IM");
+    b.extend(el(14, &body)); // miMATRIX
+    let start = std::time::Instant::now();
+    let r = mat::parse(&b);
+    assert!(
+        matches!(
+            r,
+            Err(RecordingError::Unsupported {
+                format: Format::Mat,
+                ..
+            })
+        ),
+        "{r:?}"
+    );
+    assert!(start.elapsed().as_secs() < 2);
+    let p = temp_file("mat_fieldless", "f.mat", &b);
+    assert!(matches!(
+        open_err(&p, None),
+        RecordingError::Unsupported {
+            format: Format::Mat,
+            ..
+        }
+    ));
+    // A small field-less struct is still read (as a struct without signals).
+    let mut small = el(6, &[2, 0, 0, 0, 0, 0, 0, 0]);
+    small.extend(el(5, &[1, 0, 0, 0, 3, 0, 0, 0]));
+    small.extend(el(1, b"s"));
+    small.extend(el(5, &32i32.to_le_bytes()));
+    small.extend(el(1, &[]));
+    let mut b = mat_header(b"IM");
+    b.extend(el(14, &small));
+    let vars = mat::parse(&b).unwrap();
+    assert_eq!(vars.len(), 1);
+    assert_eq!(vars[0].dims, vec![1, 3]);
+}

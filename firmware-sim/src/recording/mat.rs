@@ -37,6 +37,8 @@ const F: Format = Format::Mat;
 pub const MAX_DECOMPRESSED: usize = 1 << 30;
 /// Deepest struct nesting accepted.
 pub const MAX_DEPTH: usize = 16;
+/// Most elements accepted in a struct array without fields (which stores nothing per element).
+pub const MAX_FIELDLESS_ELEMENTS: u64 = 1 << 16;
 
 // Data types (miXXX).
 const MI_INT8: u32 = 1;
@@ -556,6 +558,18 @@ fn parse_struct(cur: &mut Cursor<'_>, numel: u64, depth: usize) -> Result<MatDat
             })
             .collect()
     };
+    // A struct without fields stores nothing per element, so its element count is bounded
+    // here, not by the file (a forged 1x1677721600 field-less struct once took minutes and
+    // tens of GB of empty element lists: fuzz target `recordings`).
+    if fields.is_empty() && numel > MAX_FIELDLESS_ELEMENTS {
+        return Err(RecordingError::unsupported(
+            F,
+            format!(
+                "struct with {numel} elements and no fields at {} (at most {MAX_FIELDLESS_ELEMENTS})",
+                cur.at()
+            ),
+        ));
+    }
     // Each field of each element takes at least an 8-byte tag: bound the count by the bytes left.
     let cells = numel.saturating_mul(fields.len() as u64);
     if cells > (cur.remaining() / 8) as u64 {
