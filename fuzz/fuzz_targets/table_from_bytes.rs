@@ -61,10 +61,12 @@ fn pick(axis: Axis<'_>, sel: u8, frac: u16) -> f64 {
 fn check_interval(table: &Table<'_>, n: f64, r: Result<f64, LookupError>) -> Option<f64> {
     match r {
         Ok(t) => {
-            // Known (reported, not fixed): a speed node so small that the surface speed is
-            // subnormal passes validation, and `T = e / v` overflows to +inf.
-            let tiny_v = table.geometry().surface_speed_m_s(n) < 1e-290;
-            assert!(t >= 0.0 && (t.is_finite() || tiny_v), "interval {t}");
+            // Known (reported, not fixed): validation accepts any finite positive resolution
+            // and speed, so `e = q · resolution` and `T = e / v(n)` can overflow to +inf (a
+            // resolution of 8e301 m, or a speed node of 3e-310 Hz).
+            let v = table.geometry().surface_speed_m_s(n);
+            let overflow = !(table.resolution_m() * 65534.0 / v < 1e300);
+            assert!(t >= 0.0 && (t.is_finite() || overflow), "interval {t}");
             Some(t).filter(|t| t.is_finite())
         }
         Err(e) => {

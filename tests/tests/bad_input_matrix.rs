@@ -852,3 +852,75 @@ fn mat_fieldless_struct_with_huge_dims_does_not_hang() {
     assert_eq!(vars.len(), 1);
     assert_eq!(vars[0].dims, vec![1, 3]);
 }
+
+// ---------------------------------------------------------------------------------------
+// Known bugs found by fuzzing, not fixed here (the code belongs to others). Each test states
+// the wanted behaviour and fails today: run with `cargo test --release -- --ignored`.
+// ---------------------------------------------------------------------------------------
+
+/// Fuzz target `estimator`: `set_speed_hz` accepts any positive finite speed, and at a
+/// subnormal one the median interval `g / f_shaft` overflows: `interval_s` and
+/// `interval_spread_s` are `Some(inf)` and the status says `InputProblem(NonFinite)` although
+/// no sample was non-finite.
+#[test]
+#[ignore = "known bug (estimator.rs): a subnormal shaft speed gives an infinite interval"]
+fn estimator_subnormal_speed_gives_infinite_interval() {
+    let mut e = estimator(config(4.0, 1000.0));
+    e.process(&outer_train(1.0, 4.0, 1000.0, 0.8e-3, 0.0));
+    if e.set_speed_hz(3.57e-43).is_ok() {
+        let est = e.estimate();
+        for v in [est.interval_s, est.interval_spread_s]
+            .into_iter()
+            .flatten()
+        {
+            assert!(v.is_finite(), "{est:?}");
+        }
+    }
+}
+
+/// CRC-32/ISO-HDLC, to re-seal an edited table.
+fn crc32(bytes: &[u8]) -> u32 {
+    let mut crc = 0xFFFF_FFFFu32;
+    for &b in bytes {
+        crc ^= u32::from(b);
+        for _ in 0..8 {
+            let mask = (crc & 1).wrapping_neg();
+            crc = (crc >> 1) ^ (0xEDB8_8320 & mask);
+        }
+    }
+    !crc
+}
+
+/// Fuzz target `table_from_bytes`: validation accepts any finite positive speed node (and
+/// resolution), so `e = q · resolution` and `T = e / v(n)` can overflow: a resolution of
+/// 8.2e301 m with a speed node of 1.24e-23 Hz makes `interval_s` return `Ok(inf)`.
+#[test]
+#[ignore = "known bug (table/): absurd resolution and speed nodes give Ok(inf) from interval_s"]
+fn table_absurd_resolution_and_speed_give_infinite_interval() {
+    const MFPT: &[u8] = include_bytes!("../../tables/MFPT.tbl");
+    let mut b = MFPT.to_vec();
+    let t = Table::from_bytes(MFPT).unwrap();
+    let first = t.speed_axis_hz().first().unwrap().to_le_bytes();
+    let at = b.windows(8).position(|w| w == first).unwrap();
+    b[at..at + 8].copy_from_slice(&1.24e-23f64.to_le_bytes());
+    let res = t.resolution_m().to_le_bytes();
+    let at = b.windows(8).position(|w| w == res).unwrap();
+    b[at..at + 8].copy_from_slice(&8.2e301f64.to_le_bytes());
+    let n = b.len();
+    let c = crc32(&b[..n - 4]);
+    b[n - 4..].copy_from_slice(&c.to_le_bytes());
+    let t = Table::from_bytes(&b).unwrap();
+    let n0 = t.speed_axis_hz().first().unwrap();
+    assert_eq!(n0, 1.24e-23);
+    for kind in [FaultKind::Outer, FaultKind::Inner] {
+        for q in t.load_axis_n().iter() {
+            for l in t.size_axis_m().iter() {
+                let r = t.interval_s(kind, q, n0, l);
+                assert!(
+                    r.is_err() || r.unwrap().is_finite(),
+                    "{kind} {q} N {l} m: {r:?}"
+                );
+            }
+        }
+    }
+}
