@@ -369,16 +369,11 @@ fn speed_changes_mid_recording() {
     e.set_speed_hz(6.0).unwrap();
     e.process(&outer_train(1.0, 6.0, 1000.0, size, 1.0));
     let after = e.estimate();
-    // Either right (same size within 50 µm) or it says why not.
-    match after.status {
-        Status::Ok => {
-            let s = f64::from(after.size_m.unwrap());
-            assert!((s - size).abs() < 0.05e-3, "{after:?}");
-        }
-        Status::Measuring | Status::OutsideTable | Status::BelowDetectionLimit => {}
-        other => panic!("unexpected status {other:?}: {after:?}"),
-    }
+    // The history is kept speed-normalised, so the estimate stays right (within 50 µm) with
+    // status Ok, rather than merely saying that it is unsure.
     assert_eq!(after.status, Status::Ok, "{after:?}");
+    let s = f64::from(after.size_m.unwrap());
+    assert!((s - size).abs() < 0.05e-3, "{after:?}");
     // The median interval is reported at the new speed.
     let t6 = table()
         .interval_s(FaultKind::Outer, 1000.0, 6.0, size)
