@@ -57,6 +57,10 @@ pub const BANK_LOW_HZ: f32 = 1000.0;
 pub const DEFAULT_TIMING_TOLERANCE_S: f32 = 30e-6;
 /// Fraction of the samples that may be non-finite or clipped before the input is flagged.
 pub const INPUT_PROBLEM_FRACTION: f32 = 0.01;
+/// Recommended [`Config::silent_s`], s: half a second without a single change of the sample
+/// value. A live accelerometer channel always carries some noise (even a 24-bit ADC's last
+/// bits toggle); an unconnected, powered-down or stuck channel repeats one value.
+pub const DEFAULT_SILENT_S: f32 = 0.5;
 
 /// Which fault kind to measure.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -119,6 +123,10 @@ pub struct Config {
     /// Systematic uncertainty of the interval extraction, s, for the size bounds
     /// (default [`DEFAULT_TIMING_TOLERANCE_S`]).
     pub timing_tolerance_s: f32,
+    /// Report [`InputProblem::Silent`] once the last `silent_s` seconds of finite samples
+    /// were all bit-identical (default `None`: off, a flat stream stays `Measuring`;
+    /// [`DEFAULT_SILENT_S`] is the recommended value, which the firmware harness uses).
+    pub silent_s: Option<f32>,
 }
 
 impl Config {
@@ -141,6 +149,7 @@ impl Config {
             load_tolerance: 0.05,
             speed_tolerance: 0.005,
             timing_tolerance_s: DEFAULT_TIMING_TOLERANCE_S,
+            silent_s: None,
         }
     }
 }
@@ -202,6 +211,10 @@ pub enum InputProblem {
     NonFinite,
     /// More than 1 % of the samples were at or above the clip level.
     Clipping,
+    /// The last [`Config::silent_s`] seconds of finite samples all had the same value: the
+    /// sensor is disconnected, unpowered or stuck (checked after `NonFinite` and `Clipping`:
+    /// a channel stuck at the rail is `Clipping`).
+    Silent,
 }
 
 /// State of the estimate.
@@ -238,6 +251,9 @@ pub struct Counters {
     pub pulses: u32,
     /// Captures without an admissible second impulse.
     pub unpaired_pulses: u32,
+    /// Length of the current run of flat samples (finite samples equal to the previous
+    /// finite sample); `0` after any change.
+    pub flat_run: u64,
 }
 
 /// The estimator's output.
@@ -350,7 +366,8 @@ impl<'a, const PULSE: usize, const HIST: usize> Estimator<'a, PULSE, HIST> {
             && cfg.load_tolerance < 1.0
             && nonneg(cfg.speed_tolerance)
             && cfg.speed_tolerance < 1.0
-            && nonneg(cfg.timing_tolerance_s))
+            && nonneg(cfg.timing_tolerance_s)
+            && cfg.silent_s.is_none_or(pos))
         {
             return Err(ConfigError::BadParameter);
         }
@@ -470,6 +487,9 @@ impl<'a, const PULSE: usize, const HIST: usize> Estimator<'a, PULSE, HIST> {
         }
         if x.to_bits() == self.last_bits {
             self.counters.flat_samples += 1;
+            self.counters.flat_run += 1;
+        } else {
+            self.counters.flat_run = 0;
         }
         self.last_bits = x.to_bits();
         if let Some(c) = self.cfg.clip_level {
@@ -571,6 +591,13 @@ impl<'a, const PULSE: usize, const HIST: usize> Estimator<'a, PULSE, HIST> {
         if self.counters.clipped_samples as f32 > INPUT_PROBLEM_FRACTION * n {
             est.status = Status::InputProblem(InputProblem::Clipping);
             return est;
+        }
+        if let Some(silent_s) = self.cfg.silent_s {
+            // `flat_run` counts repeats, so a run of `m` equal samples has `m − 1`.
+            if (self.counters.flat_run + 1) as f32 > silent_s * self.cfg.fs_hz {
+                est.status = Status::InputProblem(InputProblem::Silent);
+                return est;
+            }
         }
         let kind = match self.kind() {
             Ok(k) => k,

@@ -14,7 +14,7 @@ use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 
 use estimator_core::estimator::{
-    Config, ConfigError, Estimate, Estimator, FaultSelect, InputProblem, Status,
+    Config, ConfigError, Estimate, Estimator, FaultSelect, InputProblem, Status, DEFAULT_SILENT_S,
 };
 use estimator_core::table::{FaultKind, Table, TableError};
 
@@ -172,6 +172,7 @@ pub fn input_problem_str(p: InputProblem) -> &'static str {
     match p {
         InputProblem::NonFinite => "non_finite",
         InputProblem::Clipping => "clipping",
+        InputProblem::Silent => "silent",
     }
 }
 
@@ -278,6 +279,7 @@ pub fn run(opts: &RunOptions) -> Result<RunOutcome, RunError> {
     let mut cfg = Config::new(fs_hz as f32, shaft_hz as f32, load_n as f32);
     cfg.fault = opts.fault;
     cfg.clip_level = opts.clip_level;
+    cfg.silent_s = Some(DEFAULT_SILENT_S);
     let mut est: FirmwareEstimator<'_> =
         Estimator::new(cfg, table).map_err(|reason| RunError::Config {
             fs_hz,

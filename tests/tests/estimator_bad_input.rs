@@ -4,6 +4,7 @@
 use estimator_core::biquad::DesignError;
 use estimator_core::estimator::{
     BandSelect, Config, ConfigError, Estimate, Estimator, FaultSelect, InputProblem, Status,
+    DEFAULT_SILENT_S,
 };
 use estimator_core::table::{FaultKind, LookupError, Table, TableError};
 use table_gen::bearing::Bearing;
@@ -117,6 +118,40 @@ fn bad_input_statuses() {
     assert_eq!(e.counters.pulses, 0);
     assert_eq!(e.counters.flat_samples, x.len() as u64 - 1);
     assert_eq!(clean.counters.flat_samples, 0);
+    // With the silence check on (`silent_s`, as the firmware harness runs it), the same
+    // stream says why: `Silent` once more than 0.5 s is flat, not before.
+    let mut cfg = config(3.0, 1100.0);
+    cfg.silent_s = Some(DEFAULT_SILENT_S);
+    let e = run(table, cfg, &zeros);
+    assert_eq!(e.status, Status::InputProblem(InputProblem::Silent));
+    assert!(finite(&e));
+    assert_eq!(e.size_m, None);
+    let short = (0.4 * FS) as usize;
+    let e = run(table, cfg, &zeros[..short]);
+    assert_eq!(e.status, Status::Measuring);
+    // A constant non-zero level (stuck ADC) is silent too; the clean recording never is.
+    let e = run(table, cfg, &vec![0.37f32; x.len()]);
+    assert_eq!(e.status, Status::InputProblem(InputProblem::Silent));
+    let e = run(table, cfg, &x);
+    assert_eq!(e.status, Status::Ok);
+    assert_eq!(e.size_m, clean.size_m);
+    // A recording whose sensor drops out for its last second: silent; when it comes back,
+    // measuring resumes.
+    let mut dropout = x.clone();
+    let n = dropout.len();
+    dropout[n - FS as usize..].fill(0.0);
+    let mut est: Estimator<'_> = Estimator::new(cfg, table).unwrap();
+    est.process(&dropout);
+    assert_eq!(
+        est.estimate().status,
+        Status::InputProblem(InputProblem::Silent)
+    );
+    est.process(&x[..(0.2 * FS) as usize]);
+    assert_ne!(
+        est.estimate().status,
+        Status::InputProblem(InputProblem::Silent)
+    );
+    assert_eq!(est.estimate().counters.flat_run, 0);
 
     // A clipped stream: the recording amplified so that 5 % of it sits at the rails.
     let peak = x.iter().fold(0.0f32, |m, v| m.max(v.abs()));
