@@ -66,8 +66,9 @@ fn check_interval(table: &Table<'_>, n: f64, r: Result<f64, LookupError>) -> Opt
             // resolution of 8e301 m, or a speed node of 3e-310 Hz).
             let v = table.geometry().surface_speed_m_s(n);
             let overflow = !(table.resolution_m() * 65534.0 / v < 1e300);
-            assert!(t >= 0.0 && (t.is_finite() || overflow), "interval {t}");
-            Some(t).filter(|t| t.is_finite())
+            // (With e = inf, the blend gives inf · 0 = NaN: `Ok(NaN)` at 5.4e306 m.)
+            assert!(overflow || (t.is_finite() && t >= 0.0), "interval {t}");
+            Some(t).filter(|t| t.is_finite() && *t >= 0.0)
         }
         Err(e) => {
             check_lookup_error(table, e);
