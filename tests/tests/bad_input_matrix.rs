@@ -886,12 +886,12 @@ fn crc32(bytes: &[u8]) -> u32 {
     !crc
 }
 
-/// Fuzz target `table_from_bytes`: validation accepts any finite positive speed node (and
-/// resolution), so `e = q · resolution` and `T = e / v(n)` can overflow: a resolution of
-/// 8.2e301 m with a speed node of 1.24e-23 Hz makes `interval_s` return `Ok(inf)`.
+/// Regression (fuzz target `table_from_bytes`): validation used to accept any finite positive
+/// speed node and resolution, so `e = q · resolution` and `T = e / v(n)` overflowed: a
+/// resolution of 8.2e301 m with a speed node of 1.24e-23 Hz made `interval_s` return
+/// `Ok(inf)`. The reader now bounds both to physical ranges.
 #[test]
-#[ignore = "known bug (table/): absurd resolution and speed nodes give Ok(inf) from interval_s"]
-fn table_absurd_resolution_and_speed_give_infinite_interval() {
+fn regression_table_with_absurd_resolution_or_speed_is_rejected() {
     const MFPT: &[u8] = include_bytes!("../../tables/MFPT.tbl");
     let mut b = MFPT.to_vec();
     let t = Table::from_bytes(MFPT).unwrap();
@@ -904,18 +904,19 @@ fn table_absurd_resolution_and_speed_give_infinite_interval() {
     let n = b.len();
     let c = crc32(&b[..n - 4]);
     b[n - 4..].copy_from_slice(&c.to_le_bytes());
-    let t = Table::from_bytes(&b).unwrap();
-    let n0 = t.speed_axis_hz().first().unwrap();
-    assert_eq!(n0, 1.24e-23);
-    for kind in [FaultKind::Outer, FaultKind::Inner] {
-        for q in t.load_axis_n().iter() {
-            for l in t.size_axis_m().iter() {
-                let r = t.interval_s(kind, q, n0, l);
-                assert!(
-                    r.is_err() || r.unwrap().is_finite(),
-                    "{kind} {q} N {l} m: {r:?}"
-                );
-            }
-        }
-    }
+    assert_eq!(
+        Table::from_bytes(&b).unwrap_err(),
+        TableError::BadResolution
+    );
+    // The speed node alone is rejected too.
+    let mut b = MFPT.to_vec();
+    let at = b.windows(8).position(|w| w == first).unwrap();
+    b[at..at + 8].copy_from_slice(&1.24e-23f64.to_le_bytes());
+    let n = b.len();
+    let c = crc32(&b[..n - 4]);
+    b[n - 4..].copy_from_slice(&c.to_le_bytes());
+    assert!(matches!(
+        Table::from_bytes(&b).unwrap_err(),
+        TableError::BadAxisValue { .. }
+    ));
 }

@@ -60,6 +60,20 @@ fn read_u32(bytes: &[u8], at: usize) -> Option<u32> {
     ]))
 }
 
+/// Physical domain of the axes: radial load 0–10 MN, shaft speed 1 mHz–10 kHz, fault size
+/// 0.1 µm–100 mm. Values outside cannot come from a bearing model, and bounding them keeps
+/// every lookup finite.
+pub(crate) fn axis_domain(axis: AxisName) -> (f64, f64) {
+    match axis {
+        AxisName::Load => (0.0, 1e7),
+        AxisName::Speed => (1e-3, 1e4),
+        AxisName::Size => (1e-7, 0.1),
+    }
+}
+
+/// Allowed value resolution, m: 1 pm to 10 µm per step.
+pub(crate) const RESOLUTION_RANGE_M: (f64, f64) = (1e-12, 1e-5);
+
 /// Check one axis: ≥ `min` nodes, finite, in domain, strictly increasing.
 pub(crate) fn check_axis(
     axis: AxisName,
@@ -69,11 +83,8 @@ pub(crate) fn check_axis(
     let mut n = 0usize;
     let mut prev = f64::NEG_INFINITY;
     for (index, x) in values.enumerate() {
-        let ok = x.is_finite()
-            && match axis {
-                AxisName::Load => x >= 0.0,
-                AxisName::Speed | AxisName::Size => x > 0.0,
-            };
+        let (lo, hi) = axis_domain(axis);
+        let ok = x.is_finite() && x >= lo && x <= hi;
         if !ok {
             return Err(TableError::BadAxisValue { axis, index });
         }
@@ -158,7 +169,10 @@ pub(crate) fn parse(bytes: &[u8]) -> Result<Table<'_>, TableError> {
             found: h.value_encoding,
         });
     }
-    if !(h.resolution_m.is_finite() && h.resolution_m > 0.0) {
+    if !(h.resolution_m.is_finite()
+        && h.resolution_m >= RESOLUTION_RANGE_M.0
+        && h.resolution_m <= RESOLUTION_RANGE_M.1)
+    {
         return Err(TableError::BadResolution);
     }
     if h.kinds == 0 || h.kinds & !0b11 != 0 {
