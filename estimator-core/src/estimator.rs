@@ -17,7 +17,12 @@
 //!   revolution and the table is tabulated there (`FaultKind::Inner` doc). Revolutions are
 //!   counted from the shaft phase at capture completion (a constant latency, so the grouping
 //!   is only shifted).
-//! * **Spread**: `interval_spread_s = 1.4826·MAD` of the kept intervals (per-pulse σ).
+//! * **Spread**: `interval_spread_s = 1.4826·MAD` of the kept intervals (per-pulse σ). A
+//!   fault crossed at constant speed gives nearly the same interval every pass (speed and
+//!   load-zone variation of a few per cent, plus the envelope's timing jitter), so a
+//!   spread above [`Config::max_interval_cv`] (15 %) of the median means the pairs are not
+//!   all dual impulses: [`Status::Inconsistent`], no size (real rigs: CWRU 48 kHz outer
+//!   faults pair ringing peaks at 8–58 samples, 1.4826·MAD ≈ 22–90 % of the median).
 //! * **Bounds** `size_low_m`/`size_high_m`: the extreme sizes over the corners of
 //!   `median ± u` (`u` = 95 % interval of the median + [`Config::timing_tolerance_s`]),
 //!   `load ± load_tolerance` and `speed ± speed_tolerance`: an honest range for a reading
@@ -57,6 +62,9 @@ pub const BANK_LOW_HZ: f32 = 1000.0;
 pub const DEFAULT_TIMING_TOLERANCE_S: f32 = 30e-6;
 /// Fraction of the samples that may be non-finite or clipped before the input is flagged.
 pub const INPUT_PROBLEM_FRACTION: f32 = 0.01;
+/// Default [`Config::max_interval_cv`]: largest per-pulse spread of the kept intervals
+/// relative to their median for which a size is reported.
+pub const DEFAULT_MAX_INTERVAL_CV: f32 = 0.15;
 /// Recommended [`Config::silent_s`], s: half a second without a single change of the sample
 /// value. A live accelerometer channel always carries some noise (even a 24-bit ADC's last
 /// bits toggle); an unconnected, powered-down or stuck channel repeats one value.
@@ -127,6 +135,10 @@ pub struct Config {
     /// were all bit-identical (default `None`: off, a flat stream stays `Measuring`;
     /// [`DEFAULT_SILENT_S`] is the recommended value, which the firmware harness uses).
     pub silent_s: Option<f32>,
+    /// Largest `interval_spread_s / interval_s` (per-pulse coefficient of variation of the
+    /// kept intervals) for which a size is reported; above it the status is
+    /// [`Status::Inconsistent`] (default [`DEFAULT_MAX_INTERVAL_CV`]).
+    pub max_interval_cv: f32,
 }
 
 impl Config {
@@ -150,6 +162,7 @@ impl Config {
             speed_tolerance: 0.005,
             timing_tolerance_s: DEFAULT_TIMING_TOLERANCE_S,
             silent_s: None,
+            max_interval_cv: DEFAULT_MAX_INTERVAL_CV,
         }
     }
 }
@@ -233,6 +246,12 @@ pub enum Status {
     OutsideTable,
     /// The input is unusable.
     InputProblem(InputProblem),
+    /// Enough intervals were kept, but they scatter too much to stand for one fault: their
+    /// per-pulse spread exceeds [`Config::max_interval_cv`] of their median. The pairs mix
+    /// the dual impulse with ringing or resonance peaks (or the dual impulse is not
+    /// resolved and only ringing is paired), so the median is no size. `interval_s` and
+    /// `interval_spread_s` are given, `size_m` is not.
+    Inconsistent,
 }
 
 /// Sample counters.
@@ -367,7 +386,8 @@ impl<'a, const PULSE: usize, const HIST: usize> Estimator<'a, PULSE, HIST> {
             && nonneg(cfg.speed_tolerance)
             && cfg.speed_tolerance < 1.0
             && nonneg(cfg.timing_tolerance_s)
-            && cfg.silent_s.is_none_or(pos))
+            && cfg.silent_s.is_none_or(pos)
+            && pos(cfg.max_interval_cv))
         {
             return Err(ConfigError::BadParameter);
         }
@@ -444,6 +464,15 @@ impl<'a, const PULSE: usize, const HIST: usize> Estimator<'a, PULSE, HIST> {
         } else {
             capture_s
         };
+    }
+
+    /// The interval history of `kind`, oldest first, speed-normalised (`T·f_shaft`, in
+    /// revolutions; divide by the shaft speed for seconds).
+    pub fn interval_history(&self, kind: FaultKind) -> &[f32] {
+        match kind {
+            FaultKind::Outer => self.outer.values(),
+            FaultKind::Inner => self.inner.values(),
+        }
     }
 
     /// The settings in force.
@@ -621,6 +650,10 @@ impl<'a, const PULSE: usize, const HIST: usize> Estimator<'a, PULSE, HIST> {
         est.interval_spread_s = Some(spread);
         est.pulses_used = summary.used;
         if summary.used < self.cfg.min_pulses {
+            return est;
+        }
+        if !(spread.is_finite() && spread <= self.cfg.max_interval_cv * t) {
+            est.status = Status::Inconsistent;
             return est;
         }
         let (q, n_hz) = (f64::from(self.cfg.load_n), f64::from(fr));

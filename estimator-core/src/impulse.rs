@@ -1,11 +1,22 @@
 //! Fault-pulse detection on the envelope and dual-impulse timing inside a captured pulse.
 //!
-//! (a) [`PulseDetector`] tracks a robust level and spread of the envelope (Huber-clipped
-//! EWMAs: a pulse can move them by at most `HUBER_C` spreads per time constant, so they
-//! follow the noise floor and not the pulses), triggers when the envelope exceeds
-//! `level + k·spread`, holds off for a refractory period (e.g. `0.5 / BPF`), and captures
-//! `W` envelope samples around each trigger (`W/4` before it, from a ring buffer that
-//! always holds the last `W` samples). Cost: ~15 flops per sample; the copy is per pulse.
+//! (a) [`PulseDetector`] estimates the noise floor of the envelope from its **lower
+//! quartile** `q` (a multiplicative stochastic-quantile tracker: `q·(1 + g·a/4)` when the
+//! envelope is at or above `q`, `q·(1 − 3·g·a/4)` below, which settles where a quarter of
+//! the samples lie below `q`). The envelope of band-limited Gaussian noise of power `σ²`
+//! is Rayleigh: lower quartile `0.7585σ`, mean `1.2533σ`, mean absolute deviation
+//! `0.5270σ`. So `σ = q/0.7585`, and the detector reports `level = 1.2533σ`,
+//! `spread = 0.5270σ` and triggers when the envelope exceeds `level + k·spread` — for noise
+//! alone the same threshold as a mean + k·(mean absolute deviation) rule, but unaffected by
+//! the pulses as long as they (with their ringing) occupy less than ~3/4 of the time. The
+//! previous Huber-clipped mean/deviation trackers were not: at a high fault rate with long
+//! ringing (MFPT outer race, BPFO 81 Hz, 1–2.8 kHz band) they converged to the
+//! pulse-contaminated mean 0.46 and deviation 0.29, putting the threshold (2.78) above
+//! every pulse peak (median 1.70) while the lower quartile stayed at the floor. The trigger
+//! then holds off for a refractory period (e.g. `0.5 / BPF`) and captures `W` envelope
+//! samples around each trigger (`W/4` before it, from a ring buffer that always holds the
+//! last `W` samples). Cost: a compare and a multiply per sample for the tracker; the copy
+//! is per pulse.
 //!
 //! (b) [`dual_impulse`] finds, inside a capture, the largest envelope maximum and the
 //! largest other maximum at least `min_gap_s` (and at most `max_gap_s`) away from it, and
@@ -33,8 +44,17 @@
 use core::f32::consts::PI;
 use core::fmt;
 
-/// Huber clipping of the level/spread trackers, in spreads.
-pub const HUBER_C: f32 = 3.0;
+/// Lower quartile of a Rayleigh envelope, in units of the underlying noise σ
+/// (`√(−2·ln 0.75)`).
+pub const RAYLEIGH_Q25: f32 = 0.758_5;
+/// Mean of a Rayleigh envelope, in σ (`√(π/2)`).
+pub const RAYLEIGH_MEAN: f32 = 1.253_3;
+/// Mean absolute deviation of a Rayleigh envelope from its mean, in σ.
+pub const RAYLEIGH_MEAN_ABS_DEV: f32 = 0.527_0;
+/// Gain of the quartile tracker relative to `1/adapt_s`: the tracker's log moves by
+/// `gain/(adapt_s·fs)·(P(e ≥ q) − 3/4)`-ish per sample, so a factor-2 error decays within
+/// about `adapt_s`.
+pub const QUARTILE_GAIN: f32 = 4.0;
 
 /// Why a detector could not be configured.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -96,14 +116,18 @@ pub struct PulseEvent {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PulseDetector<const W: usize> {
     cfg: DetectorConfig,
-    alpha: f32,
     warmup: u32,
     refractory: u32,
     history: [f32; W],
     pos: usize,
     capture: [f32; W],
-    level: f32,
-    spread: f32,
+    /// Running mean during the warm-up, then the lower-quartile estimate.
+    quartile: f32,
+    /// Multipliers of the quartile tracker (envelope at/above, below `quartile`).
+    up: f32,
+    down: f32,
+    /// `threshold = quartile · thr_scale`.
+    thr_scale: f32,
     index: u64,
     hold: u32,
     countdown: Option<(u32, u64, f32)>,
@@ -124,16 +148,18 @@ impl<const W: usize> PulseDetector<W> {
             return Err(DetectorError::BadParameter);
         }
         let warm = (cfg.adapt_s * cfg.fs_hz).clamp(1.0, 1e9);
+        let a = (QUARTILE_GAIN / warm).min(0.5);
         Ok(Self {
             cfg,
-            alpha: 1.0 / warm,
             warmup: warm as u32,
             refractory: (cfg.refractory_s * cfg.fs_hz).clamp(1.0, 1e9) as u32,
             history: [0.0; W],
             pos: 0,
             capture: [0.0; W],
-            level: 0.0,
-            spread: 0.0,
+            quartile: 0.0,
+            up: 1.0 + 0.25 * a,
+            down: 1.0 - 0.75 * a,
+            thr_scale: (RAYLEIGH_MEAN + cfg.threshold_k * RAYLEIGH_MEAN_ABS_DEV) / RAYLEIGH_Q25,
             index: 0,
             hold: 0,
             countdown: None,
@@ -154,14 +180,20 @@ impl<const W: usize> PulseDetector<W> {
         }
     }
 
-    /// Current level and spread estimates of the envelope.
+    /// Current level and spread of the envelope's noise floor (Rayleigh mean and mean
+    /// absolute deviation implied by the tracked lower quartile; during the warm-up the
+    /// running mean and 0).
     pub fn level_spread(&self) -> (f32, f32) {
-        (self.level, self.spread)
+        if self.seen < self.warmup {
+            return (self.quartile, 0.0);
+        }
+        let sigma = self.quartile / RAYLEIGH_Q25;
+        (RAYLEIGH_MEAN * sigma, RAYLEIGH_MEAN_ABS_DEV * sigma)
     }
 
-    /// Current trigger threshold.
+    /// Current trigger threshold: `level + k·spread`.
     pub fn threshold(&self) -> f32 {
-        self.level + self.cfg.threshold_k * self.spread
+        self.quartile * self.thr_scale
     }
 
     /// Samples processed so far (non-finite samples are not counted).
@@ -205,22 +237,29 @@ impl<const W: usize> PulseDetector<W> {
         None
     }
 
+    #[inline]
     fn track(&mut self, e: f32) {
         if self.seen < self.warmup {
-            // Plain running mean / mean absolute deviation to start.
+            // Running mean to start; at the end it seeds the quartile (Rayleigh ratio).
             self.seen += 1;
-            let k = 1.0 / self.seen as f32;
-            self.level += (e - self.level) * k;
-            self.spread += ((e - self.level).abs() - self.spread) * k;
+            self.quartile += (e - self.quartile) * (1.0 / self.seen as f32);
+            if self.seen == self.warmup {
+                self.quartile *= RAYLEIGH_Q25 / RAYLEIGH_MEAN;
+                if !(self.quartile > 0.0 && self.quartile.is_finite()) {
+                    // A silent (all-zero) start: keep warming up until there is a floor.
+                    self.quartile = 0.0;
+                    self.seen = 0;
+                }
+            }
             return;
         }
-        let c = HUBER_C * self.spread;
-        let r = (e - self.level).clamp(-c, c);
-        self.level += self.alpha * r;
-        self.spread += self.alpha * (r.abs() - self.spread);
-        if !(self.level.is_finite() && self.spread.is_finite()) {
-            self.level = 0.0;
-            self.spread = 0.0;
+        self.quartile *= if e < self.quartile {
+            self.down
+        } else {
+            self.up
+        };
+        if !(self.quartile > f32::MIN_POSITIVE && self.quartile.is_finite()) {
+            self.quartile = 0.0;
             self.seen = 0;
         }
     }
@@ -680,6 +719,35 @@ mod tests {
     }
 
     #[test]
+    fn detector_fires_on_a_dense_ringing_train() {
+        // MFPT-like: a pulse every 600 samples whose ringing decays over 150 samples, so the
+        // envelope is above the floor for ~40 % of the time. A mean/deviation tracker
+        // converges onto the pulses (threshold above every peak); the lower quartile stays
+        // at the floor.
+        let fs = 48_828.0f32;
+        let bpf = 81.4f32;
+        let mut det = PulseDetector::<256>::new(DetectorConfig::new(fs, bpf)).unwrap();
+        let period = 600u64;
+        let mut seed = 7u32;
+        let mut events = 0;
+        for n in 0..(3.0 * fs) as u64 {
+            seed = seed.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+            let noise = 0.1 + 0.05 * ((seed >> 8) as f32 / (1u32 << 24) as f32);
+            let ph = (n % period) as f32;
+            let pulse = 1.5 * libm::expf(-ph / 150.0);
+            if det.process(noise + pulse).is_some() {
+                events += 1;
+            }
+        }
+        let periods = ((3.0 - 0.5) * fs / period as f32) as i32;
+        // The quartile starts from the (pulse-inflated) warm-up mean and needs ~0.25 s to
+        // settle; from then on every pulse fires.
+        assert!(events >= periods * 85 / 100, "{events} of {periods}");
+        // Below the peaks (≈ 1.63); a mean + 8·deviation rule would sit near 3.7.
+        assert!(det.threshold() < 1.5, "{}", det.threshold());
+    }
+
+    #[test]
     fn detector_captures_each_pulse_once() {
         let fs = 20_000.0f32;
         let bpf = 27.7f32;
@@ -707,8 +775,11 @@ mod tests {
         // 3 s of pulses, minus the 0.5 s warm-up.
         let expected = ((3.0 - 0.5) * bpf) as i32;
         assert!((events - expected).abs() <= 1, "{events} vs {expected}");
+        // The floor (uniform 0.10–0.15 here, not Rayleigh) is read through the Rayleigh
+        // ratios: level ≈ 0.19, spread ≈ 0.08, threshold ≈ 0.8, below the pulses.
         let (level, spread) = det.level_spread();
-        assert!(level < 0.2 && spread < 0.05, "{level} {spread}");
+        assert!(level < 0.2 && spread < 0.1, "{level} {spread}");
+        assert!(det.threshold() < 1.0, "{}", det.threshold());
         assert_eq!(
             PulseDetector::<8>::new(DetectorConfig::new(fs, bpf)).err(),
             Some(DetectorError::WindowTooShort)

@@ -153,6 +153,19 @@ fn bad_input_statuses() {
     );
     assert_eq!(est.estimate().counters.flat_run, 0);
 
+    // Intervals that scatter more than `max_interval_cv` of their median give no size.
+    let cv = clean.interval_spread_s.unwrap() / clean.interval_s.unwrap();
+    assert!(cv > 0.0 && cv < 0.05, "{cv}");
+    let mut cfg = config(3.0, 1100.0);
+    cfg.max_interval_cv = 0.5 * cv;
+    let e = run(table, cfg, &x);
+    assert_eq!(e.status, Status::Inconsistent);
+    assert_eq!(e.size_m, None);
+    assert_eq!(e.interval_s, clean.interval_s);
+    assert!(e.pulses_used >= 8);
+    cfg.max_interval_cv = 0.0;
+    assert_eq!(new_est(cfg, table).err(), Some(ConfigError::BadParameter));
+
     // A clipped stream: the recording amplified so that 5 % of it sits at the rails.
     let peak = x.iter().fold(0.0f32, |m, v| m.max(v.abs()));
     let rail = 0.05 * peak;
