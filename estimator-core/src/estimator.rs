@@ -252,6 +252,12 @@ pub enum Status {
     /// resolved and only ringing is paired), so the median is no size. `interval_s` and
     /// `interval_spread_s` are given, `size_m` is not.
     Inconsistent,
+    /// Pulses are captured but (almost) none holds an admissible dual impulse: at least
+    /// `4·min_pulses` captures, more than 3/4 of them unpaired, and fewer than `min_pulses`
+    /// intervals kept. The fault pulses are there but their two impulses are not resolved
+    /// (merged at this sampling rate / band, or the entry event is below the noise): the
+    /// size cannot be measured from this signal, and waiting will not change that.
+    Unpaired,
 }
 
 /// Sample counters.
@@ -640,7 +646,13 @@ impl<'a, const PULSE: usize, const HIST: usize> Estimator<'a, PULSE, HIST> {
             FaultKind::Outer => &self.outer,
             FaultKind::Inner => &self.inner,
         };
+        let c = self.counters;
+        let mostly_unpaired = u64::from(c.pulses) >= 4 * self.cfg.min_pulses as u64
+            && 4 * u64::from(c.unpaired_pulses) > 3 * u64::from(c.pulses);
         let Some(summary) = hist.robust(self.cfg.outlier_k) else {
+            if mostly_unpaired {
+                est.status = Status::Unpaired;
+            }
             return est;
         };
         let fr = self.cfg.shaft_hz;
@@ -650,6 +662,9 @@ impl<'a, const PULSE: usize, const HIST: usize> Estimator<'a, PULSE, HIST> {
         est.interval_spread_s = Some(spread);
         est.pulses_used = summary.used;
         if summary.used < self.cfg.min_pulses {
+            if mostly_unpaired {
+                est.status = Status::Unpaired;
+            }
             return est;
         }
         if !(spread.is_finite() && spread <= self.cfg.max_interval_cv * t) {

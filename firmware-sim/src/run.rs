@@ -165,6 +165,7 @@ pub fn status_str(s: Status) -> &'static str {
         Status::OutsideTable => "outside_table",
         Status::InputProblem(_) => "input_problem",
         Status::Inconsistent => "inconsistent",
+        Status::Unpaired => "unpaired",
     }
 }
 
@@ -336,8 +337,11 @@ pub fn run(opts: &RunOptions) -> Result<RunOutcome, RunError> {
         Status::Ok | Status::BelowDetectionLimit | Status::OutsideTable
     );
     // (b) does not depend on the measurement: it also applies while still measuring.
-    let faulted =
-        sized || (matches!(e.status, Status::Measuring | Status::Inconsistent) && e.kind.is_some());
+    let faulted = sized
+        || (matches!(
+            e.status,
+            Status::Measuring | Status::Inconsistent | Status::Unpaired
+        ) && e.kind.is_some());
     let unresolved = (sized && e.interval_s.is_some_and(|t| f64::from(t) < resolution_s))
         || (faulted && limit_crossing_samples.is_some_and(|n| n < MIN_RESOLVED_SAMPLES));
     let status = if unresolved {

@@ -248,3 +248,32 @@ fn configuration_errors() {
         Some(ConfigError::WrongBearing)
     );
 }
+
+#[test]
+fn single_impulses_are_unpaired() {
+    // A fault-rate train of single ringing bursts (no second impulse): pulses are captured,
+    // none pairs, and the estimate ends as `Unpaired` instead of measuring forever.
+    let b = bytes("NU1007");
+    let table = Table::from_bytes(&b).unwrap();
+    let speed = 3.0f32;
+    let bpfo = table.geometry().frequencies(f64::from(speed)).bpfo_hz as f32;
+    let mut cfg = config(speed, 1100.0);
+    cfg.band = BandSelect::Fixed {
+        low_hz: 2000.0,
+        high_hz: 4000.0,
+    };
+    let mut seed = 3u32;
+    let period = FS / bpfo;
+    let x: Vec<f32> = (0..(6.0 * FS) as usize)
+        .map(|n| {
+            seed = seed.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+            let noise = 0.01 * ((seed >> 8) as f32 / (1u32 << 24) as f32 - 0.5);
+            let t = (n as f32 % period) / FS;
+            noise + (2.0 * std::f32::consts::PI * 3000.0 * t).sin() * (-t / 0.3e-3).exp()
+        })
+        .collect();
+    let e = run(table, cfg, &x);
+    assert!(e.counters.pulses >= 32, "{e:?}");
+    assert_eq!(e.status, Status::Unpaired, "{e:?}");
+    assert_eq!(e.size_m, None);
+}
