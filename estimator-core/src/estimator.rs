@@ -161,7 +161,7 @@ impl Config {
             load_tolerance: 0.05,
             speed_tolerance: 0.005,
             timing_tolerance_s: DEFAULT_TIMING_TOLERANCE_S,
-            silent_s: None,
+            silent_s: Some(DEFAULT_SILENT_S),
             max_interval_cv: DEFAULT_MAX_INTERVAL_CV,
         }
     }
@@ -772,8 +772,12 @@ fn lookup_status(e: LookupError) -> Status {
     }
 }
 
+/// Shaft speeds the estimator accepts, Hz: 1 mHz to 10 kHz (the table format's speed domain).
+/// A subnormal speed used to be accepted and made the interval infinite (found by fuzzing).
+pub const SPEED_RANGE_HZ: (f32, f32) = (1e-3, 1e4);
+
 fn check_speed(shaft_hz: f32) -> Result<(), ConfigError> {
-    if shaft_hz.is_finite() && shaft_hz > 0.0 {
+    if shaft_hz.is_finite() && shaft_hz >= SPEED_RANGE_HZ.0 && shaft_hz <= SPEED_RANGE_HZ.1 {
         Ok(())
     } else {
         Err(ConfigError::BadSpeed)

@@ -31,6 +31,8 @@ pub enum GeometryError {
     ElementTooLarge,
     /// The contact angle is outside `[0, π/2)`.
     BadContactAngle,
+    /// A diameter is outside the range of real bearings (0.1 mm to 10 m).
+    OutOfRange,
 }
 
 impl fmt::Display for GeometryError {
@@ -40,6 +42,7 @@ impl fmt::Display for GeometryError {
             Self::NonPositiveDiameter => "element and pitch diameters must be finite and positive",
             Self::ElementTooLarge => "element diameter must be smaller than the pitch diameter",
             Self::BadContactAngle => "contact angle must be in [0, 90) degrees",
+            Self::OutOfRange => "diameters must be between 0.1 mm and 10 m",
         })
     }
 }
@@ -88,6 +91,12 @@ impl Geometry {
         }
         if self.element_diameter_m >= self.pitch_diameter_m {
             return Err(GeometryError::ElementTooLarge);
+        }
+        // Bounding the sizes keeps every derived speed and time finite (a forged table with
+        // a 1e-300 m bearing would otherwise give infinite intervals).
+        let real = |x: f64| (1e-4..=10.0).contains(&x);
+        if !real(self.element_diameter_m) || !real(self.pitch_diameter_m) {
+            return Err(GeometryError::OutOfRange);
         }
         if !(self.contact_angle_rad.is_finite()
             && self.contact_angle_rad >= 0.0
@@ -209,6 +218,10 @@ mod tests {
         assert_eq!(
             Geometry::new(8, 1e-3, f64::NAN, 0.0),
             Err(GeometryError::NonPositiveDiameter)
+        );
+        assert_eq!(
+            Geometry::new(8, 1e-301, 1e-300, 0.0),
+            Err(GeometryError::OutOfRange)
         );
     }
 }

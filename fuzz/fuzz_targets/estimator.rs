@@ -144,11 +144,8 @@ fn synth(kind: u8, len: usize, amp: f32, seed: u32, period: u16, gap: u8, pos: u
 }
 
 fn check(e: &Estimate, shaft_hz: f32, top_m: f32, hist: usize, fed: u64, nonfinite: u64) {
-    // Known (reported, not fixed): `set_speed_hz` accepts any positive speed, and at a
-    // subnormal one (3.57e-43 Hz) the median interval `g / f_shaft` overflows to +inf.
-    if shaft_hz < 1e-30 {
-        return;
-    }
+    // Speeds outside 1 mHz..10 kHz are refused (a subnormal one once overflowed to +inf).
+    let _ = shaft_hz;
     for x in [
         e.interval_s,
         e.interval_spread_s,

@@ -61,13 +61,10 @@ fn pick(axis: Axis<'_>, sel: u8, frac: u16) -> f64 {
 fn check_interval(table: &Table<'_>, n: f64, r: Result<f64, LookupError>) -> Option<f64> {
     match r {
         Ok(t) => {
-            // Known (reported, not fixed): validation accepts any finite positive resolution
-            // and speed, so `e = q · resolution` and `T = e / v(n)` can overflow to +inf (a
-            // resolution of 8e301 m, or a speed node of 3e-310 Hz).
-            let v = table.geometry().surface_speed_m_s(n);
-            let overflow = !(table.resolution_m() * 65534.0 / v < 1e300);
-            // (With e = inf, the blend gives inf · 0 = NaN: `Ok(NaN)` at 5.4e306 m.)
-            assert!(overflow || (t.is_finite() && t >= 0.0), "interval {t}");
+            // The reader bounds resolution, axes and geometry to physical ranges, so every
+            // interval is finite (a forged 8e301 m resolution once gave `Ok(inf)`).
+            let _ = n;
+            assert!(t.is_finite() && t >= 0.0, "interval {t}");
             Some(t).filter(|t| t.is_finite() && *t >= 0.0)
         }
         Err(e) => {

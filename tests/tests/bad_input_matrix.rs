@@ -215,20 +215,30 @@ fn signal_all_zero() {
     let mut e = estimator(config(4.0, 1000.0));
     e.process(&vec![0.0; 40_000]);
     let est = e.estimate();
-    assert_eq!(est.status, Status::Measuring, "{est:?}");
+    // A dead sensor is an input problem, not a healthy bearing.
+    assert_eq!(
+        est.status,
+        Status::InputProblem(InputProblem::Silent),
+        "{est:?}"
+    );
     assert_eq!(est.counters.pulses, 0);
     assert_eq!(est.size_m, None);
-    // With the fault kind decided from the spectrum, silence is no fault at all.
+    // Also with the fault kind decided from the spectrum.
     let mut cfg = config(4.0, 1000.0);
     cfg.fault = FaultSelect::Auto;
     let mut e = estimator(cfg);
     e.process(&vec![0.0; 40_000]);
     let est = e.estimate();
-    assert!(
-        matches!(est.status, Status::Measuring | Status::NoFaultFound),
+    assert_eq!(
+        est.status,
+        Status::InputProblem(InputProblem::Silent),
         "{est:?}"
     );
     assert_eq!(est.size_m, None);
+    // Under the 0.5 s limit it is still measuring.
+    let mut e = estimator(config(4.0, 1000.0));
+    e.process(&vec![0.0; 8_000]);
+    assert_eq!(e.estimate().status, Status::Measuring);
 }
 
 #[test]
@@ -849,27 +859,26 @@ fn mat_fieldless_struct_with_huge_dims_does_not_hang() {
 }
 
 // ---------------------------------------------------------------------------------------
-// Known bugs found by fuzzing, not fixed here (the code belongs to others). Each test states
-// the wanted behaviour and fails today: run with `cargo test --release -- --ignored`.
+// Bugs found by fuzzing, fixed; each test reproduces the input that found it.
 // ---------------------------------------------------------------------------------------
 
-/// Fuzz target `estimator`: `set_speed_hz` accepts any positive finite speed, and at a
-/// subnormal one the median interval `g / f_shaft` overflows: `interval_s` and
-/// `interval_spread_s` are `Some(inf)` and the status says `InputProblem(NonFinite)` although
-/// no sample was non-finite.
+/// Regression (fuzz target `estimator`): `set_speed_hz` accepted any positive finite speed, and
+/// at a subnormal one the median interval `g / f_shaft` overflowed to `Some(inf)`. Speeds are
+/// now bounded to the table format's domain (1 mHz to 10 kHz) and the estimate is untouched.
 #[test]
-#[ignore = "known bug (estimator.rs): a subnormal shaft speed gives an infinite interval"]
-fn estimator_subnormal_speed_gives_infinite_interval() {
+fn regression_subnormal_shaft_speed_is_rejected() {
     let mut e = estimator(config(4.0, 1000.0));
     e.process(&outer_train(1.0, 4.0, 1000.0, 0.8e-3, 0.0));
-    if e.set_speed_hz(3.57e-43).is_ok() {
-        let est = e.estimate();
-        for v in [est.interval_s, est.interval_spread_s]
-            .into_iter()
-            .flatten()
-        {
-            assert!(v.is_finite(), "{est:?}");
-        }
+    let before = e.estimate();
+    assert_eq!(e.set_speed_hz(3.57e-43), Err(ConfigError::BadSpeed));
+    assert_eq!(e.set_speed_hz(2e4), Err(ConfigError::BadSpeed));
+    let after = e.estimate();
+    assert_eq!(format!("{before:?}"), format!("{after:?}"));
+    for v in [after.interval_s, after.interval_spread_s]
+        .into_iter()
+        .flatten()
+    {
+        assert!(v.is_finite(), "{after:?}");
     }
 }
 

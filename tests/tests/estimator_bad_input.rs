@@ -110,16 +110,19 @@ fn bad_input_statuses() {
 
     // A silent (all-zero) stream: the band search never completes, nothing is measured, and
     // the flat-sample counter shows why (every sample after the first equals its predecessor).
+    // With the silence check off it would only say Measuring.
     let zeros = vec![0.0f32; x.len()];
-    let e = run(table, config(3.0, 1100.0), &zeros);
+    let mut cfg = config(3.0, 1100.0);
+    cfg.silent_s = None;
+    let e = run(table, cfg, &zeros);
     assert!(finite(&e));
     assert_eq!(e.status, Status::Measuring);
     assert_eq!(e.band_hz, None);
     assert_eq!(e.counters.pulses, 0);
     assert_eq!(e.counters.flat_samples, x.len() as u64 - 1);
     assert_eq!(clean.counters.flat_samples, 0);
-    // With the silence check on (`silent_s`, as the firmware harness runs it), the same
-    // stream says why: `Silent` once more than 0.5 s is flat, not before.
+    // With the silence check on (the default, 0.5 s), the same stream says why: `Silent` once
+    // more than 0.5 s is flat, not before.
     let mut cfg = config(3.0, 1100.0);
     cfg.silent_s = Some(DEFAULT_SILENT_S);
     let e = run(table, cfg, &zeros);
