@@ -81,7 +81,7 @@ fn run_on_the_sample_recording() {
     assert_eq!(v["fault_kind"], "outer");
     assert_eq!(v["status"], "ok");
     assert_eq!(v["load_source"], "given");
-    assert_eq!(v["samples"], 200_001);
+    assert_eq!(v["samples"], 200_000); // 10 s at 20 kHz
     assert_eq!(v["nonfinite_samples"], 0);
     assert_eq!(v["band_hz"].as_array().unwrap().len(), 2);
     assert!(v["estimator_ram_bytes"].as_u64().unwrap() > 0);
