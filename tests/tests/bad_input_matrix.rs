@@ -882,17 +882,9 @@ fn regression_subnormal_shaft_speed_is_rejected() {
     }
 }
 
-/// CRC-32/ISO-HDLC, to re-seal an edited table.
+/// CRC-32/ISO-HDLC (zlib), the table format's checksum, to re-seal edited tables.
 fn crc32(bytes: &[u8]) -> u32 {
-    let mut crc = 0xFFFF_FFFFu32;
-    for &b in bytes {
-        crc ^= u32::from(b);
-        for _ in 0..8 {
-            let mask = (crc & 1).wrapping_neg();
-            crc = (crc >> 1) ^ (0xEDB8_8320 & mask);
-        }
-    }
-    !crc
+    crc::Crc::<u32>::new(&crc::CRC_32_ISO_HDLC).checksum(bytes)
 }
 
 /// Regression (fuzz target `table_from_bytes`): validation used to accept any finite positive

@@ -30,17 +30,9 @@ fn nu1007() -> Table<'static> {
     Table::from_bytes(NU1007).unwrap()
 }
 
-/// CRC-32/ISO-HDLC (zlib), to repair edited tables.
+/// CRC-32/ISO-HDLC (zlib), the table format's checksum, to re-seal edited tables.
 fn crc32(bytes: &[u8]) -> u32 {
-    let mut crc = 0xFFFF_FFFFu32;
-    for &b in bytes {
-        crc ^= u32::from(b);
-        for _ in 0..8 {
-            let mask = (crc & 1).wrapping_neg();
-            crc = (crc >> 1) ^ (0xEDB8_8320 & mask);
-        }
-    }
-    !crc
+    crc::Crc::<u32>::new(&crc::CRC_32_ISO_HDLC).checksum(bytes)
 }
 
 /// Recompute the CRC where the stated length puts it (if inside the bytes).
