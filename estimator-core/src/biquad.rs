@@ -292,6 +292,38 @@ impl<const N: usize> Cascade<N> {
         }
     }
 
+    /// Filter a block of samples in place (the states stay in registers over the block). The samples must be finite (the caller checks them). The
+    /// result is bit-identical to [`Cascade::process_finite`] sample by sample unless the
+    /// state overflows: that is checked once per block, on the final state, and then every
+    /// section is reset and the whole block is zeroed (a non-finite state never recovers, so
+    /// a finite final state proves every output of the block finite).
+    pub fn process_block(&mut self, xs: &mut [f32]) {
+        let c = self.stages.map(|s| s.c);
+        let mut st = self.stages.map(|s| (s.s1, s.s2));
+        for x in xs.iter_mut() {
+            let mut v = *x;
+            for (c, (s1, s2)) in c.iter().zip(st.iter_mut()) {
+                let y = c.b0 * v + *s1;
+                *s1 = c.b1 * v - c.a1 * y + *s2;
+                *s2 = c.b2 * v - c.a2 * y;
+                v = y;
+            }
+            *x = v;
+        }
+        for (s, (s1, s2)) in self.stages.iter_mut().zip(st) {
+            s.s1 = s1;
+            s.s2 = s2;
+        }
+        if !self
+            .stages
+            .iter()
+            .all(|s| s.s1.is_finite() && s.s2.is_finite())
+        {
+            self.reset();
+            xs.fill(0.0);
+        }
+    }
+
     /// Magnitude of the cascade's response at `f_hz` (linear gain).
     pub fn magnitude(&self, fs_hz: f32, f_hz: f32) -> f32 {
         self.stages

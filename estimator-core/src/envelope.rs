@@ -80,12 +80,7 @@ impl<const N: usize> HilbertEnvelope<N> {
             return Err(EnvelopeError::BadLength);
         }
         let m = Self::delay_samples();
-        let mut coeffs = [0.0f32; N];
-        for (i, c) in coeffs.iter_mut().enumerate().take(Self::taps()) {
-            let k = (2 * i + 1) as f64;
-            let w = 0.54 + 0.46 * libm::cos(PI * k / (m as f64 + 1.0));
-            *c = (2.0 / (PI * k) * w) as f32;
-        }
+        let coeffs = design::<N>();
         // Q[n] = Σ_k c_k (x[n−m−k] − x[n−m+k]). The quadrature line's window holds, oldest
         // first, `w[L−1−i] = x[n − q0 − 2i]` with `q0 = (m+1) mod 2`.
         let (l, q0) = (Self::line_len(), (m + 1) % 2);
@@ -203,6 +198,101 @@ impl<const N: usize> HilbertEnvelope<N> {
         } else {
             self.reset();
             0.0
+        }
+    }
+}
+
+/// The design taps `c_j` (offset `k = 2j + 1` from the centre, `j < (N+1)/4`; the rest 0)
+/// of the Hamming-windowed `N`-tap Hilbert transformer, `N` odd.
+fn design<const N: usize>() -> [f32; N] {
+    let m = (N - 1) / 2;
+    let mut coeffs = [0.0f32; N];
+    for (i, c) in coeffs.iter_mut().enumerate().take((N + 1) / 4) {
+        let k = (2 * i + 1) as f64;
+        let w = 0.54 + 0.46 * libm::cos(PI * k / (m as f64 + 1.0));
+        *c = (2.0 / (PI * k) * w) as f32;
+    }
+    coeffs
+}
+
+/// The same `N`-tap Hilbert envelope as [`HilbertEnvelope`], computed **on demand** from a
+/// stored signal instead of streamed: [`HilbertTaps::at`] gives the envelope at the centre
+/// of one `N`-sample window, [`HilbertTaps::block`] the envelope of a whole stretch (taps
+/// in the outer loop, samples in the inner one, so it vectorises). The estimator keeps the
+/// band-passed signal in a ring, evaluates the envelope only every few samples to detect
+/// pulses, and computes it sample by sample only over each captured pulse.
+///
+/// Both forms compute `Q = Σ_j c_j·(w[m−k] − w[m+k])`, `k = 2j + 1`, `I = w[m]`,
+/// `e = √(I² + Q²)` with `m = (N−1)/2`; they differ from each other and from
+/// [`HilbertEnvelope`] only in the `f32` rounding order of the sum.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HilbertTaps<const N: usize> {
+    /// `c_j`; the first `(N+1)/4` are used.
+    c: [f32; N],
+    /// The quadrature filter over a whole window (oldest first): `c_j` at `m − k`, `−c_j`
+    /// at `m + k`, zero elsewhere, so that [`HilbertTaps::at`] is one contiguous dot
+    /// product (it vectorises; the zeros cost less than a strided gather).
+    q: [f32; N],
+}
+
+impl<const N: usize> HilbertTaps<N> {
+    /// Design the Hamming-windowed Hilbert transformer.
+    pub fn new() -> Result<Self, EnvelopeError> {
+        if N < 7 || N % 2 == 0 {
+            return Err(EnvelopeError::BadLength);
+        }
+        let c = design::<N>();
+        let m = Self::delay_samples();
+        let mut q = [0.0f32; N];
+        for (j, &cj) in c.iter().enumerate().take((N + 1) / 4) {
+            let k = 2 * j + 1;
+            if let Some(t) = q.get_mut(m - k) {
+                *t = cj;
+            }
+            if let Some(t) = q.get_mut(m + k) {
+                *t = -cj;
+            }
+        }
+        Ok(Self { c, q })
+    }
+
+    /// Delay of the envelope relative to the newest sample of its window, samples
+    /// (`(N−1)/2`).
+    pub const fn delay_samples() -> usize {
+        (N - 1) / 2
+    }
+
+    /// Envelope at the centre of `w` (oldest sample first). Not finite if the signal is
+    /// so large that `I² + Q²` overflows.
+    #[inline]
+    pub fn at(&self, w: &[f32; N]) -> f32 {
+        let i = w.get(Self::delay_samples()).copied().unwrap_or(0.0);
+        let q = dot(w, &self.q);
+        libm::sqrtf(i * i + q * q)
+    }
+
+    /// Envelope of every full window of `x` (oldest first): `out[i]` is the envelope at the
+    /// centre of `x[i .. i + N]`, for `i < min(out.len(), x.len() − N + 1)`; the rest of
+    /// `out` is left alone. Values that overflow are returned as `0.0`.
+    pub fn block(&self, x: &[f32], out: &mut [f32]) {
+        let m = Self::delay_samples();
+        let n = out.len().min((x.len() + 1).saturating_sub(N));
+        let Some(out) = out.get_mut(..n) else {
+            return;
+        };
+        out.fill(0.0);
+        for (j, &c) in self.c.iter().enumerate().take((N + 1) / 4) {
+            let k = 2 * j + 1;
+            let (Some(a), Some(b)) = (x.get(m - k..m - k + n), x.get(m + k..m + k + n)) else {
+                continue;
+            };
+            for ((o, &u), &v) in out.iter_mut().zip(a).zip(b) {
+                *o += c * (u - v);
+            }
+        }
+        for (o, &i) in out.iter_mut().zip(x.get(m..m + n).unwrap_or(&[])) {
+            let e = libm::sqrtf(i * i + *o * *o);
+            *o = if e.is_finite() { e } else { 0.0 };
         }
     }
 }
@@ -377,6 +467,55 @@ mod tests {
         check::<33>();
         check::<61>();
         check::<63>();
+    }
+
+    /// The on-demand forms equal the streaming envelope (every `N`, both parities of the
+    /// centre), up to `f32` rounding order.
+    #[test]
+    fn on_demand_matches_streaming() {
+        fn check<const N: usize>() {
+            let mut h = HilbertEnvelope::<N>::new().unwrap();
+            let t = HilbertTaps::<N>::new().unwrap();
+            let mut x = [0.0f32; 700];
+            let mut seed = 7u32;
+            for v in x.iter_mut() {
+                seed = seed.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+                *v = (seed >> 8) as f32 / (1u32 << 24) as f32 - 0.5;
+            }
+            let streamed: [f32; 700] = core::array::from_fn(|n| h.process(x[n]));
+            let mut blocked = [f32::NAN; 700];
+            t.block(&x, &mut blocked);
+            for (i, &b) in blocked.iter().enumerate() {
+                // Window x[i .. i + N] ends at sample i + N − 1.
+                if i + N <= x.len() {
+                    let w: &[f32; N] = x[i..i + N].try_into().unwrap();
+                    let s = streamed[i + N - 1];
+                    assert!((t.at(w) - s).abs() < 1e-5, "N {N} i {i}");
+                    assert!((b - s).abs() < 1e-5, "N {N} i {i}: {b} vs {s}");
+                } else {
+                    assert!(
+                        b.is_nan(),
+                        "N {N}: out[{i}] beyond the full windows was written"
+                    );
+                }
+            }
+        }
+        check::<7>();
+        check::<9>();
+        check::<31>();
+        check::<33>();
+        check::<63>();
+        assert_eq!(
+            HilbertTaps::<8>::new().err(),
+            Some(EnvelopeError::BadLength)
+        );
+        let t = HilbertTaps::<7>::new().unwrap();
+        let mut out = [1.0f32; 4];
+        t.block(&[1e30; 10], &mut out);
+        assert_eq!(out, [0.0; 4], "overflow gives 0");
+        let mut untouched = [1.0f32; 4];
+        t.block(&[1.0; 5], &mut untouched);
+        assert_eq!(untouched, [1.0; 4], "no full window: untouched");
     }
 
     #[test]

@@ -37,10 +37,12 @@
 //!   missing the true size), mostly inner faults.
 
 use crate::biquad::{butterworth_bandpass4, Cascade, DesignError};
-use crate::envelope::HilbertEnvelope;
+use crate::capture::SignalRing;
+use crate::envelope::HilbertTaps;
 use crate::fault::{Evidence, FaultAnalyzer, FaultError, Verdict, DEFAULT_SNR_THRESHOLD_DB};
-use crate::impulse::{dual_impulse, DetectorConfig, Locate, PulseDetector, TimingConfig};
-use crate::kurtosis::BandBank;
+use crate::impulse::{dual_impulse, DetectorConfig, Locate, TimingConfig, Trigger};
+use crate::kinematics::Frequencies;
+use crate::kurtosis::{BandBank, Selection};
 use crate::stats::{History, MAD_TO_SIGMA};
 use crate::table::{Clamp, FaultKind, LookupError, Table};
 use core::fmt;
@@ -51,6 +53,16 @@ pub const DEFAULT_PULSE: usize = 256;
 pub const DEFAULT_HIST: usize = 64;
 /// Hilbert FIR length.
 pub const HILBERT_TAPS: usize = 63;
+/// Samples filtered at a time (a stack buffer of this many `f32` in [`Estimator::process`]).
+pub const CHUNK: usize = 32;
+/// The envelope used for pulse detection and the envelope spectrum is evaluated every `D`
+/// samples, `D = ⌊fs / (ENVELOPE_OVERSAMPLING · bandwidth)⌋` clamped to
+/// `1..=`[`MAX_DECIMATION`]: the envelope of a band `B` wide varies on a time scale of
+/// `1/B`, so sampling it at `3·B` loses at most ≈ 8 % of a pulse's peak to the trigger.
+/// Dual-impulse timing always uses the full-rate envelope of the captured pulse.
+pub const ENVELOPE_OVERSAMPLING: f32 = 3.0;
+/// Largest envelope decimation for detection.
+pub const MAX_DECIMATION: u32 = 8;
 /// Bands of the automatic band selection.
 pub const BANK_BANDS: usize = 5;
 /// Lowest frequency of the automatic band selection, Hz.
@@ -334,8 +346,18 @@ pub struct Estimator<'a, const PULSE: usize = DEFAULT_PULSE, const HIST: usize =
     bank: Option<BandBank<BANK_BANDS>>,
     band_hz: Option<(f32, f32)>,
     bandpass: Cascade<4>,
-    envelope: HilbertEnvelope<HILBERT_TAPS>,
-    detector: PulseDetector<PULSE>,
+    hilbert: HilbertTaps<HILBERT_TAPS>,
+    /// Band-passed signal history (finite samples of the main path).
+    ring: SignalRing<PULSE>,
+    /// Envelope detection runs on every `decimation`-th sample; `dec_left` samples remain
+    /// until the next one.
+    decimation: u32,
+    dec_left: u32,
+    trigger: Trigger,
+    /// A triggered capture waiting for its last sample.
+    pending: Option<Pending>,
+    /// Full-rate envelope of the last capture.
+    capture: [f32; PULSE],
     timing: TimingConfig,
     spectrum: FaultAnalyzer,
     outer: History<HIST>,
@@ -425,20 +447,23 @@ impl<'a, const PULSE: usize, const HIST: usize> Estimator<'a, PULSE, HIST> {
             }
         };
         let freqs = table.geometry().frequencies(f64::from(cfg.shaft_hz));
+        // Validated at the full rate; rebuilt at the detection rate once the band is known.
         let spectrum = FaultAnalyzer::new(fs, &freqs, cfg.snr_threshold_db)?;
-        let bpf = freqs.bpfo_hz.max(freqs.bpfi_hz) as f32;
-        let mut dcfg = DetectorConfig::new(fs, bpf);
-        dcfg.threshold_k = cfg.threshold_k;
-        let detector = PulseDetector::new(dcfg).map_err(|_| ConfigError::BadParameter)?;
-        let envelope = HilbertEnvelope::new().map_err(|_| ConfigError::BadParameter)?;
+        let trigger = detection_trigger(&cfg, fs, &freqs)?;
+        let hilbert = HilbertTaps::new().map_err(|_| ConfigError::BadParameter)?;
         let mut est = Self {
             cfg,
             table,
             bank,
             band_hz,
             bandpass,
-            envelope,
-            detector,
+            hilbert,
+            ring: SignalRing::new(),
+            decimation: 1,
+            dec_left: 0,
+            trigger,
+            pending: None,
+            capture: [0.0; PULSE],
             timing: TimingConfig::new(fs),
             spectrum,
             outer: History::new(),
@@ -449,6 +474,9 @@ impl<'a, const PULSE: usize, const HIST: usize> Estimator<'a, PULSE, HIST> {
             counters: Counters::default(),
             last_bits: f32::NAN.to_bits(),
         };
+        if let Some((low_hz, high_hz)) = band_hz {
+            est.set_detection_rate(low_hz, high_hz);
+        }
         est.timing.min_gap_s = cfg.min_gap_s;
         est.timing.locate = cfg.locate;
         est.update_max_gap();
@@ -463,7 +491,7 @@ impl<'a, const PULSE: usize, const HIST: usize> Estimator<'a, PULSE, HIST> {
             .geometry()
             .surface_speed_m_s(f64::from(self.cfg.shaft_hz));
         let l = self.table.size_axis_m().last().unwrap_or(0.0);
-        let capture_s = (PULSE - PulseDetector::<PULSE>::PRE - 2) as f32 / self.cfg.fs_hz;
+        let capture_s = (PULSE - Self::PRE - 2) as f32 / self.cfg.fs_hz;
         let t = (1.1 * l / v) as f32;
         self.timing.max_gap_s = if t.is_finite() && t > 0.0 {
             t.min(capture_s)
@@ -493,7 +521,7 @@ impl<'a, const PULSE: usize, const HIST: usize> Estimator<'a, PULSE, HIST> {
         let freqs = self.table.geometry().frequencies(f64::from(shaft_hz));
         self.spectrum.set_frequencies(&freqs)?;
         self.cfg.shaft_hz = shaft_hz;
-        self.detector
+        self.trigger
             .set_refractory_s(0.5 / freqs.bpfo_hz.max(freqs.bpfi_hz) as f32);
         self.update_max_gap();
         Ok(())
@@ -507,54 +535,200 @@ impl<'a, const PULSE: usize, const HIST: usize> Estimator<'a, PULSE, HIST> {
     }
 
     /// Process a block of samples (any length; the result does not depend on the split).
+    ///
+    /// Per sample: counters and checks, then (once the band is chosen) the band-pass, a
+    /// block at a time, into the signal history. Every `D`-th sample (see
+    /// [`ENVELOPE_OVERSAMPLING`]): one envelope value for the pulse trigger and the envelope
+    /// spectrum. Per captured pulse: the full-rate envelope of the capture and its timing.
     pub fn process(&mut self, samples: &[f32]) {
-        for &x in samples {
-            self.process_sample(x);
+        let mut buf = [0.0f32; CHUNK];
+        for block in samples.chunks(CHUNK) {
+            let n = self.admit(block, &mut buf);
+            let xs = buf.get_mut(..n).unwrap_or_default();
+            let xs = self.learn(xs);
+            if !xs.is_empty() {
+                self.run(xs);
+            }
         }
     }
 
+    /// Counters and input checks of a block of at most [`CHUNK`] samples; copies its finite
+    /// samples into `buf` and returns how many there are.
     #[inline]
-    fn process_sample(&mut self, x: f32) {
-        self.counters.samples += 1;
-        if !x.is_finite() {
-            self.counters.nonfinite_samples += 1;
-            return;
-        }
-        if x.to_bits() == self.last_bits {
-            self.counters.flat_samples += 1;
-            self.counters.flat_run += 1;
+    fn admit(&mut self, block: &[f32], buf: &mut [f32; CHUNK]) -> usize {
+        let c = &mut self.counters;
+        c.samples += block.len() as u64;
+        // The common case, every sample finite, in loops without branches (they vectorise).
+        let finite = block.iter().fold(true, |ok, x| ok & x.is_finite());
+        let n = if finite {
+            if let Some(dst) = buf.get_mut(..block.len()) {
+                dst.copy_from_slice(block);
+            }
+            block.len()
         } else {
-            self.counters.flat_run = 0;
-        }
-        self.last_bits = x.to_bits();
-        if let Some(c) = self.cfg.clip_level {
-            if x.abs() >= c {
-                self.counters.clipped_samples += 1;
-            }
-        }
-        self.phase += self.cfg.shaft_hz / self.cfg.fs_hz;
-        if self.phase >= 1.0 {
-            self.phase -= 1.0;
-            self.revolution = self.revolution.wrapping_add(1);
-        }
-        if let Some(bank) = self.bank.as_mut() {
-            if let Some(sel) = bank.process(x) {
-                if let Ok(c) = butterworth_bandpass4(self.cfg.fs_hz, sel.low_hz, sel.high_hz) {
-                    self.bandpass = Cascade::new(c);
-                    self.band_hz = Some((sel.low_hz, sel.high_hz));
+            let mut n = 0;
+            for &x in block {
+                if x.is_finite() {
+                    if let Some(slot) = buf.get_mut(n) {
+                        *slot = x;
+                        n += 1;
+                    }
                 }
-                self.bank = None;
             }
+            c.nonfinite_samples += (block.len() - n) as u64;
+            n
+        };
+        let xs = buf.get(..n).unwrap_or_default();
+        let Some(&newest) = xs.last() else {
+            return 0;
+        };
+        // Flat samples: equal to the previous finite sample (bit for bit).
+        let mut prev = self.last_bits;
+        let mut flat = 0u64;
+        for x in xs {
+            let b = x.to_bits();
+            flat += u64::from(b == prev);
+            prev = b;
+        }
+        c.flat_samples += flat;
+        // Current flat run: the samples after the last change (usually the newest one).
+        let mut run = 0u64;
+        let mut changed = false;
+        let mut later = newest.to_bits();
+        for x in xs.iter().rev().skip(1) {
+            if x.to_bits() != later {
+                changed = true;
+                break;
+            }
+            run += 1;
+            later = x.to_bits();
+        }
+        if !changed {
+            let first_repeats = xs.first().is_some_and(|x| x.to_bits() == self.last_bits);
+            c.flat_run = if first_repeats {
+                c.flat_run + run + 1
+            } else {
+                run
+            };
+        } else {
+            c.flat_run = run;
+        }
+        self.last_bits = newest.to_bits();
+        if let Some(level) = self.cfg.clip_level {
+            c.clipped_samples += xs.iter().map(|x| u64::from(x.abs() >= level)).sum::<u64>();
+        }
+        n
+    }
+
+    /// Feed the band-selection bank while it learns; returns the samples left for the main
+    /// path (all of them once the band is chosen, none while learning).
+    fn learn<'x>(&mut self, xs: &'x mut [f32]) -> &'x mut [f32] {
+        let Some(bank) = self.bank.as_mut() else {
+            return xs;
+        };
+        let mut from = 0;
+        let (sel, c) = loop {
+            let rest = xs.get(from..).unwrap_or_default();
+            let (used, chosen) = bank.process_block(rest);
+            from += used;
+            if !bank.is_done() {
+                return xs.get_mut(xs.len()..).unwrap_or_default();
+            }
+            // The window closed. Without a usable band (no band had a kurtosis: a silent
+            // start; or the band cannot be designed) learn again on what follows.
+            let design = |s: Selection| {
+                butterworth_bandpass4(self.cfg.fs_hz, s.low_hz, s.high_hz)
+                    .ok()
+                    .map(|c| (s, c))
+            };
+            match chosen.and_then(design) {
+                Some(found) => break found,
+                None if used == 0 => return xs.get_mut(xs.len()..).unwrap_or_default(),
+                None => bank.restart(),
+            }
+        };
+        self.bank = None;
+        self.bandpass = Cascade::new(c);
+        self.band_hz = Some((sel.low_hz, sel.high_hz));
+        self.set_detection_rate(sel.low_hz, sel.high_hz);
+        xs.get_mut(from..).unwrap_or_default()
+    }
+
+    /// Choose the envelope decimation for the band and rebuild the trigger and the spectrum
+    /// at that rate (kept at the full rate if either cannot be built there).
+    fn set_detection_rate(&mut self, low_hz: f32, high_hz: f32) {
+        let fs = self.cfg.fs_hz;
+        let d = libm::floorf(fs / (ENVELOPE_OVERSAMPLING * (high_hz - low_hz)));
+        let d = if d.is_finite() {
+            d.clamp(1.0, MAX_DECIMATION as f32) as u32
+        } else {
+            1
+        };
+        let fs_d = fs / d as f32;
+        let freqs = self
+            .table
+            .geometry()
+            .frequencies(f64::from(self.cfg.shaft_hz));
+        if let (Ok(spectrum), Ok(trigger)) = (
+            FaultAnalyzer::new(fs_d, &freqs, self.cfg.snr_threshold_db),
+            detection_trigger(&self.cfg, fs_d, &freqs),
+        ) {
+            self.spectrum = spectrum;
+            self.trigger = trigger;
+            self.decimation = d;
+            self.dec_left = 0;
+        }
+    }
+
+    /// Samples kept in a capture before its trigger.
+    const PRE: usize = PULSE / 4;
+
+    /// The main path for finite samples `xs`: band-pass, history, decimated envelope
+    /// (spectrum, trigger) and the captures that complete.
+    fn run(&mut self, xs: &mut [f32]) {
+        self.bandpass.process_block(xs);
+        let first = self.ring.count();
+        self.ring.extend(xs);
+        let stop = self.ring.count();
+        let d = u64::from(self.decimation.max(1));
+        let step = d as f32 * self.cfg.shaft_hz / self.cfg.fs_hz;
+        let mut i = first + u64::from(self.dec_left);
+        let mut tmp = [0.0f32; HILBERT_TAPS];
+        while i < stop {
+            self.complete_before(i);
+            let e = match self.ring.window(i, &mut tmp) {
+                Some(w) => self.hilbert.at(w),
+                None => f32::NAN,
+            };
+            self.spectrum.push(e);
+            self.phase += step;
+            if self.phase >= 1.0 {
+                self.phase -= 1.0;
+                self.revolution = self.revolution.wrapping_add(1);
+            }
+            if let Some(threshold) = self.trigger.process(e, self.pending.is_none()) {
+                self.pending = Some(Pending {
+                    end: i + (PULSE - Self::PRE - 1) as u64,
+                    threshold,
+                });
+            }
+            i += d;
+        }
+        self.dec_left = u32::try_from(i - stop).unwrap_or(0);
+        self.complete_before(stop);
+    }
+
+    /// Complete the pending capture if its last sample is before index `limit`.
+    fn complete_before(&mut self, limit: u64) {
+        let Some(p) = self.pending.filter(|p| p.end < limit) else {
             return;
+        };
+        self.pending = None;
+        match self.ring.stretch(p.end, PULSE + HILBERT_TAPS - 1) {
+            Some(x) => self.hilbert.block(x, &mut self.capture),
+            None => return,
         }
-        // `x` is finite here: the filters skip their own input checks.
-        let e = self
-            .envelope
-            .process_finite(self.bandpass.process_finite(x));
-        self.spectrum.push(e);
-        if let Some(ev) = self.detector.process(e) {
-            self.on_pulse(ev.threshold);
-        }
+        self.on_pulse(p.threshold);
     }
 
     /// Per-pulse work: time the dual impulse and file the interval. Both impulses must
@@ -563,8 +737,7 @@ impl<'a, const PULSE: usize, const HIST: usize> Estimator<'a, PULSE, HIST> {
     /// a consistent but wrong interval), and the capture counts as unpaired.
     fn on_pulse(&mut self, threshold: f32) {
         self.counters.pulses = self.counters.pulses.saturating_add(1);
-        let capture = self.detector.capture();
-        let d = match dual_impulse(capture, &self.timing) {
+        let d = match dual_impulse(&self.capture, &self.timing) {
             Ok(d) if d.first_amp.min(d.second_amp) > threshold => d,
             _ => {
                 self.counters.unpaired_pulses = self.counters.unpaired_pulses.saturating_add(1);
@@ -757,6 +930,25 @@ impl<'a, const PULSE: usize, const HIST: usize> Estimator<'a, PULSE, HIST> {
         )
         .ok()
     }
+}
+
+/// A triggered capture: its last full-rate sample index and the threshold at the trigger.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Pending {
+    end: u64,
+    threshold: f32,
+}
+
+/// The pulse trigger for an envelope at `fs_hz` (the detection rate).
+fn detection_trigger(
+    cfg: &Config,
+    fs_hz: f32,
+    freqs: &Frequencies,
+) -> Result<Trigger, ConfigError> {
+    let bpf = freqs.bpfo_hz.max(freqs.bpfi_hz) as f32;
+    let mut dcfg = DetectorConfig::new(fs_hz, bpf);
+    dcfg.threshold_k = cfg.threshold_k;
+    Trigger::new(dcfg).map_err(|_| ConfigError::BadParameter)
 }
 
 fn lookup_status(e: LookupError) -> Status {

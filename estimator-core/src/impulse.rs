@@ -112,15 +112,16 @@ pub struct PulseEvent {
     pub threshold: f32,
 }
 
-/// Adaptive-threshold pulse detector with a `W`-sample capture.
+/// The adaptive threshold and refractory period of pulse detection, without a capture:
+/// fed one envelope sample at a time (at any rate: [`DetectorConfig::fs_hz`] is the rate it
+/// is fed at), it reports when the envelope crosses the threshold. [`PulseDetector`] adds
+/// the capture; the estimator feeds it a decimated envelope and captures the pulse from its
+/// own signal history (see `estimator`).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct PulseDetector<const W: usize> {
+pub struct Trigger {
     cfg: DetectorConfig,
     warmup: u32,
     refractory: u32,
-    history: [f32; W],
-    pos: usize,
-    capture: [f32; W],
     /// Running mean during the warm-up, then the lower-quartile estimate.
     quartile: f32,
     /// Multipliers of the quartile tracker (envelope at/above, below `quartile`).
@@ -128,21 +129,13 @@ pub struct PulseDetector<const W: usize> {
     down: f32,
     /// `threshold = quartile · thr_scale`.
     thr_scale: f32,
-    index: u64,
     hold: u32,
-    countdown: Option<(u32, u64, f32)>,
     seen: u32,
 }
 
-impl<const W: usize> PulseDetector<W> {
-    /// Samples kept before the trigger (`W/4`).
-    pub const PRE: usize = W / 4;
-
-    /// A detector with the given settings.
+impl Trigger {
+    /// A trigger with the given settings.
     pub fn new(cfg: DetectorConfig) -> Result<Self, DetectorError> {
-        if W < 16 {
-            return Err(DetectorError::WindowTooShort);
-        }
         let ok = |x: f32| x.is_finite() && x > 0.0;
         if !(ok(cfg.fs_hz) && ok(cfg.threshold_k) && ok(cfg.refractory_s) && ok(cfg.adapt_s)) {
             return Err(DetectorError::BadParameter);
@@ -153,16 +146,11 @@ impl<const W: usize> PulseDetector<W> {
             cfg,
             warmup: warm as u32,
             refractory: (cfg.refractory_s * cfg.fs_hz).clamp(1.0, 1e9) as u32,
-            history: [0.0; W],
-            pos: 0,
-            capture: [0.0; W],
             quartile: 0.0,
             up: 1.0 + 0.25 * a,
             down: 1.0 - 0.75 * a,
             thr_scale: (RAYLEIGH_MEAN + cfg.threshold_k * RAYLEIGH_MEAN_ABS_DEV) / RAYLEIGH_Q25,
-            index: 0,
             hold: 0,
-            countdown: None,
             seen: 0,
         })
     }
@@ -196,42 +184,21 @@ impl<const W: usize> PulseDetector<W> {
         self.quartile * self.thr_scale
     }
 
-    /// Samples processed so far (non-finite samples are not counted).
-    pub fn samples(&self) -> u64 {
-        self.index
-    }
-
-    /// The last completed capture, oldest sample first.
-    pub fn capture(&self) -> &[f32; W] {
-        &self.capture
-    }
-
-    /// Push one envelope sample; returns an event when a capture has just completed (then
-    /// [`PulseDetector::capture`] holds it until the next one).
+    /// Push one envelope sample (non-finite samples are ignored). Returns the threshold when
+    /// `e` crosses it, the trigger is `armed` (the caller is not busy capturing), warmed up
+    /// and out of its refractory period; the refractory period then starts.
     #[inline]
-    pub fn process(&mut self, e: f32) -> Option<PulseEvent> {
+    pub fn process(&mut self, e: f32, armed: bool) -> Option<f32> {
         if !e.is_finite() {
             return None;
         }
-        self.pos = if self.pos + 1 >= W { 0 } else { self.pos + 1 };
-        if let Some(slot) = self.history.get_mut(self.pos) {
-            *slot = e;
-        }
-        let idx = self.index;
-        self.index += 1;
         self.track(e);
         self.hold = self.hold.saturating_sub(1);
-        if let Some((left, trig, thr)) = self.countdown {
-            if left <= 1 {
-                self.countdown = None;
-                return Some(self.finish(trig, thr));
-            }
-            self.countdown = Some((left - 1, trig, thr));
-        } else if self.seen >= self.warmup && self.hold == 0 {
+        if armed && self.seen >= self.warmup && self.hold == 0 {
             let thr = self.threshold();
             if e > thr {
                 self.hold = self.refractory;
-                self.countdown = Some(((W - Self::PRE - 1) as u32, idx, thr));
+                return Some(thr);
             }
         }
         None
@@ -262,6 +229,94 @@ impl<const W: usize> PulseDetector<W> {
             self.quartile = 0.0;
             self.seen = 0;
         }
+    }
+}
+
+/// Adaptive-threshold pulse detector ([`Trigger`]) with a `W`-sample capture of the
+/// envelope it is fed.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PulseDetector<const W: usize> {
+    trigger: Trigger,
+    history: [f32; W],
+    pos: usize,
+    capture: [f32; W],
+    index: u64,
+    countdown: Option<(u32, u64, f32)>,
+}
+
+impl<const W: usize> PulseDetector<W> {
+    /// Samples kept before the trigger (`W/4`).
+    pub const PRE: usize = W / 4;
+
+    /// A detector with the given settings.
+    pub fn new(cfg: DetectorConfig) -> Result<Self, DetectorError> {
+        if W < 16 {
+            return Err(DetectorError::WindowTooShort);
+        }
+        Ok(Self {
+            trigger: Trigger::new(cfg)?,
+            history: [0.0; W],
+            pos: 0,
+            capture: [0.0; W],
+            index: 0,
+            countdown: None,
+        })
+    }
+
+    /// The settings.
+    pub fn config(&self) -> DetectorConfig {
+        self.trigger.config()
+    }
+
+    /// Change the refractory period (e.g. after a speed change), s.
+    pub fn set_refractory_s(&mut self, refractory_s: f32) {
+        self.trigger.set_refractory_s(refractory_s);
+    }
+
+    /// Current level and spread of the envelope's noise floor ([`Trigger::level_spread`]).
+    pub fn level_spread(&self) -> (f32, f32) {
+        self.trigger.level_spread()
+    }
+
+    /// Current trigger threshold: `level + k·spread`.
+    pub fn threshold(&self) -> f32 {
+        self.trigger.threshold()
+    }
+
+    /// Samples processed so far (non-finite samples are not counted).
+    pub fn samples(&self) -> u64 {
+        self.index
+    }
+
+    /// The last completed capture, oldest sample first.
+    pub fn capture(&self) -> &[f32; W] {
+        &self.capture
+    }
+
+    /// Push one envelope sample; returns an event when a capture has just completed (then
+    /// [`PulseDetector::capture`] holds it until the next one).
+    #[inline]
+    pub fn process(&mut self, e: f32) -> Option<PulseEvent> {
+        if !e.is_finite() {
+            return None;
+        }
+        self.pos = if self.pos + 1 >= W { 0 } else { self.pos + 1 };
+        if let Some(slot) = self.history.get_mut(self.pos) {
+            *slot = e;
+        }
+        let idx = self.index;
+        self.index += 1;
+        let fired = self.trigger.process(e, self.countdown.is_none());
+        if let Some((left, trig, thr)) = self.countdown {
+            if left <= 1 {
+                self.countdown = None;
+                return Some(self.finish(trig, thr));
+            }
+            self.countdown = Some((left - 1, trig, thr));
+        } else if let Some(thr) = fired {
+            self.countdown = Some(((W - Self::PRE - 1) as u32, idx, thr));
+        }
+        None
     }
 
     fn finish(&mut self, trigger_index: u64, threshold: f32) -> PulseEvent {

@@ -117,6 +117,8 @@ struct Band {
 pub struct BandBank<const B: usize> {
     bands: [Band; B],
     remaining: u32,
+    /// The learning window, samples.
+    learning: u32,
     selected: Option<usize>,
 }
 
@@ -169,6 +171,7 @@ impl<const B: usize> BandBank<B> {
         Ok(Self {
             bands,
             remaining: learning_samples,
+            learning: learning_samples,
             selected: None,
         })
     }
@@ -192,6 +195,50 @@ impl<const B: usize> BandBank<B> {
             return self.selection();
         }
         None
+    }
+
+    /// Feed finite samples `xs` (the caller has checked them) a block at a time; the same
+    /// as [`BandBank::process`] sample by sample (unless a filter overflows: then it is
+    /// reset at the end of the block rather than at the sample), at about half the cost.
+    /// Returns how many samples were used (fewer than `xs.len()` when the learning window
+    /// closes inside the block) and the selection if it closed.
+    pub fn process_block(&mut self, xs: &[f32]) -> (usize, Option<Selection>) {
+        const BLOCK: usize = 32;
+        let take = xs
+            .len()
+            .min(usize::try_from(self.remaining).unwrap_or(usize::MAX));
+        let xs = xs.get(..take).unwrap_or_default();
+        for part in xs.chunks(BLOCK) {
+            let mut buf = [0.0f32; BLOCK];
+            let Some(y) = buf.get_mut(..part.len()) else {
+                continue;
+            };
+            for b in self.bands.iter_mut() {
+                y.copy_from_slice(part);
+                b.filter.process_block(y);
+                for &v in y.iter() {
+                    b.moments.push_finite(b.env.power_finite(v));
+                }
+            }
+        }
+        self.remaining -= u32::try_from(take).unwrap_or(self.remaining);
+        if take > 0 && self.remaining == 0 {
+            self.selected = self.best();
+            return (take, self.selection());
+        }
+        (take, None)
+    }
+
+    /// Forget what was learnt and learn again for the same window (e.g. when the window
+    /// closed without any band having a usable kurtosis: a silent start).
+    pub fn restart(&mut self) {
+        for b in self.bands.iter_mut() {
+            b.filter.reset();
+            b.env.reset();
+            b.moments = Moments::default();
+        }
+        self.remaining = self.learning;
+        self.selected = None;
     }
 
     fn best(&self) -> Option<usize> {

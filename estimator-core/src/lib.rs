@@ -48,6 +48,7 @@
 )]
 
 pub mod biquad;
+pub mod capture;
 pub mod envelope;
 pub mod estimator;
 pub mod fault;

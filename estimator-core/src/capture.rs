@@ -1,0 +1,198 @@
+//! The recent history of the band-passed signal, from which the estimator computes envelopes
+//! on demand: every few samples to detect pulses, and sample by sample over each captured
+//! pulse (see [`crate::envelope::HilbertTaps`]).
+//!
+//! Why a history of the *band-passed signal* rather than of the envelope: the envelope is
+//! the costly part of the chain (a 63-tap dot product and a square root per sample), but
+//! pulse detection needs it only at a rate set by the band's width, and dual-impulse timing
+//! needs it at the full rate only inside the few captured pulses. Keeping the signal lets
+//! the estimator compute exactly those envelope samples, after the fact.
+//!
+//! [`SignalRing<W>`] holds the last `3·W` samples (`W` = the pulse capture length): enough
+//! for a capture of `W` envelope samples (which needs `W + N − 1` signal samples for an
+//! `N`-tap envelope) completed up to `2·W − N + 1` samples late, so the estimator can file
+//! a block of samples first and time the captures that completed inside it afterwards.
+
+/// A ring of the last `3·W` samples, addressed by absolute sample index.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SignalRing<const W: usize> {
+    /// Flattened, `3·W` slots; slots never written hold `0.0` (the signal before the start).
+    buf: [[f32; W]; 3],
+    /// Slot of the next sample.
+    head: usize,
+    /// Samples stored so far.
+    count: u64,
+}
+
+impl<const W: usize> Default for SignalRing<W> {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl<const W: usize> SignalRing<W> {
+    /// Samples held.
+    pub const LEN: usize = 3 * W;
+
+    /// An empty ring (the signal before the first sample reads as zero).
+    pub const fn new() -> Self {
+        Self {
+            buf: [[0.0; W]; 3],
+            head: 0,
+            count: 0,
+        }
+    }
+
+    /// Samples stored so far; the next one gets this index.
+    pub fn count(&self) -> u64 {
+        self.count
+    }
+
+    /// Append samples (oldest first).
+    pub fn extend(&mut self, xs: &[f32]) {
+        self.count += xs.len() as u64;
+        let len = Self::LEN;
+        // Only the last `LEN` samples can be kept.
+        let xs = xs.get(xs.len().saturating_sub(len)..).unwrap_or(&[]);
+        let flat = self.buf.as_flattened_mut();
+        let mut head = self.head.min(len);
+        let mut rest = xs;
+        while !rest.is_empty() {
+            let room = len - head;
+            let (now, later) = rest.split_at(room.min(rest.len()));
+            if let Some(dst) = flat.get_mut(head..head + now.len()) {
+                dst.copy_from_slice(now);
+            }
+            head += now.len();
+            if head >= len {
+                head = 0;
+            }
+            rest = later;
+        }
+        self.head = head;
+    }
+
+    /// Slot of absolute index `i`, if it is still held (`i < count`, `count − i ≤ LEN`).
+    fn slot(&self, i: u64) -> Option<usize> {
+        let back = self.count.checked_sub(i).filter(|&b| b >= 1)?;
+        let back = usize::try_from(back).ok().filter(|&b| b <= Self::LEN)?;
+        Some((self.head + Self::LEN - back) % Self::LEN)
+    }
+
+    /// The `N` samples ending at absolute index `end` (oldest first): a view into the ring,
+    /// or a copy in `tmp` where they wrap around. `None` if they are not all held (or
+    /// `N > LEN`); indices before the first sample read as zero.
+    #[inline]
+    pub fn window<'s, const N: usize>(
+        &'s self,
+        end: u64,
+        tmp: &'s mut [f32; N],
+    ) -> Option<&'s [f32; N]> {
+        let back = usize::try_from(self.count.checked_sub(end)?).ok()?;
+        if N == 0 || back == 0 || back - 1 + N > Self::LEN {
+            return None;
+        }
+        let last = self.slot(end)?;
+        let flat = self.buf.as_flattened();
+        if last + 1 >= N {
+            return flat.get(last + 1 - N..=last)?.try_into().ok();
+        }
+        // Wraps: the tail of the flat buffer, then its head.
+        let (head_part, tail_len) = (flat.get(..=last)?, N - (last + 1));
+        let tail = flat.get(Self::LEN - tail_len..)?;
+        let (a, b) = tmp.split_at_mut(tail_len);
+        a.copy_from_slice(tail);
+        b.copy_from_slice(head_part);
+        Some(tmp)
+    }
+
+    /// The `len` samples ending at absolute index `end` as one slice (oldest first), after
+    /// rotating the ring in place so that it does not wrap (`O(LEN)`, once per capture).
+    /// `None` if they are not all held.
+    pub fn stretch(&mut self, end: u64, len: usize) -> Option<&[f32]> {
+        if len == 0 || len > Self::LEN {
+            return None;
+        }
+        let back_end = usize::try_from(self.count.checked_sub(end)?).ok()?;
+        if back_end == 0 || back_end - 1 + len > Self::LEN {
+            return None;
+        }
+        if self.head != 0 {
+            self.buf
+                .as_flattened_mut()
+                .rotate_left(self.head.min(Self::LEN));
+            self.head = 0;
+        }
+        // Oldest sample at slot 0, newest at LEN − 1.
+        let stop = Self::LEN + 1 - back_end;
+        self.buf.as_flattened().get(stop - len..stop)
+    }
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used, clippy::indexing_slicing)]
+mod tests {
+    use super::*;
+
+    /// Windows and stretches read back exactly the samples pushed, whatever the block
+    /// sizes and wherever the ring wraps; what is no longer held is refused.
+    #[test]
+    fn reads_back_what_was_pushed() {
+        let mut r = SignalRing::<16>::new();
+        let signal: [f32; 500] = core::array::from_fn(|i| i as f32 + 1.0);
+        let mut pushed = 0usize;
+        let mut tmp = [0.0f32; 7];
+        for (k, len) in [1usize, 5, 13, 47, 2, 100, 31, 64, 3]
+            .iter()
+            .cycle()
+            .enumerate()
+        {
+            let len = (*len).min(signal.len() - pushed);
+            if len == 0 {
+                break;
+            }
+            r.extend(&signal[pushed..pushed + len]);
+            pushed += len;
+            assert_eq!(r.count(), pushed as u64);
+            for end in pushed.saturating_sub(48)..pushed {
+                let w = r.window::<7>(end as u64, &mut tmp).copied();
+                let want: [f32; 7] = core::array::from_fn(|j| {
+                    (end + j + 1).checked_sub(7).map_or(0.0, |i| signal[i])
+                });
+                if end + 1 + 41 >= pushed {
+                    assert_eq!(w, Some(want), "window ending at {end} after {pushed}");
+                } else {
+                    assert_eq!(
+                        w, None,
+                        "window ending at {end} after {pushed}: overwritten"
+                    );
+                }
+            }
+            assert_eq!(r.window::<7>(pushed as u64, &mut tmp), None, "future");
+            if pushed > 48 {
+                assert_eq!(r.window::<7>((pushed - 49) as u64, &mut tmp), None, "gone");
+            }
+            if k % 2 == 0 && pushed >= 20 {
+                let end = pushed - 1 - k % 5;
+                let s = r.stretch(end as u64, 20).unwrap().to_vec();
+                assert_eq!(s, signal[end - 19..=end].to_vec(), "stretch to {end}");
+                assert_eq!(r.stretch(end as u64, 49), None);
+            }
+        }
+        assert_eq!(pushed, 500);
+        assert_eq!(
+            r.window::<49>(499, &mut [0.0; 49]),
+            None,
+            "longer than the ring"
+        );
+    }
+
+    #[test]
+    fn start_reads_as_zero() {
+        let mut r = SignalRing::<16>::new();
+        r.extend(&[5.0, 6.0]);
+        assert_eq!(r.window::<4>(1, &mut [9.0; 4]), Some(&[0.0, 0.0, 5.0, 6.0]));
+        assert_eq!(r.stretch(1, 3), Some(&[0.0, 5.0, 6.0][..]));
+        assert_eq!(r.stretch(2, 3), None);
+    }
+}
