@@ -63,10 +63,11 @@ fn wall_clock() {
 fn sizes() {
     use core::mem::size_of;
     use estimator_core::biquad::Cascade;
-    use estimator_core::envelope::HilbertEnvelope;
+    use estimator_core::capture::SignalRing;
+    use estimator_core::envelope::HilbertTaps;
     use estimator_core::estimator::{BANK_BANDS, DEFAULT_HIST, DEFAULT_PULSE, HILBERT_TAPS};
     use estimator_core::fault::FaultAnalyzer;
-    use estimator_core::impulse::PulseDetector;
+    use estimator_core::impulse::Trigger;
     use estimator_core::kurtosis::BandBank;
     use estimator_core::stats::History;
     let rows = [
@@ -80,17 +81,23 @@ fn sizes() {
         ),
         ("  Cascade<4> band-pass", size_of::<Cascade<4>>()),
         (
-            "  HilbertEnvelope<63>",
-            size_of::<HilbertEnvelope<HILBERT_TAPS>>(),
+            "  SignalRing<256> (band-passed history)",
+            size_of::<SignalRing<DEFAULT_PULSE>>(),
         ),
         (
-            "  PulseDetector<256>",
-            size_of::<PulseDetector<DEFAULT_PULSE>>(),
+            "  capture [f32; 256] (envelope of a pulse)",
+            size_of::<[f32; DEFAULT_PULSE]>(),
         ),
+        ("  HilbertTaps<63>", size_of::<HilbertTaps<HILBERT_TAPS>>()),
+        ("  Trigger", size_of::<Trigger>()),
         ("  FaultAnalyzer", size_of::<FaultAnalyzer>()),
         (
             "  History<64> (x2: outer, inner)",
             size_of::<History<DEFAULT_HIST>>(),
+        ),
+        (
+            "Estimator<'_, 1024> (48 kHz, intervals to 16 ms)",
+            size_of::<Estimator<'_, 1024>>(),
         ),
         (
             "Table<'_> (a view; the bytes stay in flash)",

@@ -499,6 +499,26 @@ mod tests {
         assert!(dc_blocker(20_000.0, 5.0).is_ok());
     }
 
+    /// Block filtering is bit-identical to sample-by-sample filtering, and an overflow
+    /// resets the cascade and zeroes the block.
+    #[test]
+    fn block_equals_samples() {
+        let c = butterworth_bandpass4(20_000.0, 2000.0, 5000.0).unwrap();
+        let (mut a, mut b) = (Cascade::new(c), Cascade::new(c));
+        let x: [f32; 1000] = core::array::from_fn(|n| libm::sinf(n as f32 * 0.37) + (n % 7) as f32);
+        let want: [f32; 1000] = core::array::from_fn(|n| a.process_finite(x[n]));
+        let mut got = x;
+        for part in got.chunks_mut(33) {
+            b.process_block(part);
+        }
+        assert_eq!(got, want);
+        assert_eq!(a, b);
+        let mut big = [3e38f32, -3e38, 3e38, 1.0];
+        b.process_block(&mut big);
+        assert_eq!(big, [0.0; 4]);
+        assert_eq!(b, Cascade::new(c));
+    }
+
     #[test]
     fn non_finite_input_never_enters_state() {
         let mut c = Cascade::new(butterworth_bandpass4(20_000.0, 1500.0, 5000.0).unwrap());

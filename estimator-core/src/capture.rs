@@ -8,16 +8,16 @@
 //! needs it at the full rate only inside the few captured pulses. Keeping the signal lets
 //! the estimator compute exactly those envelope samples, after the fact.
 //!
-//! [`SignalRing<W>`] holds the last `3·W` samples (`W` = the pulse capture length): enough
+//! [`SignalRing<W>`] holds the last `2·W` samples (`W` = the pulse capture length): enough
 //! for a capture of `W` envelope samples (which needs `W + N − 1` signal samples for an
-//! `N`-tap envelope) completed up to `2·W − N + 1` samples late, so the estimator can file
-//! a block of samples first and time the captures that completed inside it afterwards.
+//! `N`-tap envelope) completed up to `W − N + 1` samples late, so the estimator can file a
+//! block of samples first and time the captures that completed inside it afterwards.
 
-/// A ring of the last `3·W` samples, addressed by absolute sample index.
+/// A ring of the last `2·W` samples, addressed by absolute sample index.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SignalRing<const W: usize> {
-    /// Flattened, `3·W` slots; slots never written hold `0.0` (the signal before the start).
-    buf: [[f32; W]; 3],
+    /// Flattened, `2·W` slots; slots never written hold `0.0` (the signal before the start).
+    buf: [[f32; W]; 2],
     /// Slot of the next sample.
     head: usize,
     /// Samples stored so far.
@@ -32,12 +32,12 @@ impl<const W: usize> Default for SignalRing<W> {
 
 impl<const W: usize> SignalRing<W> {
     /// Samples held.
-    pub const LEN: usize = 3 * W;
+    pub const LEN: usize = 2 * W;
 
     /// An empty ring (the signal before the first sample reads as zero).
     pub const fn new() -> Self {
         Self {
-            buf: [[0.0; W]; 3],
+            buf: [[0.0; W]; 2],
             head: 0,
             count: 0,
         }
@@ -138,7 +138,7 @@ mod tests {
     /// sizes and wherever the ring wraps; what is no longer held is refused.
     #[test]
     fn reads_back_what_was_pushed() {
-        let mut r = SignalRing::<16>::new();
+        let mut r = SignalRing::<24>::new();
         let signal: [f32; 500] = core::array::from_fn(|i| i as f32 + 1.0);
         let mut pushed = 0usize;
         let mut tmp = [0.0f32; 7];

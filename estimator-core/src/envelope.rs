@@ -227,8 +227,6 @@ fn design<const N: usize>() -> [f32; N] {
 /// [`HilbertEnvelope`] only in the `f32` rounding order of the sum.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct HilbertTaps<const N: usize> {
-    /// `c_j`; the first `(N+1)/4` are used.
-    c: [f32; N],
     /// The quadrature filter over a whole window (oldest first): `c_j` at `m − k`, `−c_j`
     /// at `m + k`, zero elsewhere, so that [`HilbertTaps::at`] is one contiguous dot
     /// product (it vectorises; the zeros cost less than a strided gather).
@@ -253,7 +251,7 @@ impl<const N: usize> HilbertTaps<N> {
                 *t = -cj;
             }
         }
-        Ok(Self { c, q })
+        Ok(Self { q })
     }
 
     /// Delay of the envelope relative to the newest sample of its window, samples
@@ -281,8 +279,10 @@ impl<const N: usize> HilbertTaps<N> {
             return;
         };
         out.fill(0.0);
-        for (j, &c) in self.c.iter().enumerate().take((N + 1) / 4) {
+        for j in 0..(N + 1) / 4 {
             let k = 2 * j + 1;
+            // `c_j`, stored at `m − k` of the window filter.
+            let c = self.q.get(m - k).copied().unwrap_or(0.0);
             let (Some(a), Some(b)) = (x.get(m - k..m - k + n), x.get(m + k..m + k + n)) else {
                 continue;
             };

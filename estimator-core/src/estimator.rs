@@ -53,7 +53,8 @@ pub const DEFAULT_PULSE: usize = 256;
 pub const DEFAULT_HIST: usize = 64;
 /// Hilbert FIR length.
 pub const HILBERT_TAPS: usize = 63;
-/// Samples filtered at a time (a stack buffer of this many `f32` in [`Estimator::process`]).
+/// Samples filtered at a time (a stack buffer of this many `f32` in [`Estimator::process`];
+/// fewer for a capture shorter than `CHUNK + HILBERT_TAPS − 2`, see [`crate::capture`]).
 pub const CHUNK: usize = 32;
 /// The envelope used for pulse detection and the envelope spectrum is evaluated every `D`
 /// samples, `D = ⌊fs / (ENVELOPE_OVERSAMPLING · bandwidth)⌋` clamped to
@@ -509,6 +510,24 @@ impl<'a, const PULSE: usize, const HIST: usize> Estimator<'a, PULSE, HIST> {
         }
     }
 
+    /// The envelope decimation of pulse detection and the envelope spectrum: the envelope
+    /// is evaluated every this many samples (1 until the band is chosen; see
+    /// [`ENVELOPE_OVERSAMPLING`]).
+    pub fn envelope_decimation(&self) -> u32 {
+        self.decimation
+    }
+
+    /// Longest dual-impulse interval that can be measured now, s: the table's largest size
+    /// crossed at the current surface speed (+10 %), or what the capture holds after its
+    /// trigger, `(0.75·PULSE − 2)/fs`, whichever is shorter. When the capture is the limit
+    /// (e.g. `PULSE = 256` at 48 kHz holds 3.96 ms, while the NU1007 table's 1.3 mm at 1.5 Hz
+    /// takes 9 ms), a larger fault's second impulse falls outside the capture and its
+    /// pulses pair with ringing instead: choose `PULSE ≥ 1.5·fs·T` for the longest interval
+    /// `T` to be measured (`tests/tests/estimator_e2e.rs` uses 1024 at 48 kHz).
+    pub fn max_interval_s(&self) -> f32 {
+        self.timing.max_gap_s
+    }
+
     /// The settings in force.
     pub fn config(&self) -> &Config {
         &self.cfg
@@ -542,7 +561,7 @@ impl<'a, const PULSE: usize, const HIST: usize> Estimator<'a, PULSE, HIST> {
     /// spectrum. Per captured pulse: the full-rate envelope of the capture and its timing.
     pub fn process(&mut self, samples: &[f32]) {
         let mut buf = [0.0f32; CHUNK];
-        for block in samples.chunks(CHUNK) {
+        for block in samples.chunks(Self::CHUNK_LEN) {
             let n = self.admit(block, &mut buf);
             let xs = buf.get_mut(..n).unwrap_or_default();
             let xs = self.learn(xs);
@@ -682,6 +701,19 @@ impl<'a, const PULSE: usize, const HIST: usize> Estimator<'a, PULSE, HIST> {
 
     /// Samples kept in a capture before its trigger.
     const PRE: usize = PULSE / 4;
+
+    /// Samples per chunk: a capture completes at most a chunk late, and its `PULSE +
+    /// HILBERT_TAPS − 1` signal samples must still be in the `2·PULSE` ring.
+    const CHUNK_LEN: usize = {
+        let room = (PULSE + 2).saturating_sub(HILBERT_TAPS);
+        if room < 1 {
+            1
+        } else if room < CHUNK {
+            room
+        } else {
+            CHUNK
+        }
+    };
 
     /// The main path for finite samples `xs`: band-pass, history, decimated envelope
     /// (spectrum, trigger) and the captures that complete.

@@ -330,6 +330,47 @@ mod tests {
         assert_eq!(bank.process(1.0), None);
     }
 
+    /// Block processing selects the same band with the same kurtosis as sample by sample,
+    /// whatever the block sizes, and stops exactly at the end of the window; `restart`
+    /// learns again from scratch.
+    #[test]
+    fn blocks_equal_samples() {
+        let fs = 20_000.0f32;
+        let n = 5_000u32;
+        let mut a = BandBank::<5>::new(fs, 1000.0, 0.45 * fs, n).unwrap();
+        let mut b = a;
+        let mut rng = Lcg(3);
+        let x: [f32; 6_000] = core::array::from_fn(|_| rng.gauss());
+        let mut want = None;
+        for &v in &x {
+            if let Some(s) = a.process(v) {
+                want = Some(s);
+            }
+        }
+        let (mut at, mut got, mut used_total) = (0usize, None, 0usize);
+        for len in [1usize, 31, 7, 1000, 64].iter().cycle() {
+            if at >= x.len() {
+                break;
+            }
+            let part = &x[at..(at + len).min(x.len())];
+            let (used, sel) = b.process_block(part);
+            assert!(used <= part.len());
+            used_total += used;
+            if sel.is_some() {
+                got = sel;
+            }
+            at += part.len();
+        }
+        assert_eq!(used_total, n as usize);
+        assert_eq!(got, want);
+        assert!(want.is_some());
+        b.restart();
+        assert!(!b.is_done());
+        assert_eq!(b.selection(), None);
+        let (used, sel) = b.process_block(&x[..n as usize]);
+        assert_eq!((used, sel), (n as usize, want));
+    }
+
     #[test]
     fn tone_and_noise_have_low_kurtosis() {
         let fs = 48_000.0f32;

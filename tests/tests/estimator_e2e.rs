@@ -8,14 +8,12 @@
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
 use estimator_core::biquad::{butterworth_bandpass4, Cascade};
-use estimator_core::estimator::{Config, Estimate, Estimator, FaultSelect, Status};
+use estimator_core::estimator::{BandSelect, Config, Estimate, Estimator, FaultSelect, Status};
 use estimator_core::impulse::Locate;
 use estimator_core::table::{FaultKind, Table};
 use table_gen::bearing::Bearing;
 use table_gen::model::{Excitation, FaultSpec, Model, Scenario};
 use table_gen::signal;
-
-const FS: f64 = 20_000.0;
 
 fn nu1007() -> Bearing {
     Bearing::load(concat!(env!("CARGO_MANIFEST_DIR"), "/../tables/NU1007.toml").as_ref()).unwrap()
@@ -46,9 +44,11 @@ struct Case {
     speed_err: f64,
     load_err: f64,
     duration_s: f64,
+    /// Sample rate of the recording, Hz.
+    fs: f64,
 }
 
-/// The seat acceleration of a full record, at `FS`.
+/// The seat acceleration of a full record, at the case's sample rate.
 fn record(c: &Case) -> Vec<f64> {
     let mut b = nu1007();
     if c.rig == Rig::Soft {
@@ -72,12 +72,12 @@ fn record(c: &Case) -> Vec<f64> {
     let (lead, _, _) = model.window(&sc);
     let out = model.simulate(&sc, lead, c.duration_s, true).unwrap();
     let tr = out.trace.unwrap();
-    signal::resample(&tr.seat_accel_y_m_s2, tr.dt_s, FS)
+    signal::resample(&tr.seat_accel_y_m_s2, tr.dt_s, c.fs)
 }
 
 /// Mean square of `x` inside the band `(lo, hi)` (4th-order Butterworth).
-fn band_power(x: &[f64], band: (f32, f32)) -> f64 {
-    let mut bp = Cascade::new(butterworth_bandpass4(FS as f32, band.0, band.1).unwrap());
+fn band_power(x: &[f64], fs: f64, band: (f32, f32)) -> f64 {
+    let mut bp = Cascade::new(butterworth_bandpass4(fs as f32, band.0, band.1).unwrap());
     let skip = x.len() / 10;
     let mut acc = 0.0;
     for (i, &v) in x.iter().enumerate() {
@@ -90,27 +90,28 @@ fn band_power(x: &[f64], band: (f32, f32)) -> f64 {
 }
 
 /// Add white Gaussian noise whose power inside `band` is `snr_db` below the signal's.
-fn add_band_noise(x: &mut [f64], band: (f32, f32), snr_db: f64, seed: u64) {
-    let ps = band_power(x, band);
+fn add_band_noise(x: &mut [f64], fs: f64, band: (f32, f32), snr_db: f64, seed: u64) {
+    let ps = band_power(x, fs, band);
     let mut noise = vec![0.0; x.len()];
     // Unit-power white noise (add_noise scales to the record's power; use a unit record).
     noise.iter_mut().for_each(|v| *v = 1.0);
     signal::add_noise(&mut noise, 0.0, seed);
     noise.iter_mut().for_each(|v| *v -= 1.0);
-    let pn = band_power(&noise, band);
+    let pn = band_power(&noise, fs, band);
     let g = (ps / pn / 10f64.powf(snr_db / 10.0)).sqrt();
     for (v, n) in x.iter_mut().zip(&noise) {
         *v += g * n;
     }
 }
 
-fn run(table: Table<'_>, c: &Case, x: &[f64]) -> Estimate {
+fn run(table: Table<'_>, c: &Case, x: &[f64]) -> (Estimate, u32) {
     run_with(table, c, x, Config::new(1.0, 1.0, 1.0).locate)
 }
 
-fn run_with(table: Table<'_>, c: &Case, x: &[f64], locate: Locate) -> Estimate {
+/// The estimate and the envelope decimation used for detection.
+fn run_with(table: Table<'_>, c: &Case, x: &[f64], locate: Locate) -> (Estimate, u32) {
     let mut cfg = Config::new(
-        FS as f32,
+        c.fs as f32,
         (c.speed_hz * (1.0 + c.speed_err)) as f32,
         (c.load_n * (1.0 + c.load_err)) as f32,
     );
@@ -119,15 +120,33 @@ fn run_with(table: Table<'_>, c: &Case, x: &[f64], locate: Locate) -> Estimate {
         FaultKind::Outer => FaultSelect::Outer,
         FaultKind::Inner => FaultSelect::Inner,
     };
-    let mut est: Estimator<'_> = Estimator::new(cfg, table).unwrap();
     let xf: Vec<f32> = x.iter().map(|&v| v as f32).collect();
+    if c.fs > 30_000.0 {
+        // At 48 kHz: a capture for the longest intervals (10.5 ms for 1.5 mm at 1.5 Hz; the
+        // default 256 holds 3.96 ms, see `Estimator::max_interval_s`), and a fixed band
+        // (the one the bank picks at 20 kHz) so that detection runs decimated (D = 3).
+        cfg.band = BandSelect::Fixed {
+            low_hz: 4300.0,
+            high_hz: 9000.0,
+        };
+        let mut est: Estimator<'_, 1024> = Estimator::new(cfg, table).unwrap();
+        let largest = table.size_axis_m().last().unwrap();
+        let t_max = table
+            .interval_s(c.kind, c.load_n, c.speed_hz, largest)
+            .unwrap();
+        assert!(f64::from(est.max_interval_s()) > t_max, "{c:?}");
+        est.process(&xf);
+        return (est.estimate(), est.envelope_decimation());
+    }
+    let mut est: Estimator<'_> = Estimator::new(cfg, table).unwrap();
     est.process(&xf);
-    est.estimate()
+    (est.estimate(), est.envelope_decimation())
 }
 
 struct Outcome {
     case: Case,
     est: Estimate,
+    decimation: u32,
     t_true: f64,
 }
 
@@ -139,17 +158,19 @@ fn evaluate(bytes: &[u8], c: &Case, seed: u64) -> Outcome {
         .unwrap_or(f64::NAN);
     if let Some(snr) = c.snr_db {
         // The demodulation band is the one the estimator chooses on this rig.
-        let band = run(table, c, &x).band_hz.unwrap();
-        add_band_noise(&mut x, band, snr, seed);
+        let band = run(table, c, &x).0.band_hz.unwrap();
+        add_band_noise(&mut x, c.fs, band, snr, seed);
     }
+    let (est, decimation) = run(table, c, &x);
     Outcome {
         case: *c,
-        est: run(table, c, &x),
+        est,
+        decimation,
         t_true,
     }
 }
 
-fn cases() -> Vec<Case> {
+fn cases(fs: f64) -> Vec<Case> {
     use FaultKind::{Inner, Outer};
     use Rig::{Nominal, Soft};
     let c = |kind, size_mm, load_n, speed_hz, snr_db, rig, speed_err, load_err| Case {
@@ -167,6 +188,7 @@ fn cases() -> Vec<Case> {
             (Inner, s) if s < 4.0 => 9.0,
             (Inner, _) => 6.5,
         },
+        fs,
     };
     vec![
         c(Outer, 0.37, 350.0, 3.0, None, Nominal, 0.0, 0.0),
@@ -190,12 +212,32 @@ fn cases() -> Vec<Case> {
 
 #[test]
 fn size_within_3_percent_on_model_recordings() {
+    let outcomes = accuracy(20_000.0);
+    // At 20 kHz the chosen bands are wide enough that detection runs at the full rate
+    // (decimation 1) in most cases.
+    assert!(outcomes.iter().any(|o| o.decimation == 1));
+}
+
+/// The same recordings at 48 kHz: detection then runs on a decimated envelope (every 2nd to
+/// 8th sample) while the timing uses the full-rate envelope of each capture.
+#[test]
+fn size_within_3_percent_at_48_khz() {
+    let outcomes = accuracy(48_000.0);
+    let decimated = outcomes.iter().filter(|o| o.decimation > 1).count();
+    assert!(
+        decimated >= outcomes.len() / 2,
+        "only {decimated} cases with a decimated detection envelope"
+    );
+}
+
+/// Run every case at sample rate `fs`, print the table, and assert the accuracy goals.
+fn accuracy(fs: f64) -> Vec<Outcome> {
     let bytes = table_bytes();
-    let cases = cases();
+    let cases = cases(fs);
     let threads = std::thread::available_parallelism()
         .map_or(2, |n| n.get())
         .min(4);
-    let mut outcomes: Vec<Outcome> = std::thread::scope(|s| {
+    let outcomes: Vec<Outcome> = std::thread::scope(|s| {
         let handles: Vec<_> = (0..threads)
             .map(|t| {
                 let (bytes, cases) = (&bytes, &cases);
@@ -216,13 +258,14 @@ fn size_within_3_percent_on_model_recordings() {
         all.sort_by_key(|(i, _)| *i);
         all.into_iter().map(|(_, o)| o).collect()
     });
+    eprintln!("at {fs} Hz:");
     eprintln!(
-        "{:>5} {:>5} {:>6} {:>4} {:>5} {:>7} | {:>7} {:>7} {:>7} | {:>6} {:>6} | {:>7} {:>15} {:>7} {:>4}",
-        "kind", "L mm", "Q N", "n Hz", "SNR", "rig", "T tab", "T est", "dT us", "L est", "err %", "bound", "", "status", "used"
+        "{:>5} {:>5} {:>6} {:>4} {:>5} {:>7} | {:>7} {:>7} {:>7} | {:>6} {:>6} | {:>7} {:>15} {:>7} {:>4} {:>3}",
+        "kind", "L mm", "Q N", "n Hz", "SNR", "rig", "T tab", "T est", "dT us", "L est", "err %", "bound", "", "status", "used", "D"
     );
     let mut abs_err = Vec::new();
     let mut inside = 0;
-    for o in &mut outcomes {
+    for o in &outcomes {
         let c = &o.case;
         let e = &o.est;
         let l = f64::from(e.size_m.unwrap_or(f32::NAN)) * 1e3;
@@ -234,7 +277,7 @@ fn size_within_3_percent_on_model_recordings() {
         inside += usize::from(ok);
         abs_err.push(if err.is_finite() { err.abs() } else { 100.0 });
         eprintln!(
-            "{:>5} {:>5.2} {:>6.0} {:>4.1} {:>5} {:>7} | {:>7.4} {:>7.4} {:>7.1} | {:>6.3} {:>+6.2} | [{:.3}, {:.3}] {:>3} {:>7} {:>4}",
+            "{:>5} {:>5.2} {:>6.0} {:>4.1} {:>5} {:>7} | {:>7.4} {:>7.4} {:>7.1} | {:>6.3} {:>+6.2} | [{:.3}, {:.3}] {:>3} {:>7} {:>4} {:>3}",
             c.kind.as_str(),
             c.size_mm,
             c.load_n,
@@ -250,7 +293,8 @@ fn size_within_3_percent_on_model_recordings() {
             hi,
             if ok { "in" } else { "OUT" },
             format!("{:?}", e.status),
-            e.pulses_used
+            e.pulses_used,
+            o.decimation
         );
     }
     let mae = abs_err.iter().sum::<f64>() / abs_err.len() as f64;
@@ -264,6 +308,7 @@ fn size_within_3_percent_on_model_recordings() {
         assert!(o.est.pulses_used >= 16, "{:?}", o.case);
         assert!(o.est.counters.pulses >= 20, "{:?}", o.case);
     }
-    assert!(mae <= 3.0, "mean absolute error {mae:.2} %");
-    assert!(coverage >= 0.9, "bound coverage {coverage}");
+    assert!(mae <= 3.0, "mean absolute error {mae:.2} % at {fs} Hz");
+    assert!(coverage >= 0.9, "bound coverage {coverage} at {fs} Hz");
+    outcomes
 }

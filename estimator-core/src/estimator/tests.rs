@@ -125,6 +125,9 @@ fn size_of_estimator_is_small() {
     let size = core::mem::size_of::<Estimator<'static>>();
     std::println!("size_of::<Estimator>() = {size} bytes");
     assert!(size <= 16 * 1024, "{size}");
+    // The capacity for 48 kHz with intervals up to 16 ms still fits the budget.
+    let large = core::mem::size_of::<Estimator<'static, 1024>>();
+    assert!(large <= 16 * 1024, "{large}");
 }
 
 #[test]
