@@ -278,19 +278,36 @@ impl<const N: usize> HilbertTaps<N> {
         let Some(out) = out.get_mut(..n) else {
             return;
         };
+        // Taps in the outer loop, four at a time (one pass over `out` per group; the inner
+        // loops vectorise).
         out.fill(0.0);
-        for j in 0..(N + 1) / 4 {
+        let taps = (N + 1) / 4;
+        let tap = |j: usize| {
             let k = 2 * j + 1;
-            // `c_j`, stored at `m − k` of the window filter.
             let c = self.q.get(m - k).copied().unwrap_or(0.0);
-            let (Some(a), Some(b)) = (x.get(m - k..m - k + n), x.get(m + k..m + k + n)) else {
-                continue;
-            };
+            let a = x.get(m - k..m - k + n).unwrap_or_default();
+            let b = x.get(m + k..m + k + n).unwrap_or_default();
+            (c, a, b)
+        };
+        let mut j = 0;
+        while j + 3 < taps {
+            let [(c0, a0, b0), (c1, a1, b1), (c2, a2, b2), (c3, a3, b3)] =
+                [tap(j), tap(j + 1), tap(j + 2), tap(j + 3)];
+            let group = out.iter_mut().zip(a0.iter().zip(b0)).zip(a1.iter().zip(b1));
+            let group = group.zip(a2.iter().zip(b2)).zip(a3.iter().zip(b3));
+            for ((((o, (&u0, &v0)), (&u1, &v1)), (&u2, &v2)), (&u3, &v3)) in group {
+                *o += (c0 * (u0 - v0) + c1 * (u1 - v1)) + (c2 * (u2 - v2) + c3 * (u3 - v3));
+            }
+            j += 4;
+        }
+        while j < taps {
+            let (c, a, b) = tap(j);
             for ((o, &u), &v) in out.iter_mut().zip(a).zip(b) {
                 *o += c * (u - v);
             }
+            j += 1;
         }
-        for (o, &i) in out.iter_mut().zip(x.get(m..m + n).unwrap_or(&[])) {
+        for (o, &i) in out.iter_mut().zip(x.get(m..m + n).unwrap_or_default()) {
             let e = libm::sqrtf(i * i + *o * *o);
             *o = if e.is_finite() { e } else { 0.0 };
         }

@@ -47,8 +47,10 @@ use crate::stats::{History, MAD_TO_SIGMA};
 use crate::table::{Clamp, FaultKind, LookupError, Table};
 use core::fmt;
 
-/// Default pulse capture length, samples.
-pub const DEFAULT_PULSE: usize = 256;
+/// Default pulse capture length, samples: at 20 kHz it holds intervals up to 19 ms (the
+/// NU1007 table's largest size at its lowest speed), at 48 kHz up to 7.96 ms (see
+/// [`Estimator::max_interval_s`] and [`Status::CaptureTooShort`]).
+pub const DEFAULT_PULSE: usize = 512;
 /// Default interval history length.
 pub const DEFAULT_HIST: usize = 64;
 /// Hilbert FIR length.
@@ -58,11 +60,14 @@ pub const HILBERT_TAPS: usize = 63;
 pub const CHUNK: usize = 32;
 /// The envelope used for pulse detection and the envelope spectrum is evaluated every `D`
 /// samples, `D = ⌊fs / (ENVELOPE_OVERSAMPLING · bandwidth)⌋` clamped to
-/// `1..=`[`MAX_DECIMATION`]: the envelope of a band `B` wide varies on a time scale of
-/// `1/B`, so sampling it at `3·B` loses at most ≈ 8 % of a pulse's peak to the trigger.
-/// Dual-impulse timing always uses the full-rate envelope of the captured pulse.
-pub const ENVELOPE_OVERSAMPLING: f32 = 3.0;
-/// Largest envelope decimation for detection.
+/// `1..=`[`Config::max_decimation`]: the envelope of a band `B` wide varies on a time
+/// scale of `1/B`, so sampling it at `2.5·B` still sees every pulse well above the trigger
+/// threshold (on model recordings the pulse counts and sizes are the same as at the full
+/// rate: `tests/tests/estimator_e2e.rs`, and `decimated_detection_matches_full_rate` in the
+/// unit tests). Dual-impulse timing always uses the full-rate envelope of each captured
+/// pulse.
+pub const ENVELOPE_OVERSAMPLING: f32 = 2.5;
+/// Default [`Config::max_decimation`]: largest envelope decimation for detection.
 pub const MAX_DECIMATION: u32 = 8;
 /// Bands of the automatic band selection.
 pub const BANK_BANDS: usize = 5;
@@ -152,6 +157,10 @@ pub struct Config {
     /// kept intervals) for which a size is reported; above it the status is
     /// [`Status::Inconsistent`] (default [`DEFAULT_MAX_INTERVAL_CV`]).
     pub max_interval_cv: f32,
+    /// Largest envelope decimation for pulse detection and the envelope spectrum (default
+    /// [`MAX_DECIMATION`]; `1` evaluates the envelope at every sample, which only costs
+    /// more). See [`ENVELOPE_OVERSAMPLING`].
+    pub max_decimation: u32,
 }
 
 impl Config {
@@ -176,6 +185,7 @@ impl Config {
             timing_tolerance_s: DEFAULT_TIMING_TOLERANCE_S,
             silent_s: Some(DEFAULT_SILENT_S),
             max_interval_cv: DEFAULT_MAX_INTERVAL_CV,
+            max_decimation: MAX_DECIMATION,
         }
     }
 }
@@ -265,6 +275,14 @@ pub enum Status {
     /// resolved and only ringing is paired), so the median is no size. `interval_s` and
     /// `interval_spread_s` are given, `size_m` is not.
     Inconsistent,
+    /// The pulse capture cannot hold the dual-impulse interval of the table's largest size
+    /// at this load and speed ([`Estimator::max_interval_s`] is shorter than 1.05× that
+    /// interval): a fault that large would have its second impulse outside the capture and
+    /// its pulses would pair with ringing instead, giving a size far too small (−75 % seen
+    /// on model recordings at 48 kHz and 1.5 Hz with a 256-sample capture). So no size is
+    /// reported. Use a longer capture (`PULSE ≥ 1.5·fs·T`) or a lower sample rate.
+    /// `interval_s` and `interval_spread_s` are still given.
+    CaptureTooShort,
     /// Pulses are captured but (almost) none holds an admissible dual impulse: at least
     /// `4·min_pulses` captures, more than 3/4 of them unpaired, and fewer than `min_pulses`
     /// intervals kept. The fault pulses are there but their two impulses are not resolved
@@ -416,7 +434,8 @@ impl<'a, const PULSE: usize, const HIST: usize> Estimator<'a, PULSE, HIST> {
             && cfg.speed_tolerance < 1.0
             && nonneg(cfg.timing_tolerance_s)
             && cfg.silent_s.is_none_or(pos)
-            && pos(cfg.max_interval_cv))
+            && pos(cfg.max_interval_cv)
+            && cfg.max_decimation >= 1)
         {
             return Err(ConfigError::BadParameter);
         }
@@ -679,7 +698,7 @@ impl<'a, const PULSE: usize, const HIST: usize> Estimator<'a, PULSE, HIST> {
         let fs = self.cfg.fs_hz;
         let d = libm::floorf(fs / (ENVELOPE_OVERSAMPLING * (high_hz - low_hz)));
         let d = if d.is_finite() {
-            d.clamp(1.0, MAX_DECIMATION as f32) as u32
+            d.clamp(1.0, self.cfg.max_decimation.clamp(1, 4096) as f32) as u32
         } else {
             1
         };
@@ -876,6 +895,10 @@ impl<'a, const PULSE: usize, const HIST: usize> Estimator<'a, PULSE, HIST> {
             est.status = Status::Inconsistent;
             return est;
         }
+        if self.capture_too_short(kind) {
+            est.status = Status::CaptureTooShort;
+            return est;
+        }
         let (q, n_hz) = (f64::from(self.cfg.load_n), f64::from(fr));
         let lookup = |t: f32| self.table.size_m(kind, q, n_hz, f64::from(t));
         match lookup(t) {
@@ -897,6 +920,19 @@ impl<'a, const PULSE: usize, const HIST: usize> Estimator<'a, PULSE, HIST> {
         est.size_low_m = lo;
         est.size_high_m = hi;
         est
+    }
+
+    /// True if the capture cannot hold 1.05× the interval of the table's largest size at
+    /// the current load and speed (false if the table cannot say: the lookup then reports).
+    fn capture_too_short(&self, kind: FaultKind) -> bool {
+        let Some(largest) = self.table.size_axis_m().last() else {
+            return false;
+        };
+        let (q, n) = (f64::from(self.cfg.load_n), f64::from(self.cfg.shaft_hz));
+        let capture_s = (PULSE - Self::PRE - 2) as f64 / f64::from(self.cfg.fs_hz);
+        self.table
+            .interval_s(kind, q, n, largest)
+            .is_ok_and(|t| 1.05 * t > capture_s)
     }
 
     /// Size bounds: the extreme sizes over the corners of `interval ± u`, `load ± tol`,

@@ -216,11 +216,16 @@ impl FaultAnalyzer {
         self.mean += self.mean_alpha * (x - self.mean);
         let (w, last) = self.window.advance();
         let v = w * (x - self.mean);
-        self.outer
-            .iter_mut()
-            .chain(self.inner.iter_mut())
-            .chain(self.noise.iter_mut())
-            .for_each(|g| g.push(v));
+        // `v` is finite (`e` and the mean are): one plain loop per bank of bins.
+        for bins in [
+            &mut self.outer[..],
+            &mut self.inner[..],
+            &mut self.noise[..],
+        ] {
+            for g in bins.iter_mut() {
+                g.push_finite(v);
+            }
+        }
         if last {
             self.close_block();
         }

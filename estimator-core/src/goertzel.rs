@@ -86,9 +86,15 @@ impl Goertzel {
     /// Feed one sample (non-finite samples are ignored).
     #[inline]
     pub fn push(&mut self, x: f32) {
-        if !x.is_finite() {
-            return;
+        if x.is_finite() {
+            self.push_finite(x);
         }
+    }
+
+    /// [`Goertzel::push`] for a sample the caller has already checked to be finite (the
+    /// state is still checked: an overflow resets the bin).
+    #[inline]
+    pub fn push_finite(&mut self, x: f32) {
         let s = x + self.coeff * self.s1 - self.s2;
         if s.is_finite() {
             self.s2 = self.s1;

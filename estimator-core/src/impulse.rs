@@ -464,18 +464,19 @@ pub fn dual_impulse(env: &[f32], cfg: &TimingConfig) -> Result<DualImpulse, Timi
             _ => Some((i, v)),
         })
         .ok_or(TimingError::NoPeak)?;
-    let (p2, a2) = maxima()
-        .filter(|&(i, v)| {
-            let d = i.abs_diff(p1) as f32;
-            d > min_gap
-                && d <= max_gap
-                && min_over(env, i.min(p1), i.max(p1)) <= cfg.max_valley * v.min(a1)
-        })
-        .fold(None, |best: Option<(usize, f32)>, (i, v)| match best {
-            Some((_, bv)) if bv >= v => best,
-            _ => Some((i, v)),
-        })
-        .ok_or(TimingError::NoSecondPeak)?;
+    // The largest other maximum at an admissible distance whose valley (the envelope minimum
+    // between it and the first) is deep enough; ties go to the earlier one. The valley is a
+    // running minimum walking outward from `p1`, so the search is linear in the capture.
+    let gate = Gate {
+        p1,
+        a1,
+        min_gap,
+        max_gap,
+        max_valley: cfg.max_valley,
+    };
+    let right = gate.best(env, p1 + 1..env.len(), None);
+    let best = gate.best(env, (1..p1).rev(), right);
+    let (p2, a2) = best.ok_or(TimingError::NoSecondPeak)?;
     let (t1, t2) = match cfg.locate {
         Locate::Peak => (refine(env, p1, cfg.refine), refine(env, p2, cfg.refine)),
         Locate::Rise { fraction } => {
@@ -507,6 +508,46 @@ pub fn dual_impulse(env: &[f32], cfg: &TimingConfig) -> Result<DualImpulse, Timi
         first_amp: aa,
         second_amp: ab,
     })
+}
+
+/// The admission test of the second maximum of [`dual_impulse`].
+struct Gate {
+    p1: usize,
+    a1: f32,
+    min_gap: f32,
+    max_gap: f32,
+    max_valley: f32,
+}
+
+impl Gate {
+    /// Walk outward from the first maximum over `ks` (all on one side, nearest first),
+    /// keeping the valley as a running minimum, and return the best of `best` and the
+    /// admissible maxima met (largest value; ties go to the earlier index).
+    fn best(
+        &self,
+        env: &[f32],
+        ks: impl Iterator<Item = usize>,
+        mut best: Option<(usize, f32)>,
+    ) -> Option<(usize, f32)> {
+        let at = |k: usize| env.get(k).copied().unwrap_or(0.0);
+        let mut valley = self.a1;
+        for k in ks {
+            let d = k.abs_diff(self.p1) as f32;
+            if d > self.max_gap {
+                break;
+            }
+            let v = at(k);
+            valley = valley.min(v);
+            let is_max = k >= 1 && k + 1 < env.len() && v > at(k - 1) && v >= at(k + 1);
+            if d > self.min_gap && is_max && valley <= self.max_valley * v.min(self.a1) {
+                match best {
+                    Some((bi, bv)) if bv > v || (bv == v && bi < k) => {}
+                    _ => best = Some((k, v)),
+                }
+            }
+        }
+        best
+    }
 }
 
 /// Smallest envelope value in `env[from..=to]` (0 if empty).

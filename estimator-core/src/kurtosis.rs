@@ -84,15 +84,19 @@ impl Moments {
         self.block_p2 += p * p;
         self.block_n += 1;
         if self.block_n >= MOMENT_BLOCK {
-            let n = MOMENT_BLOCK as f32;
-            self.blocks += 1;
-            let k = 1.0 / self.blocks as f32;
-            self.mean_p += (self.block_p / n - self.mean_p) * k;
-            self.mean_p2 += (self.block_p2 / n - self.mean_p2) * k;
-            self.block_p = 0.0;
-            self.block_p2 = 0.0;
-            self.block_n = 0;
+            self.close_block();
         }
+    }
+
+    fn close_block(&mut self) {
+        let n = MOMENT_BLOCK as f32;
+        self.blocks += 1;
+        let k = 1.0 / self.blocks as f32;
+        self.mean_p += (self.block_p / n - self.mean_p) * k;
+        self.mean_p2 += (self.block_p2 / n - self.mean_p2) * k;
+        self.block_p = 0.0;
+        self.block_p2 = 0.0;
+        self.block_n = 0;
     }
 
     /// `E[p²]/E[p]²` over the complete blocks so far (`None` before the first block or if

@@ -166,6 +166,7 @@ pub fn status_str(s: Status) -> &'static str {
         Status::InputProblem(_) => "input_problem",
         Status::Inconsistent => "inconsistent",
         Status::Unpaired => "unpaired",
+        Status::CaptureTooShort => "capture_too_short",
     }
 }
 
@@ -340,7 +341,7 @@ pub fn run(opts: &RunOptions) -> Result<RunOutcome, RunError> {
     let faulted = sized
         || (matches!(
             e.status,
-            Status::Measuring | Status::Inconsistent | Status::Unpaired
+            Status::Measuring | Status::Inconsistent | Status::Unpaired | Status::CaptureTooShort
         ) && e.kind.is_some());
     let unresolved = (sized && e.interval_s.is_some_and(|t| f64::from(t) < resolution_s))
         || (faulted && limit_crossing_samples.is_some_and(|n| n < MIN_RESOLVED_SAMPLES));

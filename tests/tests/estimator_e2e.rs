@@ -312,3 +312,35 @@ fn accuracy(fs: f64) -> Vec<Outcome> {
     assert!(coverage >= 0.9, "bound coverage {coverage} at {fs} Hz");
     outcomes
 }
+
+/// Regression: at 48 kHz a 256-sample capture holds 3.96 ms, but a 1.27 mm outer fault at
+/// 1.5 Hz takes 8.9 ms; its pulses paired with ringing and the estimator reported `Ok`
+/// 0.319 mm (−75 %). The capture cannot hold the table's largest interval at this speed,
+/// so the status is now `CaptureTooShort` and no size is given, for the default capture
+/// too (7.96 ms at 48 kHz); 1024 samples measure it.
+#[test]
+fn short_capture_at_48_khz_gives_no_undersized_fault() {
+    let c = cases(48_000.0)
+        .into_iter()
+        .find(|c| c.speed_hz == 1.5 && c.size_mm == 1.27)
+        .unwrap();
+    let x: Vec<f32> = record(&c).iter().map(|&v| v as f32).collect();
+    let bytes = table_bytes();
+    let table = Table::from_bytes(&bytes).unwrap();
+    let mut cfg = Config::new(c.fs as f32, c.speed_hz as f32, c.load_n as f32);
+    cfg.fault = FaultSelect::Outer;
+    let mut small: Estimator<'_, 256> = Estimator::new(cfg, table).unwrap();
+    let mut default: Estimator<'_> = Estimator::new(cfg, table).unwrap();
+    let mut large: Estimator<'_, 1024> = Estimator::new(cfg, table).unwrap();
+    small.process(&x);
+    default.process(&x);
+    large.process(&x);
+    for e in [small.estimate(), default.estimate()] {
+        assert_eq!(e.status, Status::CaptureTooShort, "{e:?}");
+        assert_eq!(e.size_m, None);
+    }
+    let e = large.estimate();
+    assert_eq!(e.status, Status::Ok, "{e:?}");
+    let err = f64::from(e.size_m.unwrap()) * 1e3 / c.size_mm - 1.0;
+    assert!(err.abs() < 0.03, "{e:?}");
+}

@@ -335,3 +335,60 @@ fn cost_per_sample_fixed_band() {
     let ns = start.elapsed().as_nanos() as f64 / (reps * x.len()) as f64;
     std::println!("fixed band: {ns:.1} ns/sample; {:?}", est.estimate().status);
 }
+
+/// Detection on the decimated envelope (48 kHz, a 2–5 kHz band: every 6th sample) finds
+/// the same pulses and the same size as detection at every sample, also in noise that
+/// puts the weaker impulses near the trigger threshold.
+#[test]
+fn decimated_detection_matches_full_rate() {
+    let bytes = table_bytes();
+    let table = Table::from_bytes(&bytes).unwrap();
+    let fs = 48_000.0f32;
+    let t_true = table
+        .interval_s(FaultKind::Outer, 1000.0, 4.0, 0.6e-3)
+        .unwrap();
+    let bpfo = geometry().frequencies(4.0).bpfo_hz;
+    let mut rng = Lcg(9);
+    let n = (4.0 * fs) as usize;
+    let x: Vec<f32> = (0..n)
+        .map(|i| {
+            let t = f64::from(i as u32) / f64::from(fs);
+            let k = libm::floor(t * bpfo);
+            let mut v = 0.0;
+            for j in [k - 1.0, k] {
+                let t0 = j / bpfo + 0.37e-3;
+                // Pulse amplitudes vary 0.3–1.0 so that some are marginal.
+                let a = 0.3 + 0.7 * (0.5 + 0.5 * libm::sin(j * 1.7));
+                v += a * (ring(t, t0) + 0.8 * ring(t, t0 + t_true));
+            }
+            (v + 0.08 * rng.gauss()) as f32
+        })
+        .collect();
+    let mut cfg = Config::new(fs, 4.0, 1000.0);
+    cfg.band = BandSelect::Fixed {
+        low_hz: 2000.0,
+        high_hz: 5000.0,
+    };
+    cfg.fault = FaultSelect::Outer;
+    let mut full_cfg = cfg;
+    full_cfg.max_decimation = 1;
+    let mut dec: Estimator<'_> = Estimator::new(cfg, table).unwrap();
+    let mut full: Estimator<'_> = Estimator::new(full_cfg, table).unwrap();
+    dec.process(&x);
+    full.process(&x);
+    assert_eq!(dec.envelope_decimation(), 6);
+    assert_eq!(full.envelope_decimation(), 1);
+    let (d, f) = (dec.estimate(), full.estimate());
+    std::println!("decimated {d:?}\nfull rate {f:?}");
+    assert_eq!(d.status, Status::Ok);
+    assert_eq!(f.status, Status::Ok);
+    let (pd, pf) = (d.counters.pulses as f64, f.counters.pulses as f64);
+    assert!((pd - pf).abs() <= 0.03 * pf, "pulses {pd} vs {pf}");
+    let (sd, sf) = (f64::from(d.size_m.unwrap()), f64::from(f.size_m.unwrap()));
+    assert!((sd - sf).abs() < 0.005 * sf, "size {sd} vs {sf}");
+    assert!((sd - 0.6e-3).abs() < 0.02 * 0.6e-3, "size {sd}");
+    let mut bad = cfg;
+    bad.max_decimation = 0;
+    let refused: Result<Estimator<'_>, _> = Estimator::new(bad, table);
+    assert_eq!(refused.err(), Some(ConfigError::BadParameter));
+}
