@@ -15,7 +15,9 @@
 #
 # Built with `-s none` (no AddressSanitizer: the crates forbid unsafe code, and ASan halves
 # the throughput) and `-a` (debug assertions and overflow checks on, so arithmetic overflow
-# is found as a panic too).
+# is found as a panic too). The estimator target is also built with `--no-trace-compares`:
+# its input is numbers and sample streams, not magic values, and comparison tracing made
+# it 2.4x slower (880 vs 2100 executions/s on one core); the two parsers keep it.
 #
 # Environment: FUZZ_NICE (default 10), FUZZ_RSS_MB (default 2048), FUZZ_TIMEOUT_S (per
 # input, default 10).
@@ -54,11 +56,12 @@ fi
 nice_level="${FUZZ_NICE:-10}"
 flags=(-s none -a)
 
-echo "fuzz: building ${#targets[@]} target(s) (nightly, release, debug assertions)"
-if ! nice -n "$nice_level" cargo +nightly fuzz build "${flags[@]}"; then
-    echo "fuzz: FAILED: build" >&2
-    exit 1
-fi
+# Extra build flags of a target (see above).
+target_flags() {
+    case "$1" in
+    estimator) echo --no-trace-compares ;;
+    esac
+}
 
 passed=0
 failed=0
@@ -68,8 +71,16 @@ for t in "${targets[@]}"; do
     log="work/$t.log"
     seeds=()
     if [ -d "corpus/$t" ]; then seeds=("corpus/$t"); fi
+    # shellcheck disable=SC2207
+    tflags=($(target_flags "$t"))
+    echo "fuzz: $t: building (nightly, release, debug assertions ${tflags[*]})"
+    if ! nice -n "$nice_level" cargo +nightly fuzz build "${flags[@]}" "${tflags[@]}" "$t"; then
+        echo "fuzz: $t: BUILD FAILED" >&2
+        failed=$((failed + 1))
+        continue
+    fi
     echo "fuzz: $t: running for ${secs} s"
-    nice -n "$nice_level" cargo +nightly fuzz run "${flags[@]}" "$t" "work/$t" "${seeds[@]}" -- \
+    nice -n "$nice_level" cargo +nightly fuzz run "${flags[@]}" "${tflags[@]}" "$t" "work/$t" "${seeds[@]}" -- \
         -max_total_time="$secs" -timeout="${FUZZ_TIMEOUT_S:-10}" \
         -rss_limit_mb="${FUZZ_RSS_MB:-2048}" -print_final_stats=1 >"$log" 2>&1
     rc=$?

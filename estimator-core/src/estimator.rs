@@ -67,6 +67,9 @@ pub const CHUNK: usize = 32;
 /// unit tests). Dual-impulse timing always uses the full-rate envelope of each captured
 /// pulse.
 pub const ENVELOPE_OVERSAMPLING: f32 = 2.5;
+/// Margin of a pulse capture beyond [`Estimator::max_interval_s`] on either side of the
+/// trigger, s: room for the rise to the envelope peak and the decay after it.
+pub const CAPTURE_MARGIN_S: f32 = 1e-3;
 /// Default [`Config::max_decimation`]: largest envelope decimation for detection.
 pub const MAX_DECIMATION: u32 = 8;
 /// Bands of the automatic band selection.
@@ -375,8 +378,12 @@ pub struct Estimator<'a, const PULSE: usize = DEFAULT_PULSE, const HIST: usize =
     trigger: Trigger,
     /// A triggered capture waiting for its last sample.
     pending: Option<Pending>,
-    /// Full-rate envelope of the last capture.
+    /// Full-rate envelope of the last capture (its first `capture_len` samples).
     capture: [f32; PULSE],
+    capture_len: usize,
+    /// Capture reach before and after the trigger, samples (see `update_max_gap`).
+    capture_pre: usize,
+    capture_post: usize,
     timing: TimingConfig,
     spectrum: FaultAnalyzer,
     outer: History<HIST>,
@@ -484,6 +491,9 @@ impl<'a, const PULSE: usize, const HIST: usize> Estimator<'a, PULSE, HIST> {
             trigger,
             pending: None,
             capture: [0.0; PULSE],
+            capture_len: 0,
+            capture_pre: Self::PRE,
+            capture_post: PULSE - Self::PRE - 1,
             timing: TimingConfig::new(fs),
             spectrum,
             outer: History::new(),
@@ -518,6 +528,19 @@ impl<'a, const PULSE: usize, const HIST: usize> Estimator<'a, PULSE, HIST> {
         } else {
             capture_s
         };
+        // The capture only needs to reach `max_gap` (plus a margin for the rise to the
+        // envelope peak and the decay after it) on either side of the trigger: the other
+        // impulse is at most that far from the one that triggered. A shorter capture is
+        // cheaper and, at high fault rates, neither holds a neighbouring pulse nor keeps
+        // the trigger busy past the next one.
+        let reach = libm::ceilf((self.timing.max_gap_s + CAPTURE_MARGIN_S) * self.cfg.fs_hz);
+        let reach = if reach.is_finite() && reach > 0.0 {
+            reach.min(PULSE as f32) as usize
+        } else {
+            PULSE
+        };
+        self.capture_pre = reach.min(Self::PRE);
+        self.capture_post = reach.min(PULSE - Self::PRE - 1);
     }
 
     /// The interval history of `kind`, oldest first, speed-normalised (`T·f_shaft`, in
@@ -759,7 +782,8 @@ impl<'a, const PULSE: usize, const HIST: usize> Estimator<'a, PULSE, HIST> {
             }
             if let Some(threshold) = self.trigger.process(e, self.pending.is_none()) {
                 self.pending = Some(Pending {
-                    end: i + (PULSE - Self::PRE - 1) as u64,
+                    end: i + self.capture_post as u64,
+                    len: self.capture_pre + self.capture_post + 1,
                     threshold,
                 });
             }
@@ -775,10 +799,15 @@ impl<'a, const PULSE: usize, const HIST: usize> Estimator<'a, PULSE, HIST> {
             return;
         };
         self.pending = None;
-        match self.ring.stretch(p.end, PULSE + HILBERT_TAPS - 1) {
-            Some(x) => self.hilbert.block(x, &mut self.capture),
-            None => return,
-        }
+        let len = p.len.min(PULSE);
+        let (Some(x), Some(capture)) = (
+            self.ring.stretch(p.end, len + HILBERT_TAPS - 1),
+            self.capture.get_mut(..len),
+        ) else {
+            return;
+        };
+        self.hilbert.block(x, capture);
+        self.capture_len = len;
         self.on_pulse(p.threshold);
     }
 
@@ -788,7 +817,8 @@ impl<'a, const PULSE: usize, const HIST: usize> Estimator<'a, PULSE, HIST> {
     /// a consistent but wrong interval), and the capture counts as unpaired.
     fn on_pulse(&mut self, threshold: f32) {
         self.counters.pulses = self.counters.pulses.saturating_add(1);
-        let d = match dual_impulse(&self.capture, &self.timing) {
+        let capture = self.capture.get(..self.capture_len).unwrap_or_default();
+        let d = match dual_impulse(capture, &self.timing) {
             Ok(d) if d.first_amp.min(d.second_amp) > threshold => d,
             _ => {
                 self.counters.unpaired_pulses = self.counters.unpaired_pulses.saturating_add(1);
@@ -1000,10 +1030,12 @@ impl<'a, const PULSE: usize, const HIST: usize> Estimator<'a, PULSE, HIST> {
     }
 }
 
-/// A triggered capture: its last full-rate sample index and the threshold at the trigger.
+/// A triggered capture: its last full-rate sample index, its length and the threshold at
+/// the trigger.
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct Pending {
     end: u64,
+    len: usize,
     threshold: f32,
 }
 

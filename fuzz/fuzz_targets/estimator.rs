@@ -8,9 +8,12 @@
 #![no_main]
 
 use arbitrary::Arbitrary;
-use estimator_core::estimator::{BandSelect, Config, Estimate, Estimator, FaultSelect, Status};
+use estimator_core::estimator::{
+    BandSelect, Config, Estimate, Estimator, FaultSelect, Status, DEFAULT_HIST, DEFAULT_PULSE,
+};
 use estimator_core::table::Table;
 use libfuzzer_sys::fuzz_target;
+use std::sync::OnceLock;
 
 const TABLES: [&[u8]; 4] = [
     include_bytes!("../../tables/NU1007.tbl"),
@@ -64,6 +67,7 @@ struct Input {
     outlier_k: Option<Param>,
     min_gap: Option<Param>,
     snr_db: Option<Param>,
+    max_decimation: u8,
     small: bool,
     ops: Vec<Op>,
 }
@@ -267,9 +271,22 @@ fn run<const P: usize, const H: usize>(input: &Input, table: Table<'_>, cfg: Con
     );
 }
 
+/// The committed tables, parsed once (their parsing is the `table_from_bytes` target's job;
+/// here it would be a quarter of every execution).
+fn tables() -> &'static [Table<'static>] {
+    static PARSED: OnceLock<Vec<Table<'static>>> = OnceLock::new();
+    PARSED.get_or_init(|| {
+        TABLES
+            .iter()
+            .map(|b| Table::from_bytes(b).expect("committed table parses"))
+            .collect()
+    })
+}
+
 fuzz_target!(|input: Input| {
-    let Ok(table) = Table::from_bytes(TABLES[usize::from(input.table) % TABLES.len()]) else {
-        panic!("committed table does not parse");
+    let all = tables();
+    let Some(&table) = all.get(usize::from(input.table) % all.len()) else {
+        return;
     };
     let fs = value(input.fs, &FS, None);
     let shaft = value(
@@ -311,9 +328,11 @@ fuzz_target!(|input: Input| {
     if let Some(s) = input.snr_db {
         cfg.snr_threshold_db = value(s, &[6.0, 0.0, -20.0, 40.0], None);
     }
+    cfg.max_decimation =
+        [8, 1, 2, 3, 0, 100, 4096, u32::MAX][usize::from(input.max_decimation) % 8];
     if input.small {
         run::<64, 4>(&input, table, cfg);
     } else {
-        run::<256, 64>(&input, table, cfg);
+        run::<DEFAULT_PULSE, DEFAULT_HIST>(&input, table, cfg);
     }
 });
