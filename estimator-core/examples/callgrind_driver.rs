@@ -72,7 +72,7 @@ fn sizes() {
     use estimator_core::stats::History;
     let rows = [
         (
-            "Estimator<'_> (PULSE = 256, HIST = 64)",
+            "Estimator<'_> (PULSE = 512, HIST = 64)",
             size_of::<Estimator<'_>>(),
         ),
         (
@@ -81,11 +81,11 @@ fn sizes() {
         ),
         ("  Cascade<4> band-pass", size_of::<Cascade<4>>()),
         (
-            "  SignalRing<256> (band-passed history)",
+            "  SignalRing<512> (band-passed history)",
             size_of::<SignalRing<DEFAULT_PULSE>>(),
         ),
         (
-            "  capture [f32; 256] (envelope of a pulse)",
+            "  capture [f32; 512] (envelope of a pulse)",
             size_of::<[f32; DEFAULT_PULSE]>(),
         ),
         ("  HilbertTaps<63>", size_of::<HilbertTaps<HILBERT_TAPS>>()),

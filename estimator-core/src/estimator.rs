@@ -1,14 +1,20 @@
 //! The streaming spall-size estimator: samples in, [`Estimate`] out.
 //!
-//! Per sample (after band selection): 4-section Butterworth band-pass → 63-tap Hilbert
-//! envelope → (a) adaptive-threshold pulse detector with a `PULSE`-sample capture,
-//! (b) box-car decimated envelope spectrum (Goertzel) for the fault-kind decision. Per
-//! captured pulse: dual-impulse timing (§6 of MODEL.md) and the robust interval history.
-//! Per [`Estimator::estimate`] call: median/MAD and the table inversion (§7).
+//! Per sample (after band selection), a chunk of [`CHUNK`] samples at a time: input checks
+//! and counters, 4-section Butterworth band-pass, into a ring of the band-passed signal
+//! ([`crate::capture::SignalRing`]). Every `D`-th sample ([`ENVELOPE_OVERSAMPLING`]): one
+//! value of the 63-tap Hilbert envelope for (a) the adaptive-threshold pulse trigger and
+//! (b) the box-car decimated envelope spectrum (Goertzel) of the fault-kind decision. Per
+//! captured pulse: the full-rate envelope of the capture (up to `PULSE` samples, reaching
+//! [`Estimator::max_interval_s`] + [`CAPTURE_MARGIN_S`] either side of the trigger),
+//! dual-impulse timing (§6 of MODEL.md) and the robust interval history. Per
+//! [`Estimator::estimate`] call: median/MAD and the table inversion (§7). Cost and RAM:
+//! `docs/cost.md` (113–144 instructions/sample at 48 kHz, 8.7 KiB).
 //!
 //! * **Band** ([`BandSelect::Auto`]): for the first `learning_s` a 5-band kurtogram
 //!   ([`crate::kurtosis::BandBank`]) over `[1 kHz, 0.45·fs]` picks the band; nothing else
-//!   runs then (cost ≈ 25 biquads/sample during learning only).
+//!   runs then (cost ≈ 400 instructions/sample during learning only). A window that ends
+//!   without a usable band (a silent start) is learnt again.
 //! * **Intervals** are stored speed-normalised (`T·f_shaft`, constant in speed by MODEL.md
 //!   §7.2) so the history survives [`Estimator::set_speed_hz`]; they are converted back at
 //!   the current speed.

@@ -7,12 +7,13 @@
 //! `table-gen` from the dynamic model) to report the spall size with a bound.
 //!
 //! `#![no_std]`, no allocation, no panics (clippy denies `unwrap`, `expect`, `panic` and
-//! indexing), a fixed memory budget (`size_of::<Estimator>()` is 5.5 KiB at default
+//! indexing), a fixed memory budget (`size_of::<Estimator>()` is 8.7 KiB at default
 //! capacities) and a bounded cost per sample (see `docs/cost.md`). SI units everywhere
 //! (m, N, s, Hz) unless a name says otherwise.
 //!
 //! Modules, in signal order: [`biquad`] (band-pass), [`kurtosis`] (automatic band choice),
-//! [`envelope`], [`impulse`] (pulse detection and dual-impulse timing), [`stats`] (robust
+//! [`capture`] (the band-passed signal's history), [`envelope`], [`impulse`] (pulse
+//! detection and dual-impulse timing), [`stats`] (robust
 //! aggregation), [`goertzel`] and [`fault`] (fault-kind decision), [`table`] (the calibration
 //! table, zero-copy), [`estimator`] (all of it, block by block); [`kinematics`] is shared by
 //! every crate.

@@ -123,8 +123,8 @@ fn run_with(table: Table<'_>, c: &Case, x: &[f64], locate: Locate) -> (Estimate,
     let xf: Vec<f32> = x.iter().map(|&v| v as f32).collect();
     if c.fs > 30_000.0 {
         // At 48 kHz: a capture for the longest intervals (10.5 ms for 1.5 mm at 1.5 Hz; the
-        // default 256 holds 3.96 ms, see `Estimator::max_interval_s`), and a fixed band
-        // (the one the bank picks at 20 kHz) so that detection runs decimated (D = 3).
+        // default 512 holds 7.96 ms, see `Estimator::max_interval_s`), and a fixed band
+        // (the one the bank picks at 20 kHz) so that detection runs decimated (D = 4).
         cfg.band = BandSelect::Fixed {
             low_hz: 4300.0,
             high_hz: 9000.0,

@@ -754,19 +754,31 @@ pub fn signal_names(vars: &[MatVar]) -> Vec<String> {
     out
 }
 
-/// Find a variable by path (`name` or `struct.field.field`); also returns the struct that
-/// holds it (for sibling metadata).
+/// Find a variable by path (`name` or `struct.field.field`, as [`list_signals`] spells it);
+/// also returns the struct that holds it (for sibling metadata). A name that itself contains
+/// dots (MATLAB forbids them, but a file can hold one) is matched whole before the path is
+/// split at its dots.
 pub fn lookup<'a>(vars: &'a [MatVar], path: &str) -> Option<(&'a MatVar, Option<&'a MatVar>)> {
-    let mut parts = path.split('.');
-    let first = parts.next()?;
-    let mut cur = vars.iter().find(|v| v.name == first)?;
-    let mut parent = None;
-    for part in parts {
-        let next = cur.field(part)?;
-        parent = Some(cur);
-        cur = next;
+    resolve(vars, path, None)
+}
+
+fn resolve<'a>(
+    vars: &'a [MatVar],
+    path: &str,
+    parent: Option<&'a MatVar>,
+) -> Option<(&'a MatVar, Option<&'a MatVar>)> {
+    if let Some(v) = vars.iter().find(|v| v.name == path) {
+        return Some((v, parent));
     }
-    Some((cur, parent))
+    vars.iter().find_map(|v| {
+        let rest = path.strip_prefix(v.name.as_str())?.strip_prefix('.')?;
+        match &v.data {
+            MatData::Struct { elements, .. } if elements.len() == 1 => {
+                resolve(elements.first()?, rest, Some(v))
+            }
+            _ => None,
+        }
+    })
 }
 
 /// The CWRU record number prefix of a name like `X234_DE_time` (`X234`).

@@ -783,6 +783,32 @@ fn mat_struct_fields_mfpt_like() {
     assert_eq!(vars[1].scalar(), Some(81.125));
 }
 
+/// Regression (noticed while fuzzing the readers): a variable whose name contains a dot
+/// was listed by its name but could not be selected, because the lookup split every name at
+/// its dots into struct fields. Both it and a real struct field now resolve.
+#[test]
+fn mat_variable_names_with_dots_are_selectable() {
+    let dir = tempfile::tempdir().unwrap();
+    let w = matw::W { big: false };
+    let dotted: Vec<f64> = (0..30).map(f64::from).collect();
+    let field: Vec<f64> = (0..30).map(|i| -f64::from(i)).collect();
+    let bytes = w.file(
+        &[
+            w.doubles("a.b", &dotted),
+            w.structure("a", &[("c", w.doubles("", &field))]),
+        ],
+        false,
+    );
+    let p = write(dir.path(), "dots.mat", &bytes);
+    let mut r = open(&p, &opts(Some("a.b"), Some(1000.0))).unwrap();
+    assert_eq!(r.recording().signals, vec!["a.b", "a.c"]);
+    approx(&read_blocks(&mut r), &dotted, 1e-9);
+    let mut r = open(&p, &opts(Some("a.c"), Some(1000.0))).unwrap();
+    approx(&read_blocks(&mut r), &field, 1e-9);
+    let e = open(&p, &opts(Some("a.d"), Some(1000.0))).unwrap_err();
+    assert!(matches!(e, RecordingError::MissingVariable { .. }), "{e}");
+}
+
 #[test]
 fn mat_rejects_other_files() {
     let dir = tempfile::tempdir().unwrap();
