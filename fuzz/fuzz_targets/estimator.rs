@@ -22,8 +22,12 @@ const TABLES: [&[u8]; 4] = [
     include_bytes!("../../tables/MFPT.tbl"),
 ];
 
-/// Total samples per input (keeps one execution around a millisecond).
-const MAX_SAMPLES: usize = 12_000;
+/// Total samples per input: keeps one execution near half a millisecond (≈ 1.3 k
+/// executions/s per core; the fuzzer grows its inputs to the limit: at 12 000 it ran at
+/// 700/s, at 6 000 at 850/s). Enough for the pulse trigger's 0.5 s warm-up and captures at
+/// sample rates up to ≈ 4 kHz (the fuzzer also picks raw rates, lower still); at higher
+/// rates the band learning, detection and error paths are reached.
+const MAX_SAMPLES: usize = 4_000;
 
 /// A number: mostly from a list of sensible values (so construction succeeds and the
 /// streaming code is reached), sometimes raw.
