@@ -310,32 +310,6 @@ fn config_errors() {
     );
 }
 
-/// Wall-clock cost per sample after band selection (fixed band), printed for reference.
-#[test]
-fn cost_per_sample_fixed_band() {
-    let bytes = table_bytes();
-    let table = Table::from_bytes(&bytes).unwrap();
-    let bpfo = geometry().frequencies(4.0).bpfo_hz;
-    let x = train(5.0, bpfo, 1.5e-3, |_| 1.0, 0.03);
-    let mut cfg = Config::new(FS, 4.0, 1000.0);
-    cfg.band = BandSelect::Fixed {
-        low_hz: 1500.0,
-        high_hz: 5000.0,
-    };
-    let mut est: Estimator<'_> = Estimator::new(cfg, table).unwrap();
-    // `SPALL_REPS` lets `perf stat` difference two runs to count instructions per sample.
-    let reps: usize = std::env::var("SPALL_REPS")
-        .ok()
-        .and_then(|v| v.parse().ok())
-        .unwrap_or(4);
-    let start = std::time::Instant::now();
-    for _ in 0..reps {
-        est.process(&x);
-    }
-    let ns = start.elapsed().as_nanos() as f64 / (reps * x.len()) as f64;
-    std::println!("fixed band: {ns:.1} ns/sample; {:?}", est.estimate().status);
-}
-
 /// Detection on the decimated envelope (48 kHz, a 2–5 kHz band: every 6th sample) finds
 /// the same pulses and the same size as detection at every sample, also in noise that
 /// puts the weaker impulses near the trigger threshold.
