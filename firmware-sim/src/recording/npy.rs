@@ -155,8 +155,12 @@ fn parse_shape(text: &str) -> Result<Vec<u64>, RecordingError> {
                 .map_err(|_| bad(&format!("shape entry {p:?} is not a size")))?,
         );
     }
+    // Every partial product must fit (npyz computes the strides from the trailing or
+    // leading dimensions), not only the total: a zero dimension makes the total 0 while
+    // the others can still overflow (found by fuzzing: shape (0, 4e17, 2.2e18)).
     shape
         .iter()
+        .filter(|&&d| d != 0)
         .try_fold(1_u64, |acc, &d| acc.checked_mul(d))
         .ok_or_else(|| bad("shape product overflows"))?;
     Ok(shape)

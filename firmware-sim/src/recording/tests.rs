@@ -528,6 +528,19 @@ fn npy_wrong_types_and_shapes() {
         open(&p, &o).unwrap_err(),
         RecordingError::Malformed { .. }
     ));
+    // Regression (fuzzing, npyz panicked computing strides): a zero dimension makes the
+    // total product 0 while the other dimensions' product overflows.
+    for fortran in [false, true] {
+        let p = write(
+            dir.path(),
+            "zero-big.npy",
+            &npy_bytes("<f8", fortran, &[0, 1 << 40, 1 << 40], &[]),
+        );
+        assert!(matches!(
+            open(&p, &o).unwrap_err(),
+            RecordingError::Malformed { .. }
+        ));
+    }
     let p = write(
         dir.path(),
         "huge.npy",
