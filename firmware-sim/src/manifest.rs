@@ -30,11 +30,79 @@ pub const RECORDINGS_ENV: &str = "SPALLGAUGE_RECORDINGS";
 /// `<workspace>/../shared/recordings` as seen from this crate's source; `None` if that
 /// folder does not exist.
 pub fn recordings_dir() -> Option<PathBuf> {
-    let dir = match std::env::var_os(RECORDINGS_ENV) {
-        Some(d) if !d.is_empty() => PathBuf::from(d),
-        _ => Path::new(env!("CARGO_MANIFEST_DIR")).join("../../shared/recordings"),
-    };
+    let (dir, _) = recordings_candidate();
     dir.is_dir().then_some(dir)
+}
+
+/// Where the shared recordings are looked for, and whether that came from
+/// `$SPALLGAUGE_RECORDINGS`.
+fn recordings_candidate() -> (PathBuf, bool) {
+    match std::env::var_os(RECORDINGS_ENV) {
+        Some(d) if !d.is_empty() => (PathBuf::from(d), true),
+        _ => (
+            Path::new(env!("CARGO_MANIFEST_DIR")).join("../../shared/recordings"),
+            false,
+        ),
+    }
+}
+
+/// Whether this is a CI run: the environment variable `CI` is `true` (any case) or `1`.
+/// There the shared recordings are required: a test that would skip without them fails.
+pub fn on_ci() -> bool {
+    std::env::var("CI").is_ok_and(|v| {
+        let v = v.trim();
+        v.eq_ignore_ascii_case("true") || v == "1"
+    })
+}
+
+/// The shared recordings folder for the test `test`; where it is absent, prints a `SKIP`
+/// line and gives `None`, except under CI ([`on_ci`]), where a missing folder is a failure:
+/// it panics with a message naming the test and where the folder was looked for.
+///
+/// Every test that reads `../shared/recordings` starts with this (or
+/// [`recording_or_skip`]), so no such test can pass on CI without running.
+pub fn recordings_dir_or_skip(test: &str) -> Option<PathBuf> {
+    match recordings_dir() {
+        Some(d) => Some(d),
+        None => skip_or_fail(test, &missing_dir_message(), on_ci()),
+    }
+}
+
+/// One file of the shared recordings (`rel`, relative to the folder, e.g.
+/// `cwru/normal_0_97.mat`) for the test `test`: as [`recordings_dir_or_skip`], and the file
+/// itself missing from a present folder is treated the same way (a `SKIP`, a failure on CI).
+pub fn recording_or_skip(test: &str, rel: &str) -> Option<PathBuf> {
+    let p = recordings_dir_or_skip(test)?.join(rel);
+    if p.is_file() {
+        Some(p)
+    } else {
+        skip_or_fail(test, &format!("{} is missing", p.display()), on_ci())
+    }
+}
+
+fn missing_dir_message() -> String {
+    match recordings_candidate() {
+        (d, true) => format!(
+            "no shared recordings folder ({RECORDINGS_ENV}={} is not a folder)",
+            d.display()
+        ),
+        (d, false) => format!(
+            "no shared recordings folder ({} does not exist; set {RECORDINGS_ENV} to point elsewhere)",
+            d.display()
+        ),
+    }
+}
+
+/// `None` after a `SKIP` line, or (on CI) a panic.
+fn skip_or_fail(test: &str, why: &str, ci: bool) -> Option<PathBuf> {
+    if ci {
+        #[allow(clippy::panic)]
+        {
+            panic!("{test}: {why}; CI is set, so the shared recordings are required and this test fails instead of skipping");
+        }
+    }
+    eprintln!("SKIP {test}: {why}");
+    None
 }
 
 /// Kind of fault in a recording.
@@ -362,14 +430,16 @@ mfpt/OuterRaceFault_vload_1.mat,MFPT,NICE (8 rollers),outer,not documented,111,,
 
     #[test]
     fn reads_the_shared_manifest() {
-        let Some(dir) = recordings_dir() else {
-            eprintln!(
-                "SKIP reads_the_shared_manifest: no shared recordings folder (set {RECORDINGS_ENV})"
-            );
+        let Some(dir) = recordings_dir_or_skip("reads_the_shared_manifest") else {
             return;
         };
         let m = Manifest::read(dir.join("manifest.csv")).unwrap();
-        assert_eq!(m.rows.len(), 24);
+        assert_eq!(m.rows.len(), 45);
+        let count = |d: &str| m.rows.iter().filter(|r| r.dataset == d).count();
+        assert_eq!(
+            (count("CWRU"), count("MFPT"), count("HIT-SM")),
+            (14, 10, 21)
+        );
         assert!(m.rows.iter().all(|r| m.file(r).is_file()));
         let r = m.find("cwru/normal_0_97.mat").unwrap();
         assert_eq!(r.fault, FaultKind::None);
@@ -377,5 +447,44 @@ mfpt/OuterRaceFault_vload_1.mat,MFPT,NICE (8 rollers),outer,not documented,111,,
         let r = m.find("OuterRaceFault_vload_1.mat").unwrap();
         assert_eq!(r.dataset, "MFPT");
         assert_eq!(r.samples, 146484);
+        // HIT-SM: documented size, no radial load, speed only in the manifest, the signal's
+        // name differs from file to file.
+        let r = m.find("hitsm-sq/OR5_900.mat").unwrap();
+        assert_eq!(r.dataset, "HIT-SM");
+        assert_eq!(r.bearing, "6205 (HIT-SM SpectraQuest MFS rig)");
+        assert_eq!(r.fault, FaultKind::Outer);
+        assert_eq!(r.size_mm, Some(2.05));
+        assert_eq!(r.radial_load_n, None);
+        assert_eq!(r.motor_load.as_deref(), Some("cantilever 5 kg"));
+        assert_eq!(r.shaft_rpm, 900.0);
+        assert!((r.shaft_hz() - 15.0).abs() < 1e-12);
+        assert_eq!(r.rpm_variable, None);
+        assert_eq!(r.fs_hz, 51200.0);
+        assert_eq!(r.signal_variable, "z15_1");
+        assert_eq!(r.samples, 262_144);
+        let r = m.find("hitsm-sq/Normal_600.mat").unwrap();
+        assert_eq!((r.fault.clone(), r.size_mm), (FaultKind::None, None));
+        assert_eq!(r.signal_variable, "VarName1");
+        // Every HIT-SM fault row documents its size; every HIT-SM file is 5.12 s at 51.2 kHz.
+        for r in m.rows.iter().filter(|r| r.dataset == "HIT-SM") {
+            let what = r.path.display();
+            assert_eq!(r.size_mm.is_some(), r.fault != FaultKind::None, "{what}");
+            assert_eq!((r.fs_hz, r.samples), (51200.0, 262_144), "{what}");
+            assert!([600.0, 900.0, 1200.0].contains(&r.shaft_rpm), "{what}");
+        }
+    }
+
+    #[test]
+    fn ci_helpers_skip_off_ci() {
+        assert_eq!(
+            skip_or_fail("ci_helpers_skip_off_ci", "a deliberate skip", false),
+            None
+        );
+    }
+
+    #[test]
+    #[should_panic(expected = "t: because; CI is set")]
+    fn ci_helpers_fail_on_ci() {
+        let _ = skip_or_fail("t", "because", true);
     }
 }

@@ -12,7 +12,7 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use super::*;
-use crate::manifest::{recordings_dir, Manifest, RECORDINGS_ENV};
+use crate::manifest::{recording_or_skip, recordings_dir_or_skip, Manifest};
 
 fn write(dir: &Path, name: &str, bytes: &[u8]) -> PathBuf {
     let p = dir.join(name);
@@ -1002,24 +1002,13 @@ fn garbage_in_every_format_is_an_error() {
 
 // ---------------------------------------------------------------- real recordings
 
-fn shared(rel: &str) -> Option<PathBuf> {
-    let Some(dir) = recordings_dir() else {
-        eprintln!(
-            "SKIP: shared recordings folder not found (../shared/recordings beside the repo, or set {RECORDINGS_ENV})"
-        );
-        return None;
-    };
-    let p = dir.join(rel);
-    if !p.is_file() {
-        eprintln!("SKIP: {} is missing", p.display());
-        return None;
-    }
-    Some(p)
+fn shared(test: &str, rel: &str) -> Option<PathBuf> {
+    recording_or_skip(test, rel)
 }
 
 #[test]
 fn real_cwru_file() {
-    let Some(p) = shared("cwru/12k_Drive_End_OR021@6_0_234.mat") else {
+    let Some(p) = shared("real_cwru_file", "cwru/12k_Drive_End_OR021@6_0_234.mat") else {
         return;
     };
     let e = open(&p, &OpenOptions::default()).unwrap_err();
@@ -1050,7 +1039,7 @@ fn real_cwru_file() {
 
 #[test]
 fn real_mfpt_file() {
-    let Some(p) = shared("mfpt/OuterRaceFault_vload_1.mat") else {
+    let Some(p) = shared("real_mfpt_file", "mfpt/OuterRaceFault_vload_1.mat") else {
         return;
     };
     let mut r = open(&p, &OpenOptions::default()).unwrap();
@@ -1072,11 +1061,12 @@ fn real_mfpt_file() {
 
 #[test]
 fn every_manifest_row_reads_as_described() {
-    let Some(dir) = recordings_dir() else {
-        eprintln!("SKIP every_manifest_row_reads_as_described: no shared recordings (set {RECORDINGS_ENV})");
+    let Some(dir) = recordings_dir_or_skip("every_manifest_row_reads_as_described") else {
         return;
     };
     let m = Manifest::read(dir.join("manifest.csv")).unwrap();
+    assert_eq!(m.rows.len(), 45);
+    let mut speeds = [0_usize; 3]; // CWRU rpm variable, MFPT bearing.rate, HIT-SM none
     for row in &m.rows {
         let path = m.file(row);
         let mut r = open(&path, &row.open_options()).unwrap();
@@ -1084,13 +1074,40 @@ fn every_manifest_row_reads_as_described() {
         let what = row.path.display();
         assert_eq!(rec.samples, Some(row.samples), "{what}");
         assert_eq!(rec.fs_hz, Some(row.fs_hz), "{what}");
-        let shaft = rec
-            .shaft_hz
-            .unwrap_or_else(|| panic!("{what}: no shaft speed"));
-        assert!(
-            (shaft * 60.0 - row.shaft_rpm).abs() < 0.5,
-            "{what}: {shaft} Hz"
-        );
+        // The file's stored speed, where it stores one, agrees with the manifest's shaft_rpm:
+        // CWRU in its `X###RPM` variable, MFPT in `bearing.rate`; HIT-SM files store none
+        // (the speed is in the file name and the manifest only).
+        let agrees = |shaft: f64| {
+            assert!(
+                (shaft * 60.0 - row.shaft_rpm).abs() < 0.5,
+                "{what}: file says {shaft} Hz, manifest {} rpm",
+                row.shaft_rpm
+            );
+        };
+        match row.dataset.as_str() {
+            "CWRU" => {
+                let var = row.rpm_variable.as_deref().unwrap();
+                let vars = mat::parse(&std::fs::read(&path).unwrap()).unwrap();
+                assert!(vars.iter().any(|v| v.name == var), "{what}: no {var}");
+                agrees(rec.shaft_hz.unwrap_or_else(|| panic!("{what}: no {var}")));
+                speeds[0] += 1;
+            }
+            "MFPT" => {
+                assert_eq!(row.signal_variable, "bearing.gs", "{what}");
+                agrees(
+                    rec.shaft_hz
+                        .unwrap_or_else(|| panic!("{what}: no bearing.rate")),
+                );
+                speeds[1] += 1;
+            }
+            "HIT-SM" => {
+                assert_eq!(row.rpm_variable, None, "{what}");
+                assert_eq!(rec.shaft_hz, None, "{what}: HIT-SM files store no speed");
+                assert_eq!(rec.radial_load_n, None, "{what}");
+                speeds[2] += 1;
+            }
+            other => panic!("{what}: unexpected dataset {other:?}"),
+        }
         if let (Some(a), Some(b)) = (rec.radial_load_n, row.radial_load_n) {
             assert!((a - b).abs() < 1.0, "{what}: load {a} N vs {b} N");
         }
@@ -1104,6 +1121,7 @@ fn every_manifest_row_reads_as_described() {
         assert_eq!(samples.len() as u64, row.samples, "{what}");
         assert!(samples.iter().all(|v| v.is_finite()), "{what}");
     }
+    assert_eq!(speeds, [14, 10, 21]);
 }
 
 #[test]
