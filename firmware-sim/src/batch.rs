@@ -9,14 +9,20 @@ use std::path::{Path, PathBuf};
 use estimator_core::estimator::FaultSelect;
 use serde::Serialize;
 
+use crate::explain::explain;
 use crate::manifest::{FaultKind, Manifest, ManifestError, ManifestRow};
 use crate::run::{run, RunOptions};
 
 /// The table file name (in the tables folder) for a manifest row's bearing and data set.
+///
+/// HIT-SM rows get their own table (`HIT-SM.tbl`: its rig and load differ from CWRU's) even
+/// though their bearing is a 6205 too, so the data set is checked first.
 pub fn table_for_bearing(bearing: &str, dataset: &str) -> Option<&'static str> {
     let b = bearing.to_ascii_uppercase();
     let d = dataset.to_ascii_uppercase();
-    if b.contains("6205") {
+    if d == "HIT-SM" || b.contains("HIT-SM") {
+        Some("HIT-SM.tbl")
+    } else if b.contains("6205") {
         Some("6205.tbl")
     } else if b.contains("6203") {
         Some("6203.tbl")
@@ -80,6 +86,15 @@ pub struct BatchRow {
     pub true_size_mm: Option<f64>,
     /// (size − true) / true, %, where the true size is known and the status is `ok`.
     pub size_error_pct: Option<f64>,
+    /// The naive reading of the same median interval as an arc length, `v·T`, mm (`v`: the
+    /// table geometry's raceway surface speed at the row's shaft speed); wherever an
+    /// interval is measured.
+    pub naive_size_mm: Option<f64>,
+    /// (naive − true) / true, %, where the true size is known.
+    pub naive_error_pct: Option<f64>,
+    /// Why no size is given (one sentence from the status, see [`explain`]), or why the row
+    /// failed to run; `None` where the status is `ok`.
+    pub why: Option<String>,
     /// Median interval, s.
     pub interval_s: Option<f64>,
     /// Median interval in samples.
@@ -98,6 +113,87 @@ pub struct BatchRow {
     pub fs_hz: f64,
     /// Error message (full chain) if the row could not run.
     pub error: Option<String>,
+}
+
+/// A size within this many percent of the documented size counts as right.
+pub const WITHIN_PCT: f64 = 15.0;
+
+/// An `ok` size more than this many percent off the documented size is *confident wrong*:
+/// the product must never give one.
+pub const CONFIDENT_WRONG_PCT: f64 = 30.0;
+
+/// Size accuracy of one data set against its documented sizes: the estimator over its `ok`
+/// rows, and the naive reading `v·T` over the same rows' intervals.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SizeAccuracy {
+    /// Data set, or `all`.
+    pub dataset: String,
+    /// Rows.
+    pub files: usize,
+    /// Rows with a documented size.
+    pub documented: usize,
+    /// Of those, rows with status `ok` (a size is given).
+    pub ok: usize,
+    /// Of those, sizes within ±[`WITHIN_PCT`] of the documented size.
+    pub within: usize,
+    /// Median |size error| of the `ok` rows, %.
+    pub median_abs_error_pct: Option<f64>,
+    /// Largest |size error| of the `ok` rows, %.
+    pub worst_abs_error_pct: Option<f64>,
+    /// The naive reading of the same rows within ±[`WITHIN_PCT`].
+    pub naive_within: usize,
+    /// Median |naive error| over the same rows, %.
+    pub naive_median_abs_error_pct: Option<f64>,
+    /// Largest |naive error| over the same rows, %.
+    pub naive_worst_abs_error_pct: Option<f64>,
+    /// `ok` rows more than [`CONFIDENT_WRONG_PCT`] off.
+    pub confident_wrong: usize,
+}
+
+fn median(mut v: Vec<f64>) -> Option<f64> {
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    match n {
+        0 => None,
+        _ if n % 2 == 1 => v.get(n / 2).copied(),
+        _ => Some((v.get(n / 2 - 1)? + v.get(n / 2)?) / 2.0),
+    }
+}
+
+impl SizeAccuracy {
+    fn of<'a>(dataset: &str, rows: impl Iterator<Item = &'a BatchRow>) -> Self {
+        let mut files = 0;
+        let mut documented = 0;
+        let mut est = Vec::new();
+        let mut naive = Vec::new();
+        for r in rows {
+            files += 1;
+            if r.true_size_mm.is_some() {
+                documented += 1;
+            }
+            if let Some(e) = r.size_error_pct {
+                est.push(e.abs());
+                if let Some(n) = r.naive_error_pct {
+                    naive.push(n.abs());
+                }
+            }
+        }
+        let within = |v: &[f64]| v.iter().filter(|e| **e <= WITHIN_PCT).count();
+        let worst = |v: &[f64]| v.iter().copied().reduce(f64::max);
+        SizeAccuracy {
+            dataset: dataset.to_string(),
+            files,
+            documented,
+            ok: est.len(),
+            within: within(&est),
+            median_abs_error_pct: median(est.clone()),
+            worst_abs_error_pct: worst(&est),
+            naive_within: within(&naive),
+            naive_median_abs_error_pct: median(naive.clone()),
+            naive_worst_abs_error_pct: worst(&naive),
+            confident_wrong: est.iter().filter(|e| **e > CONFIDENT_WRONG_PCT).count(),
+        }
+    }
 }
 
 /// All rows' results.
@@ -133,6 +229,9 @@ pub fn run_row(manifest: &Manifest, row: &ManifestRow, tables: &Path, block: usi
         size_high_mm: None,
         true_size_mm: row.size_mm,
         size_error_pct: None,
+        naive_size_mm: None,
+        naive_error_pct: None,
+        why: None,
         interval_s: None,
         interval_samples: None,
         snr_bpfo_db: None,
@@ -144,9 +243,22 @@ pub fn run_row(manifest: &Manifest, row: &ManifestRow, tables: &Path, block: usi
         error: None,
     };
     let Some(table) = table else {
-        out.error = Some(format!("no table for bearing {:?}", row.bearing));
+        let e = format!("no table for bearing {:?}", row.bearing);
+        out.why = Some(format!("could not run: {e}"));
+        out.error = Some(e);
         return out;
     };
+    let table_path = tables.join(table);
+    if !table_path.is_file() {
+        let e = format!(
+            "table {} is missing (no table for data set {} yet)",
+            table_path.display(),
+            row.dataset
+        );
+        out.why = Some(format!("could not run: {e}"));
+        out.error = Some(e);
+        return out;
+    }
     let opts = RunOptions {
         signal: Some(row.signal_variable.clone()),
         fs_hz: Some(row.fs_hz),
@@ -154,7 +266,7 @@ pub fn run_row(manifest: &Manifest, row: &ManifestRow, tables: &Path, block: usi
         load_n: row.radial_load_n,
         fault: FaultSelect::Auto,
         block,
-        ..RunOptions::new(tables.join(table), manifest.file(row))
+        ..RunOptions::new(table_path, manifest.file(row))
     };
     match run(&opts) {
         Ok(o) => {
@@ -170,6 +282,13 @@ pub fn run_row(manifest: &Manifest, row: &ManifestRow, tables: &Path, block: usi
                 ("ok", Some(s), Some(t)) if t > 0.0 => Some(100.0 * (s - t) / t),
                 _ => None,
             };
+            let pct = |v: Option<f64>| match (v, row.size_mm) {
+                (Some(s), Some(t)) if t > 0.0 => Some(100.0 * (s - t) / t),
+                _ => None,
+            };
+            out.naive_size_mm = r.naive_size_mm;
+            out.naive_error_pct = pct(r.naive_size_mm);
+            out.why = explain(&r);
             out.status = r.status;
             out.size_mm = r.size_mm;
             out.size_low_mm = r.size_low_mm;
@@ -182,7 +301,11 @@ pub fn run_row(manifest: &Manifest, row: &ManifestRow, tables: &Path, block: usi
             out.load_source = Some(r.load_source);
             out.size_at_load_range_mm = r.size_at_load_range_mm;
         }
-        Err(e) => out.error = Some(error_chain(&e)),
+        Err(e) => {
+            let e = error_chain(&e);
+            out.why = Some(format!("could not run: {e}"));
+            out.error = Some(e);
+        }
     }
     out
 }
@@ -211,10 +334,16 @@ fn num(v: Option<f64>, digits: usize) -> String {
 }
 
 impl BatchRow {
+    /// Status `ok` with a documented size and more than [`CONFIDENT_WRONG_PCT`] off it.
+    pub fn confident_wrong(&self) -> bool {
+        self.size_error_pct
+            .is_some_and(|e| e.abs() > CONFIDENT_WRONG_PCT)
+    }
+
     /// Column header matching the `Display` lines.
     pub fn header() -> String {
         format!(
-            "{:<42} {:<6} {:<9} {:<8} {:<22} {:>9} {:>9} {:>8} {:>8} {:>8}",
+            "{:<42} {:<6} {:<9} {:<8} {:<22} {:>9} {:>9} {:>8} {:>9} {:>8} {:>8} {:>8}  why",
             "file",
             "true",
             "decided",
@@ -223,6 +352,8 @@ impl BatchRow {
             "size_mm",
             "true_mm",
             "err_%",
+            "naive_mm",
+            "naive_%",
             "T_smp",
             "load_N"
         )
@@ -233,7 +364,7 @@ impl fmt::Display for BatchRow {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         write!(
             f,
-            "{:<42} {:<6} {:<9} {:<8} {:<22} {:>9} {:>9} {:>8} {:>8} {:>8}",
+            "{:<42} {:<6} {:<9} {:<8} {:<22} {:>9} {:>9} {:>8} {:>9} {:>8} {:>8} {:>8}",
             self.file,
             self.true_kind,
             self.decided_kind,
@@ -242,6 +373,8 @@ impl fmt::Display for BatchRow {
             num(self.size_mm, 3),
             num(self.true_size_mm, 4),
             num(self.size_error_pct, 1),
+            num(self.naive_size_mm, 3),
+            num(self.naive_error_pct, 1),
             num(self.interval_samples, 1),
             match (self.load_n, self.load_source.as_deref()) {
                 (Some(q), Some("given" | "file")) => format!("{q:.0}"),
@@ -249,8 +382,10 @@ impl fmt::Display for BatchRow {
                 (None, _) => "-".into(),
             },
         )?;
-        if let Some(e) = &self.error {
-            write!(f, "  error: {e}")?;
+        match (&self.error, &self.why) {
+            (Some(e), _) => write!(f, "  error: {e}")?,
+            (None, Some(w)) => write!(f, "  {w}")?,
+            (None, None) => {}
         }
         Ok(())
     }
@@ -273,35 +408,11 @@ impl BatchResults {
         let wrong: Vec<&str> = self
             .rows
             .iter()
-            .filter(|r| !r.kind_correct)
+            .filter(|r| !r.kind_correct && r.error.is_none())
             .map(|r| r.file.as_str())
             .collect();
         if !wrong.is_empty() {
             let _ = write!(s, "; wrong: {}", wrong.join(", "));
-        }
-        let errs: Vec<f64> = self.rows.iter().filter_map(|r| r.size_error_pct).collect();
-        let assumed = self
-            .rows
-            .iter()
-            .filter(|r| r.size_error_pct.is_some())
-            .filter(|r| !matches!(r.load_source.as_deref(), Some("given" | "file")))
-            .count();
-        if errs.is_empty() {
-            s.push_str("; no file with a known size has status ok (no size error to report)");
-        } else {
-            let mean_abs = errs.iter().map(|e| e.abs()).sum::<f64>() / errs.len() as f64;
-            let max_abs = errs.iter().map(|e| e.abs()).fold(0.0, f64::max);
-            let _ = write!(
-                s,
-                "; size error over {} files with known size and status ok: mean |err| {mean_abs:.1} %, max |err| {max_abs:.1} %",
-                errs.len()
-            );
-            if assumed > 0 {
-                let _ = write!(
-                    s,
-                    " ({assumed} of them at the table's rig load: radial load unknown)"
-                );
-            }
         }
         let mut by_status: Vec<(String, usize)> = Vec::new();
         for r in &self.rows {
@@ -313,9 +424,116 @@ impl BatchResults {
         let st: Vec<String> = by_status.iter().map(|(k, c)| format!("{k} {c}")).collect();
         let _ = write!(s, "; statuses: {}", st.join(", "));
         if errors > 0 {
-            let _ = write!(s, "; {errors} files failed to run");
+            let _ = write!(s, "; {errors} files failed to run (no kind decided)");
         }
+        s.push('\n');
+        s.push_str(&self.accuracy_text());
         s
+    }
+
+    /// Size accuracy against the documented sizes, per data set (in order of first
+    /// appearance) and, last, over all rows (`dataset` `all`).
+    pub fn accuracy(&self) -> Vec<SizeAccuracy> {
+        let mut sets: Vec<&str> = Vec::new();
+        for r in &self.rows {
+            if !sets.contains(&r.dataset.as_str()) {
+                sets.push(&r.dataset);
+            }
+        }
+        let mut out: Vec<SizeAccuracy> = sets
+            .iter()
+            .map(|d| SizeAccuracy::of(d, self.rows.iter().filter(|r| r.dataset == *d)))
+            .collect();
+        out.push(SizeAccuracy::of("all", self.rows.iter()));
+        out
+    }
+
+    /// The per-data-set accuracy table of [`BatchResults::summary`], with the confident-wrong
+    /// rows listed after it.
+    pub fn accuracy_text(&self) -> String {
+        let acc = self.accuracy();
+        let pct = |v: Option<f64>| v.map_or_else(|| "-".to_string(), |x| format!("{x:.1} %"));
+        let mut s = format!(
+            "size against the documented size (estimator: rows with status ok; naive: v*T of the same intervals; \
+             confident wrong: status ok and more than {CONFIDENT_WRONG_PCT:.0} % off):\n"
+        );
+        let _ = writeln!(
+            s,
+            "  {:<8} {:>5} {:>10} {:>4} {:>9} {:>12} {:>11}   {:>11} {:>12} {:>11}   {:>15}",
+            "data set",
+            "files",
+            "documented",
+            "ok",
+            "ok ±15 %",
+            "median |err|",
+            "worst |err|",
+            "naive ±15 %",
+            "naive median",
+            "naive worst",
+            "confident wrong"
+        );
+        for a in &acc {
+            let _ = writeln!(
+                s,
+                "  {:<8} {:>5} {:>10} {:>4} {:>9} {:>12} {:>11}   {:>11} {:>12} {:>11}   {:>15}",
+                a.dataset,
+                a.files,
+                a.documented,
+                a.ok,
+                a.within,
+                pct(a.median_abs_error_pct),
+                pct(a.worst_abs_error_pct),
+                a.naive_within,
+                pct(a.naive_median_abs_error_pct),
+                pct(a.naive_worst_abs_error_pct),
+                a.confident_wrong
+            );
+        }
+        let unknown_load = self
+            .rows
+            .iter()
+            .filter(|r| r.size_error_pct.is_some())
+            .filter(|r| !matches!(r.load_source.as_deref(), Some("given" | "file")))
+            .count();
+        if unknown_load > 0 {
+            let _ = writeln!(
+                s,
+                "  {unknown_load} of the sized rows are at the table's rig load (radial load unknown)"
+            );
+        }
+        let missing: Vec<&str> = {
+            let mut m: Vec<&str> = Vec::new();
+            for r in &self.rows {
+                if let (Some(t), Some(e)) = (r.table.as_deref(), r.error.as_deref()) {
+                    if e.contains("is missing") && !m.contains(&t) {
+                        m.push(t);
+                    }
+                }
+            }
+            m
+        };
+        if !missing.is_empty() {
+            let _ = writeln!(
+                s,
+                "  not run, table missing: {} (those rows count as documented but not sized)",
+                missing.join(", ")
+            );
+        }
+        for r in self.rows.iter().filter(|r| r.confident_wrong()) {
+            let _ = writeln!(
+                s,
+                "  confident wrong: {} {} mm for {} mm ({:+.1} %; naive {})",
+                r.file,
+                num(r.size_mm, 3),
+                num(r.true_size_mm, 3),
+                r.size_error_pct.unwrap_or(f64::NAN),
+                r.naive_size_mm.map_or_else(
+                    || "-".to_string(),
+                    |n| format!("{n:.3} mm, {}", pct(r.naive_error_pct.map(|e| e.abs())))
+                )
+            );
+        }
+        s.trim_end().to_string()
     }
 
     /// Write as CSV or JSON, by the extension of `path`.
@@ -325,7 +543,10 @@ impl BatchResults {
             .and_then(|e| e.to_str())
             .map(str::to_ascii_lowercase);
         let text = match ext.as_deref() {
-            Some("json") => serde_json::to_string_pretty(self).unwrap_or_default() + "\n",
+            Some("json") => {
+                let v = serde_json::json!({ "rows": self.rows, "accuracy": self.accuracy() });
+                serde_json::to_string_pretty(&v).unwrap_or_default() + "\n"
+            }
             Some("csv") => self.to_csv(),
             _ => {
                 return Err(BatchError::OutFormat {
@@ -350,7 +571,7 @@ impl BatchResults {
         }
         let o = |v: Option<f64>| v.map(|x| format!("{x}")).unwrap_or_default();
         let mut s = String::from(
-            "file,dataset,table,true_kind,decided_kind,kind_correct,status,size_mm,size_low_mm,size_high_mm,true_size_mm,size_error_pct,interval_s,interval_samples,snr_bpfo_db,snr_bpfi_db,load_n,load_source,size_at_min_load_mm,size_at_max_load_mm,fs_hz,error\n",
+            "file,dataset,table,true_kind,decided_kind,kind_correct,status,size_mm,size_low_mm,size_high_mm,true_size_mm,size_error_pct,naive_size_mm,naive_error_pct,why,interval_s,interval_samples,snr_bpfo_db,snr_bpfi_db,load_n,load_source,size_at_min_load_mm,size_at_max_load_mm,fs_hz,error\n",
         );
         for r in &self.rows {
             let [lo, hi] = r.size_at_load_range_mm.unwrap_or([None, None]);
@@ -367,6 +588,9 @@ impl BatchResults {
                 o(r.size_high_mm),
                 o(r.true_size_mm),
                 o(r.size_error_pct),
+                o(r.naive_size_mm),
+                o(r.naive_error_pct),
+                q(r.why.as_deref().unwrap_or("")),
                 o(r.interval_s),
                 o(r.interval_samples),
                 o(r.snr_bpfo_db),
@@ -386,8 +610,83 @@ impl BatchResults {
 }
 
 #[cfg(test)]
+#[allow(clippy::unwrap_used, clippy::float_cmp, clippy::indexing_slicing)]
 mod tests {
-    use super::table_for_bearing;
+    use super::{table_for_bearing, BatchResults, BatchRow};
+
+    fn row(dataset: &str, truth: Option<f64>, size: Option<f64>, naive: Option<f64>) -> BatchRow {
+        let pct = |v: Option<f64>| match (v, truth) {
+            (Some(s), Some(t)) => Some(100.0 * (s - t) / t),
+            _ => None,
+        };
+        BatchRow {
+            file: format!("{dataset}/x.mat"),
+            dataset: dataset.into(),
+            table: Some("t.tbl".into()),
+            true_kind: "outer".into(),
+            decided_kind: "outer".into(),
+            kind_correct: true,
+            status: if size.is_some() { "ok" } else { "unpaired" }.into(),
+            size_mm: size,
+            size_low_mm: None,
+            size_high_mm: None,
+            true_size_mm: truth,
+            size_error_pct: pct(size),
+            naive_size_mm: naive,
+            naive_error_pct: pct(naive),
+            why: size.is_none().then(|| "because".to_string()),
+            interval_s: None,
+            interval_samples: None,
+            snr_bpfo_db: None,
+            snr_bpfi_db: None,
+            load_n: Some(100.0),
+            load_source: Some("given".into()),
+            size_at_load_range_mm: None,
+            fs_hz: 1.0,
+            error: None,
+        }
+    }
+
+    #[test]
+    fn accuracy_per_data_set() {
+        let res = BatchResults {
+            rows: vec![
+                row("A", Some(1.0), Some(1.10), Some(0.5)), // +10 %, naive -50 %
+                row("A", Some(2.0), Some(1.60), Some(1.9)), // -20 %, naive -5 %
+                row("A", Some(1.0), Some(0.60), Some(0.4)), // -40 %: confident wrong
+                row("A", Some(1.0), None, Some(0.4)),       // not sized: not counted
+                row("B", None, Some(1.0), Some(0.5)),       // no documented size
+            ],
+        };
+        let acc = res.accuracy();
+        assert_eq!(acc.len(), 3);
+        let a = &acc[0];
+        assert_eq!(a.dataset, "A");
+        assert_eq!((a.files, a.documented, a.ok, a.within), (4, 4, 3, 1));
+        assert!((a.median_abs_error_pct.unwrap() - 20.0).abs() < 1e-9);
+        assert!((a.worst_abs_error_pct.unwrap() - 40.0).abs() < 1e-9);
+        assert_eq!(a.naive_within, 1);
+        assert!((a.naive_median_abs_error_pct.unwrap() - 50.0).abs() < 1e-9);
+        assert!((a.naive_worst_abs_error_pct.unwrap() - 60.0).abs() < 1e-9);
+        assert_eq!(a.confident_wrong, 1);
+        let b = &acc[1];
+        assert_eq!((b.files, b.documented, b.ok), (1, 0, 0));
+        assert_eq!(b.median_abs_error_pct, None);
+        assert_eq!(acc[2].dataset, "all");
+        assert_eq!(acc[2].files, 5);
+        let text = res.summary();
+        assert!(
+            text.starts_with("summary: fault kind right for 5/5 files"),
+            "{text}"
+        );
+        assert!(
+            text.contains("confident wrong: A/x.mat 0.600 mm for 1.000 mm (-40.0 %"),
+            "{text}"
+        );
+        let csv = res.to_csv();
+        assert_eq!(csv.lines().count(), 6);
+        assert!(csv.lines().nth(4).unwrap().contains(",because,"), "{csv}");
+    }
 
     #[test]
     fn maps_the_manifest_bearings() {
@@ -404,5 +703,16 @@ mod tests {
             Some("6203.tbl")
         );
         assert_eq!(table_for_bearing("mystery", "X"), None);
+    }
+
+    #[test]
+    fn hit_sm_rows_get_their_own_table() {
+        // The bearing text names a 6205, but the rig is not CWRU's: the data set decides.
+        assert_eq!(
+            table_for_bearing("6205 (HIT-SM SpectraQuest MFS rig)", "HIT-SM"),
+            Some("HIT-SM.tbl")
+        );
+        assert_eq!(table_for_bearing("6205", "hit-sm"), Some("HIT-SM.tbl"));
+        assert_eq!(table_for_bearing("SKF 6205", "CWRU"), Some("6205.tbl"));
     }
 }

@@ -5,6 +5,8 @@
 //! parser for the shared recordings' manifest ([`manifest`]).
 
 pub mod batch;
+pub mod batch_plot;
+pub mod explain;
 pub mod manifest;
 pub mod plots;
 pub mod recording;

@@ -100,6 +100,12 @@ struct BatchArgs {
     /// Samples per process() call
     #[arg(long, default_value_t = DEFAULT_BLOCK, value_parser = parse_block)]
     block: usize,
+    /// Write a PNG of estimated against documented size (ok rows; naive v*T hollow) to FILE
+    #[arg(long, value_name = "FILE.png", conflicts_with = "plot_dir")]
+    plot: Option<PathBuf>,
+    /// As --plot, into DIR/size_accuracy.png
+    #[arg(long, value_name = "DIR")]
+    plot_dir: Option<PathBuf>,
 }
 
 fn parse_block(s: &str) -> Result<usize, String> {
@@ -184,6 +190,15 @@ fn cmd_batch(a: BatchArgs) -> Result<()> {
             .write(out)
             .with_context(|| format!("writing {}", out.display()))?;
         println!("results written to {}", out.display());
+    }
+    let plot = a.plot.or_else(|| {
+        a.plot_dir
+            .map(|d| d.join(firmware_sim::batch_plot::PLOT_FILE))
+    });
+    if let Some(p) = &plot {
+        firmware_sim::batch_plot::plot_size_accuracy(p, &results)
+            .with_context(|| format!("writing {}", p.display()))?;
+        println!("plot written to {}", p.display());
     }
     Ok(())
 }

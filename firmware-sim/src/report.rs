@@ -75,6 +75,19 @@ pub struct RunReport {
     pub detection_limit_crossing_samples: Option<f64>,
     /// Fault size worth one sample of interval (surface speed / fs), mm.
     pub size_per_sample_mm: f64,
+    /// Raceway surface speed relative to the rolling elements at this shaft speed, m/s (the
+    /// table geometry's `v`).
+    pub surface_speed_m_s: f64,
+    /// The naive reading: the same median interval read as an arc length, `v·T`, mm (given
+    /// wherever an interval is; it ignores the load, which is what the table corrects).
+    pub naive_size_mm: Option<f64>,
+    /// Why the table could not invert the interval (names the axis and the value), where it
+    /// could not.
+    pub lookup_error: Option<String>,
+    /// Intervals the estimator needs before it gives a size.
+    pub min_pulses: usize,
+    /// Largest spread / median of the intervals the estimator accepts (beyond: `inconsistent`).
+    pub max_interval_cv: f64,
     /// Intervals kept after outlier rejection.
     pub pulses_used: usize,
     /// Pulses captured.

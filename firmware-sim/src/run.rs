@@ -283,6 +283,7 @@ pub fn run(opts: &RunOptions) -> Result<RunOutcome, RunError> {
     cfg.fault = opts.fault;
     cfg.clip_level = opts.clip_level;
     cfg.silent_s = Some(DEFAULT_SILENT_S);
+    let (min_pulses, max_interval_cv) = (cfg.min_pulses, f64::from(cfg.max_interval_cv));
     let mut est: FirmwareEstimator<'_> =
         Estimator::new(cfg, table).map_err(|reason| RunError::Config {
             fs_hz,
@@ -412,6 +413,11 @@ pub fn run(opts: &RunOptions) -> Result<RunOutcome, RunError> {
         detection_limit_mm,
         detection_limit_crossing_samples: limit_crossing_samples,
         size_per_sample_mm: surface_speed / fs_hz * 1e3,
+        surface_speed_m_s: surface_speed,
+        naive_size_mm: e.interval_s.map(|t| f64::from(t) * surface_speed * 1e3),
+        lookup_error: e.lookup_error.map(|l| l.to_string()),
+        min_pulses,
+        max_interval_cv,
         pulses_used: e.pulses_used,
         pulses: e.counters.pulses,
         unpaired_pulses: e.counters.unpaired_pulses,

@@ -5,6 +5,7 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
+use firmware_sim::manifest::recordings_dir_or_skip;
 use serde_json::Value;
 
 const BIN: &str = env!("CARGO_BIN_EXE_firmware-sim");
@@ -148,74 +149,207 @@ fn plots_are_written() {
     assert_eq!(v["plots"].as_array().unwrap().len(), 3);
 }
 
-#[test]
-fn batch_over_the_shared_recordings() {
-    let manifest = root().join("../shared/recordings/manifest.csv");
-    if !manifest.is_file() {
-        eprintln!(
-            "SKIP batch_over_the_shared_recordings: {} is absent",
-            manifest.display()
-        );
-        return;
-    }
-    let dir = tempfile::tempdir().unwrap();
-    let out_file = dir.path().join("results.json");
-    let out = fsim(&[
-        "batch",
-        manifest.to_str().unwrap(),
-        "--out",
-        out_file.to_str().unwrap(),
-    ]);
+/// Run `batch` over the shared manifest with `extra` arguments; `None` (a SKIP) where the
+/// shared recordings are absent, a failure under CI.
+fn batch(test: &str, extra: &[&str]) -> Option<String> {
+    let dir = recordings_dir_or_skip(test)?;
+    let manifest = dir.join("manifest.csv");
+    let mut args = vec!["batch", manifest.to_str().unwrap()];
+    args.extend_from_slice(extra);
+    let out = fsim(&args);
     assert!(
         out.status.success(),
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
-    let stdout = String::from_utf8_lossy(&out.stdout);
+    Some(String::from_utf8_lossy(&out.stdout).into_owned())
+}
+
+/// `batch --out results.json` over the shared manifest: (stdout, the JSON).
+fn batch_json(test: &str) -> Option<(String, Value)> {
+    let dir = tempfile::tempdir().unwrap();
+    let out_file = dir.path().join("results.json");
+    let stdout = batch(test, &["--out", out_file.to_str().unwrap()])?;
+    let v = serde_json::from_str(&std::fs::read_to_string(&out_file).unwrap()).unwrap();
+    Some((stdout, v))
+}
+
+/// Whether a row failed only because its table is not in `tables/` (yet).
+fn table_missing(r: &Value) -> bool {
+    let (Some(table), Some(e)) = (r["table"].as_str(), r["error"].as_str()) else {
+        return false;
+    };
+    e.contains(table) && e.contains("is missing") && !root().join("tables").join(table).is_file()
+}
+
+#[test]
+fn batch_over_the_shared_recordings() {
+    let Some((stdout, v)) = batch_json("batch_over_the_shared_recordings") else {
+        return;
+    };
     assert!(stdout.contains("summary: fault kind right"), "{stdout}");
-    let v: Value = serde_json::from_str(&std::fs::read_to_string(&out_file).unwrap()).unwrap();
+    assert!(
+        stdout.contains("size against the documented size"),
+        "{stdout}"
+    );
     let rows = v["rows"].as_array().unwrap();
-    assert_eq!(rows.len(), 24);
+    assert_eq!(rows.len(), 45);
+    let count = |d: &str| rows.iter().filter(|r| r["dataset"] == d).count();
+    assert_eq!(
+        (count("CWRU"), count("MFPT"), count("HIT-SM")),
+        (14, 10, 21)
+    );
     let mut wrong = Vec::new();
     for r in rows {
-        assert!(r["error"].is_null(), "{}: {}", r["file"], r["error"]);
-        // The manifest's kinds (outer, inner, none) are the decided kinds' names.
-        let want = r["true_kind"].as_str().unwrap();
-        if r["decided_kind"] != want {
-            wrong.push(format!("{} ({} -> {})", r["file"], want, r["decided_kind"]));
-        }
         let file = r["file"].as_str().unwrap();
+        // No row fails, except where its table is not built yet.
+        assert!(
+            r["error"].is_null() || table_missing(r),
+            "{file}: {}",
+            r["error"]
+        );
+        if r["dataset"] == "HIT-SM" {
+            assert_eq!(r["table"], "HIT-SM.tbl", "{file}");
+        }
+        // The manifest's kinds (outer, inner, none) are the decided kinds' names; they are
+        // right for every CWRU and MFPT file.
+        let want = r["true_kind"].as_str().unwrap();
+        if matches!(r["dataset"].as_str(), Some("CWRU" | "MFPT")) && r["decided_kind"] != want {
+            wrong.push(format!("{file} ({want} -> {})", r["decided_kind"]));
+        }
         // 12 kHz CWRU: the pit is crossed in 1-4 samples: the status must say so, no size.
         if file.starts_with("cwru/12k_") {
             assert_eq!(r["status"], "interval_unresolved", "{file}");
             assert!(r["size_mm"].is_null(), "{file}");
+            assert!(
+                r["why"].as_str().unwrap().contains("fewer than 5 samples"),
+                "{file}: {}",
+                r["why"]
+            );
         }
         if file == "cwru/normal_0_97.mat" {
             assert_eq!(r["status"], "no_fault_found");
         }
+        // Every row without a size says why; every sized row also gives the naive reading.
+        if r["size_mm"].is_null() {
+            let why = r["why"].as_str().unwrap_or("");
+            assert!(
+                !why.trim().is_empty(),
+                "{file}: status {} without why",
+                r["status"]
+            );
+        }
+        if r["status"] == "ok" {
+            assert!(
+                r["naive_size_mm"].as_f64().is_some(),
+                "{file}: no naive size"
+            );
+            assert!(r["why"].is_null(), "{file}");
+            if r["true_size_mm"].is_number() {
+                assert!(r["naive_error_pct"].is_number(), "{file}");
+                assert!(r["size_error_pct"].is_number(), "{file}");
+            }
+        }
     }
     assert!(wrong.is_empty(), "wrong fault kind: {wrong:?}");
+    // The per-data-set accuracy: CWRU, MFPT, HIT-SM and the total.
+    let acc = v["accuracy"].as_array().unwrap();
+    let sets: Vec<&str> = acc.iter().map(|a| a["dataset"].as_str().unwrap()).collect();
+    assert_eq!(sets, ["CWRU", "MFPT", "HIT-SM", "all"]);
+    let documented: Vec<u64> = acc
+        .iter()
+        .map(|a| a["documented"].as_u64().unwrap())
+        .collect();
+    assert_eq!(documented, [13, 0, 18, 31]);
+}
+
+/// The invariant the product is judged by: over every row with a documented size, no row
+/// with status `ok` is more than 30 % off (a size that is given must be right; where it
+/// cannot be, the status must say so instead).
+#[test]
+fn no_confident_wrong_size_on_real_recordings() {
+    let Some((_, v)) = batch_json("no_confident_wrong_size_on_real_recordings") else {
+        return;
+    };
+    let rows = v["rows"].as_array().unwrap();
+    let mut checked = 0;
+    let mut wrong = Vec::new();
+    for r in rows.iter().filter(|r| r["true_size_mm"].is_number()) {
+        if r["status"] != "ok" {
+            continue;
+        }
+        checked += 1;
+        let (size, truth) = (
+            r["size_mm"].as_f64().unwrap(),
+            r["true_size_mm"].as_f64().unwrap(),
+        );
+        let err = (size - truth) / truth;
+        if err.abs() > 0.30 {
+            wrong.push(format!(
+                "{}: {size:.3} mm for {truth:.3} mm ({:+.1} %)",
+                r["file"].as_str().unwrap(),
+                100.0 * err
+            ));
+        }
+    }
+    let unrun: Vec<&str> = rows
+        .iter()
+        .filter(|r| r["true_size_mm"].is_number() && table_missing(r))
+        .map(|r| r["file"].as_str().unwrap())
+        .collect();
+    if !unrun.is_empty() {
+        eprintln!(
+            "NOTE no_confident_wrong_size_on_real_recordings: {} documented rows not checked, their table is missing: {unrun:?}",
+            unrun.len()
+        );
+    }
+    eprintln!("no_confident_wrong_size_on_real_recordings: {checked} ok rows with a documented size checked");
+    assert!(
+        wrong.is_empty(),
+        "{} of {checked} ok rows with a documented size are more than 30 % off: {wrong:#?}",
+        wrong.len()
+    );
 }
 
 #[test]
 fn batch_writes_csv() {
-    let manifest = root().join("../shared/recordings/manifest.csv");
-    if !manifest.is_file() {
-        eprintln!("SKIP batch_writes_csv: {} is absent", manifest.display());
-        return;
-    }
     let dir = tempfile::tempdir().unwrap();
     let out_file = dir.path().join("results.csv");
-    let out = fsim(&[
-        "batch",
-        manifest.to_str().unwrap(),
-        "--out",
-        out_file.to_str().unwrap(),
-    ]);
-    assert!(out.status.success());
+    if batch("batch_writes_csv", &["--out", out_file.to_str().unwrap()]).is_none() {
+        return;
+    }
     let text = std::fs::read_to_string(&out_file).unwrap();
-    assert_eq!(text.lines().count(), 25);
+    assert_eq!(text.lines().count(), 46);
     assert!(text.starts_with("file,dataset,table,true_kind,decided_kind"));
+    let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
+    for col in ["naive_size_mm", "naive_error_pct", "why", "size_error_pct"] {
+        assert!(header.contains(&col), "no column {col}: {header:?}");
+    }
+}
+
+#[test]
+fn batch_plot_is_written() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("accuracy.png");
+    let stdout = match batch("batch_plot_is_written", &["--plot", file.to_str().unwrap()]) {
+        Some(s) => s,
+        None => return,
+    };
+    assert!(stdout.contains("plot written to"), "{stdout}");
+    let png = |p: &Path| {
+        let b = std::fs::read(p).unwrap_or_default();
+        assert!(b.len() > 10_000, "{}: {} bytes", p.display(), b.len());
+        assert!(b.starts_with(b"\x89PNG"), "{}", p.display());
+    };
+    png(&file);
+    // --plot-dir writes size_accuracy.png into the folder (created if need be).
+    let sub = dir.path().join("plots");
+    batch(
+        "batch_plot_is_written",
+        &["--plot-dir", sub.to_str().unwrap()],
+    )
+    .unwrap();
+    png(&sub.join("size_accuracy.png"));
 }
 
 fn assert_clean_failure(args: &[&str], needle: &str) {

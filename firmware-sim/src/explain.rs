@@ -1,0 +1,205 @@
+//! One sentence, for a user, on why a run gives no size (or only a bound): [`explain`].
+
+use crate::report::RunReport;
+use crate::run::MIN_RESOLVED_SAMPLES;
+
+/// Why the report gives no size, in one sentence from its status and the numbers behind it;
+/// `None` where the status is `ok` (a size is given).
+///
+/// * `interval_unresolved`: the dual impulse spans fewer than 5 samples at this rate (or is
+///   shorter than the envelope band resolves);
+/// * `inconsistent`: how much the intervals scatter, against the accepted 15 %;
+/// * `unpaired`: how many pulses have no second impulse;
+/// * `outside_table`, `below_detection_limit`: the table lookup's own message (it names the
+///   axis and the value), else what the bound means;
+/// * `ambiguous`: two candidate entry events;
+/// * `capture_too_short`, `measuring`, `no_fault_found`, `input_problem`: what is missing.
+pub fn explain(r: &RunReport) -> Option<String> {
+    let fs = r.fs_hz;
+    let mm = |v: Option<f64>| v.map_or_else(|| "-".to_string(), |x| format!("{x:.3} mm"));
+    let db = |v: Option<f64>| v.map_or_else(|| "-".to_string(), |x| format!("{x:.1} dB"));
+    let s = match r.status.as_str() {
+        "ok" => return None,
+        "interval_unresolved" => {
+            let crossing = r
+                .detection_limit_crossing_samples
+                .filter(|n| *n < MIN_RESOLVED_SAMPLES);
+            match (crossing, r.interval_samples) {
+                (Some(n), _) => format!(
+                    "the dual impulse spans fewer than {MIN_RESOLVED_SAMPLES:.0} samples at {fs:.0} Hz: \
+                     a fault at the detection limit ({}) is crossed in {n:.1} samples, one sample is worth {:.3} mm",
+                    mm(r.detection_limit_mm),
+                    r.size_per_sample_mm
+                ),
+                (None, Some(n)) if n < MIN_RESOLVED_SAMPLES => format!(
+                    "the dual impulse spans fewer than {MIN_RESOLVED_SAMPLES:.0} samples at {fs:.0} Hz \
+                     (measured {n:.1} samples)"
+                ),
+                (None, _) => format!(
+                    "the measured interval ({}) is shorter than the demodulation band resolves ({:.3} ms)",
+                    r.interval_s
+                        .map_or_else(|| "-".to_string(), |t| format!("{:.3} ms", t * 1e3)),
+                    r.resolution_s * 1e3
+                ),
+            }
+        }
+        "inconsistent" => {
+            let limit = 100.0 * r.max_interval_cv;
+            match (r.interval_spread_s, r.interval_s) {
+                (Some(sd), Some(t)) if t > 0.0 => format!(
+                    "intervals scatter by {:.1} % (> {limit:.0} %): the pairs mix the dual impulse with ringing, \
+                     so their median is no size",
+                    100.0 * sd / t
+                ),
+                _ => format!("intervals scatter by more than {limit:.0} %: their median is no size"),
+            }
+        }
+        "unpaired" => format!(
+            "{} of {} pulses have no second impulse: the two impulses are not resolved in this signal",
+            r.unpaired_pulses, r.pulses
+        ),
+        "outside_table" => match (&r.lookup_error, r.size_mm) {
+            (Some(e), _) => format!("outside the table: {e}"),
+            (None, Some(_)) => format!(
+                "the interval is longer than that of the table's largest size: the fault is at least {}",
+                mm(r.size_mm)
+            ),
+            (None, None) => "outside the table (load, speed or interval)".to_string(),
+        },
+        "below_detection_limit" => match &r.lookup_error {
+            Some(e) => format!("below the detection limit: {e}"),
+            None => format!(
+                "the interval is shorter than that of the smallest measurable size ({}) at this load and speed: \
+                 the fault is at most {}",
+                mm(r.detection_limit_mm),
+                mm(r.size_mm)
+            ),
+        },
+        "ambiguous" => "the averaged pulse shows two candidate entry events of similar prominence \
+                        before the impact: which one is the fault's entry is not clear, so no size is given"
+            .to_string(),
+        "capture_too_short" => format!(
+            "the pulse capture is too short for the dual impulse of the table's largest size at {:.2} Hz \
+             and {fs:.0} Hz sampling: such a fault would pair with ringing, so no size is given",
+            r.shaft_hz
+        ),
+        "measuring" => format!(
+            "not enough intervals yet: {} kept from {} pulses ({} unpaired), {} needed",
+            r.pulses_used, r.pulses, r.unpaired_pulses, r.min_pulses
+        ),
+        "no_fault_found" => format!(
+            "no fault frequency stands out in the envelope spectrum (SNR at BPFO {}, at BPFI {})",
+            db(r.snr_bpfo_db),
+            db(r.snr_bpfi_db)
+        ),
+        "input_problem" => match r.input_problem.as_deref() {
+            Some("non_finite") => format!(
+                "the input has non-finite samples ({} of {})",
+                r.nonfinite_samples, r.samples
+            ),
+            Some("clipping") => format!(
+                "the input is clipped ({} of {} samples at the clip level)",
+                r.clipped_samples, r.samples
+            ),
+            Some("silent") => "the input is silent (a flat or stuck signal)".to_string(),
+            Some(p) => format!("input problem: {p}"),
+            None => "input problem".to_string(),
+        },
+        other => format!("status {other}: no size"),
+    };
+    Some(s)
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)]
+mod tests {
+    use super::explain;
+    use crate::report::{RunReport, TableInfo};
+
+    fn report(status: &str) -> RunReport {
+        RunReport {
+            recording: "r.mat".into(),
+            signal: "x".into(),
+            table: TableInfo {
+                file: "t.tbl".into(),
+                name: "t".into(),
+                format_version: 1,
+                model_version: 1,
+                crc32: "00000000".into(),
+            },
+            fs_hz: 12_000.0,
+            shaft_hz: 30.0,
+            speed_source: "given".into(),
+            load_n: 200.0,
+            load_source: "given".into(),
+            load_known: true,
+            fault_select: "auto".into(),
+            fault_kind: "outer".into(),
+            status: status.into(),
+            estimator_status: status.into(),
+            input_problem: None,
+            interval_s: Some(1e-3),
+            interval_spread_s: Some(0.26e-3),
+            interval_samples: Some(12.0),
+            resolution_s: 5.0 / 12_000.0,
+            size_mm: None,
+            size_low_mm: None,
+            size_high_mm: None,
+            load_range_n: None,
+            size_at_load_range_mm: None,
+            detection_limit_mm: Some(0.1),
+            detection_limit_crossing_samples: Some(2.1),
+            size_per_sample_mm: 0.048,
+            surface_speed_m_s: 0.6,
+            naive_size_mm: Some(0.6),
+            lookup_error: None,
+            min_pulses: 8,
+            max_interval_cv: 0.15,
+            pulses_used: 3,
+            pulses: 40,
+            unpaired_pulses: 31,
+            bpfo_hz: 107.0,
+            bpfi_hz: 162.0,
+            snr_bpfo_db: Some(2.0),
+            snr_bpfi_db: None,
+            spectrum_blocks: 1,
+            band_hz: None,
+            estimator_ram_bytes: 1,
+            block: 512,
+            samples: 1000,
+            nonfinite_samples: 0,
+            clipped_samples: 0,
+            plots: Vec::new(),
+        }
+    }
+
+    #[test]
+    fn one_sentence_per_status() {
+        assert_eq!(explain(&report("ok")), None);
+        let w = |s: &str| explain(&report(s)).unwrap();
+        assert!(w("interval_unresolved")
+            .starts_with("the dual impulse spans fewer than 5 samples at 12000 Hz"));
+        assert!(w("interval_unresolved").contains("2.1 samples"));
+        assert!(w("inconsistent").starts_with("intervals scatter by 26.0 % (> 15 %)"));
+        assert!(w("unpaired").starts_with("31 of 40 pulses have no second impulse"));
+        assert!(w("measuring").contains("3 kept from 40 pulses"));
+        assert!(w("no_fault_found").contains("BPFO 2.0 dB"));
+        assert!(w("capture_too_short").contains("30.00 Hz"));
+        assert!(w("ambiguous").contains("two candidate entry events"));
+        assert!(w("something_new").contains("something_new"));
+        let mut r = report("outside_table");
+        r.lookup_error = Some("speed 40 Hz outside the table's range [1, 30] Hz".into());
+        assert_eq!(
+            explain(&r).unwrap(),
+            "outside the table: speed 40 Hz outside the table's range [1, 30] Hz"
+        );
+        let mut r = report("input_problem");
+        r.input_problem = Some("clipping".into());
+        r.clipped_samples = 7;
+        assert!(explain(&r).unwrap().contains("7 of 1000 samples"));
+        let mut r = report("interval_unresolved");
+        r.detection_limit_crossing_samples = Some(9.0);
+        r.interval_samples = Some(3.5);
+        assert!(explain(&r).unwrap().contains("measured 3.5 samples"));
+    }
+}
