@@ -57,6 +57,7 @@ pub mod goertzel;
 pub mod impulse;
 pub mod kinematics;
 pub mod kurtosis;
+pub mod speed;
 pub mod stats;
 pub mod table;
 pub use table::{FaultKind, LookupError, Table, TableError};
