@@ -46,17 +46,22 @@ use crate::biquad::{butterworth_bandpass4, Cascade, DesignError};
 use crate::capture::SignalRing;
 use crate::envelope::HilbertTaps;
 use crate::fault::{Evidence, FaultAnalyzer, FaultError, Verdict, DEFAULT_SNR_THRESHOLD_DB};
-use crate::impulse::{dual_impulse, DetectorConfig, Locate, TimingConfig, Trigger};
+use crate::impulse::{DetectorConfig, Locate, TimingConfig, Trigger};
 use crate::kinematics::Frequencies;
 use crate::kurtosis::{BandBank, Selection};
 use crate::stats::{History, MAD_TO_SIGMA};
 use crate::table::{Clamp, FaultKind, LookupError, Table};
+use crate::template::{entry_near, Entry, EntrySearch, ImpactTemplate};
 use core::fmt;
 
 /// Default pulse capture length, samples: at 20 kHz it holds intervals up to 19 ms (the
 /// NU1007 table's largest size at its lowest speed), at 48 kHz up to 7.96 ms (see
 /// [`Estimator::max_interval_s`] and [`Status::CaptureTooShort`]).
 pub const DEFAULT_PULSE: usize = 512;
+/// Default cells of the impact-aligned template ([`crate::template`]): a capture of up to
+/// 256 samples before its impact is averaged sample by sample, a longer one in cells of
+/// `⌈samples/256⌉` (1 KiB of RAM whatever `PULSE` is).
+pub const DEFAULT_TEMPLATE: usize = 256;
 /// Default interval history length.
 pub const DEFAULT_HIST: usize = 64;
 /// Hilbert FIR length.
@@ -78,6 +83,16 @@ pub const ENVELOPE_OVERSAMPLING: f32 = 2.5;
 pub const CAPTURE_MARGIN_S: f32 = 1e-3;
 /// Default [`Config::max_decimation`]: largest envelope decimation for detection.
 pub const MAX_DECIMATION: u32 = 8;
+/// A capture is anchored on a later envelope maximum instead of the largest one when it is at
+/// least this fraction of the largest and the envelope dips between them to half of it: the
+/// impact (regaining contact at the exit edge) is the later event, and under heavy load the
+/// entry can be the larger one.
+pub const LATER_EVENT: f32 = 0.8;
+/// The pulse trigger ignores envelope values below this fraction of the running mean of the
+/// accepted impacts' peaks: on a quiet channel events far weaker than the fault's impacts
+/// would otherwise trigger captures that keep the trigger busy when the next fault pulse
+/// comes (model recordings without noise: 150 of 227 captures were such events).
+pub const IMPACT_FLOOR: f32 = 0.1;
 /// Bands of the automatic band selection.
 pub const BANK_BANDS: usize = 5;
 /// Lowest frequency of the automatic band selection, Hz.
@@ -214,7 +229,7 @@ pub enum ConfigError {
     BadBand(DesignError),
     /// A tuning parameter (learning window, thresholds, gaps, `min_pulses`) is invalid.
     BadParameter,
-    /// The capacity `PULSE` is below 64 or `HIST` below 4.
+    /// The capacity `PULSE` is below 64, `HIST` below 4 or `TEMPLATE` below 16.
     BadCapacity,
     /// The table has no values for the selected fault kind.
     KindNotInTable(FaultKind),
@@ -298,6 +313,11 @@ pub enum Status {
     /// (merged at this sampling rate / band, or the entry event is below the noise): the
     /// size cannot be measured from this signal, and waiting will not change that.
     Unpaired,
+    /// The impact-aligned average of the pulses ([`crate::template`]) shows two candidate
+    /// entry events of similar prominence at different distances before the impact: the
+    /// evidence does not say which one is the entry, so no size is reported.
+    /// `interval_s` is not given either.
+    Ambiguous,
 }
 
 /// Sample counters.
@@ -366,9 +386,15 @@ pub fn step4_size_m(
     Ok(l0_m + table.geometry().surface_speed_m_s(speed_hz) * (t_meas_s - t_sim))
 }
 
-/// Streaming estimator with pulse capture length `PULSE` and interval history `HIST`.
+/// Streaming estimator with pulse capture length `PULSE`, interval history `HIST` and
+/// `TEMPLATE` cells of the impact-aligned template.
 #[derive(Debug, Clone)]
-pub struct Estimator<'a, const PULSE: usize = DEFAULT_PULSE, const HIST: usize = DEFAULT_HIST> {
+pub struct Estimator<
+    'a,
+    const PULSE: usize = DEFAULT_PULSE,
+    const HIST: usize = DEFAULT_HIST,
+    const TEMPLATE: usize = DEFAULT_TEMPLATE,
+> {
     cfg: Config,
     table: Table<'a>,
     bank: Option<BandBank<BANK_BANDS>>,
@@ -387,9 +413,19 @@ pub struct Estimator<'a, const PULSE: usize = DEFAULT_PULSE, const HIST: usize =
     /// Full-rate envelope of the last capture (its first `capture_len` samples).
     capture: [f32; PULSE],
     capture_len: usize,
-    /// Capture reach before and after the trigger, samples (see `update_max_gap`).
+    /// Impact-aligned average of the captures (reset when the speed changes) and what it
+    /// says about the entry; `hist_gap` is the template gap the interval history was
+    /// timed against (samples).
+    template: ImpactTemplate<TEMPLATE>,
+    entry: Entry,
+    hist_gap: f32,
+    /// Running mean of the accepted impacts' envelope peaks (see [`IMPACT_FLOOR`]).
+    impact_level: f32,
+    /// Capture reach before and after its anchor (the impact), samples, and the longest
+    /// gap the capture holds before the anchor, s (see `update_max_gap`).
     capture_pre: usize,
     capture_post: usize,
+    capture_room_s: f32,
     timing: TimingConfig,
     spectrum: FaultAnalyzer,
     outer: History<HIST>,
@@ -404,7 +440,9 @@ pub struct Estimator<'a, const PULSE: usize = DEFAULT_PULSE, const HIST: usize =
     last_bits: u32,
 }
 
-impl<'a, const PULSE: usize, const HIST: usize> Estimator<'a, PULSE, HIST> {
+impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
+    Estimator<'a, PULSE, HIST, TEMPLATE>
+{
     /// Build an estimator for `table`, checking first that the table was built for the
     /// bearing `name` with model definition hash `definition_hash`
     /// ([`ConfigError::WrongBearing`] otherwise).
@@ -422,7 +460,7 @@ impl<'a, const PULSE: usize, const HIST: usize> Estimator<'a, PULSE, HIST> {
 
     /// Build an estimator for `table`.
     pub fn new(cfg: Config, table: Table<'a>) -> Result<Self, ConfigError> {
-        if PULSE < 64 || HIST < 4 {
+        if PULSE < 64 || HIST < 4 || TEMPLATE < 16 {
             return Err(ConfigError::BadCapacity);
         }
         let fs = cfg.fs_hz;
@@ -498,8 +536,13 @@ impl<'a, const PULSE: usize, const HIST: usize> Estimator<'a, PULSE, HIST> {
             pending: None,
             capture: [0.0; PULSE],
             capture_len: 0,
-            capture_pre: Self::PRE,
-            capture_post: PULSE - Self::PRE - 1,
+            template: ImpactTemplate::new(),
+            entry: Entry::NotReady,
+            hist_gap: 0.0,
+            impact_level: 0.0,
+            capture_pre: PULSE / 2,
+            capture_post: PULSE / 4,
+            capture_room_s: 0.0,
             timing: TimingConfig::new(fs),
             spectrum,
             outer: History::new(),
@@ -520,33 +563,36 @@ impl<'a, const PULSE: usize, const HIST: usize> Estimator<'a, PULSE, HIST> {
     }
 
     /// Largest admissible gap: the largest tabulated size crossed at the surface speed
-    /// (`T ≤ L/v`), +10 %, limited to the capture after the trigger.
+    /// (`T ≤ L/v`), +10 %, limited to what the capture holds before its impact; and the
+    /// capture's shape. A capture is anchored on the **impact** (the largest envelope
+    /// value within `max_gap` after the trigger: the trigger may fire on either event) and
+    /// reaches `max_gap + margin` before it and `margin` after it, so the entry, which comes
+    /// *before* the impact, is inside it even when it is too weak to trigger. The margin
+    /// ([`CAPTURE_MARGIN_S`], plus the detection decimation for the anchor's uncertainty)
+    /// holds the rise to the envelope peak and the Hilbert skirt.
     fn update_max_gap(&mut self) {
+        let fs = self.cfg.fs_hz;
         let v = self
             .table
             .geometry()
             .surface_speed_m_s(f64::from(self.cfg.shaft_hz));
         let l = self.table.size_axis_m().last().unwrap_or(0.0);
-        let capture_s = (PULSE - Self::PRE - 2) as f32 / self.cfg.fs_hz;
+        let margin = libm::ceilf(CAPTURE_MARGIN_S * fs).clamp(1.0, PULSE as f32) as usize;
+        let d = self.decimation.max(1) as usize;
+        let post = (margin + d).min(PULSE / 4);
+        let room = PULSE.saturating_sub(post + margin + 2 * d + 2).max(8);
+        self.capture_room_s = room as f32 / fs;
         let t = (1.1 * l / v) as f32;
         self.timing.max_gap_s = if t.is_finite() && t > 0.0 {
-            t.min(capture_s)
+            t.min(self.capture_room_s)
         } else {
-            capture_s
+            self.capture_room_s
         };
-        // The capture only needs to reach `max_gap` (plus a margin for the rise to the
-        // envelope peak and the decay after it) on either side of the trigger: the other
-        // impulse is at most that far from the one that triggered. A shorter capture is
-        // cheaper and, at high fault rates, neither holds a neighbouring pulse nor keeps
-        // the trigger busy past the next one.
-        let reach = libm::ceilf((self.timing.max_gap_s + CAPTURE_MARGIN_S) * self.cfg.fs_hz);
-        let reach = if reach.is_finite() && reach > 0.0 {
-            reach.min(PULSE as f32) as usize
-        } else {
-            PULSE
-        };
-        self.capture_pre = reach.min(Self::PRE);
-        self.capture_post = reach.min(PULSE - Self::PRE - 1);
+        let gap = libm::ceilf(self.timing.max_gap_s * fs).clamp(1.0, room as f32) as usize;
+        self.capture_post = post;
+        self.capture_pre = (gap + margin + d + 1).min(PULSE - 1 - post);
+        self.template.reset(self.capture_pre - d - 1);
+        self.entry = Entry::NotReady;
     }
 
     /// The interval history of `kind`, oldest first, speed-normalised (`T·f_shaft`, in
@@ -745,10 +791,8 @@ impl<'a, const PULSE: usize, const HIST: usize> Estimator<'a, PULSE, HIST> {
             self.decimation = d;
             self.dec_left = 0;
         }
+        self.update_max_gap();
     }
-
-    /// Samples kept in a capture before its trigger.
-    const PRE: usize = PULSE / 4;
 
     /// Samples per chunk: a capture completes at most a chunk late, and its `PULSE +
     /// HILBERT_TAPS − 1` signal samples must still be in the `2·PULSE` ring.
@@ -786,9 +830,34 @@ impl<'a, const PULSE: usize, const HIST: usize> Estimator<'a, PULSE, HIST> {
                 self.phase -= 1.0;
                 self.revolution = self.revolution.wrapping_add(1);
             }
+            if let Some(p) = self.pending.as_mut().filter(|p| p.end.is_none()) {
+                // Watching for the impact: the largest envelope value within `max_gap`, or a
+                // later event nearly as large after a clear valley (the impact is the later
+                // of the two events; under heavy load the entry can be the larger one).
+                if e > p.anchor_value {
+                    p.anchor = i;
+                    p.anchor_value = e;
+                    p.valley = e;
+                } else {
+                    p.valley = p.valley.min(e);
+                    if e >= LATER_EVENT * p.anchor_value && p.valley <= 0.3 * e {
+                        p.anchor = i;
+                        p.anchor_value = e;
+                        p.valley = e;
+                    }
+                }
+                if i >= p.watch_end {
+                    p.end = Some(p.anchor + self.capture_post as u64);
+                }
+            }
             if let Some(threshold) = self.trigger.process(e, self.pending.is_none()) {
+                let gap = libm::ceilf(self.timing.max_gap_s * self.cfg.fs_hz) as u64;
                 self.pending = Some(Pending {
-                    end: i + self.capture_post as u64,
+                    watch_end: i + gap,
+                    anchor: i,
+                    anchor_value: e,
+                    valley: e,
+                    end: None,
                     len: self.capture_pre + self.capture_post + 1,
                     threshold,
                 });
@@ -801,13 +870,17 @@ impl<'a, const PULSE: usize, const HIST: usize> Estimator<'a, PULSE, HIST> {
 
     /// Complete the pending capture if its last sample is before index `limit`.
     fn complete_before(&mut self, limit: u64) {
-        let Some(p) = self.pending.filter(|p| p.end < limit) else {
+        let Some((p, end)) = self
+            .pending
+            .and_then(|p| p.end.map(|end| (p, end)))
+            .filter(|&(_, end)| end < limit)
+        else {
             return;
         };
         self.pending = None;
         let len = p.len.min(PULSE);
         let (Some(x), Some(capture)) = (
-            self.ring.stretch(p.end, len + HILBERT_TAPS - 1),
+            self.ring.stretch(end, len + HILBERT_TAPS - 1),
             self.capture.get_mut(..len),
         ) else {
             return;
@@ -817,22 +890,90 @@ impl<'a, const PULSE: usize, const HIST: usize> Estimator<'a, PULSE, HIST> {
         self.on_pulse(p.threshold);
     }
 
-    /// Per-pulse work: time the dual impulse and file the interval. Both impulses must
-    /// exceed the trigger threshold `threshold`: a second maximum below it is noise (at low
-    /// SNR the largest other maximum is otherwise a noise peak near `min_gap_s`, which gives
-    /// a consistent but wrong interval), and the capture counts as unpaired.
-    fn on_pulse(&mut self, threshold: f32) {
+    /// Per-pulse work: find the impact, add the capture to the impact-aligned template,
+    /// ask the template where the entry is, and time this capture's entry near there
+    /// ([`crate::template`]). The entry must stand above the noise floor (`level + 3·spread`
+    /// of the trigger) and the envelope must dip between it and the impact; otherwise, or
+    /// while the template does not show an entry, the capture counts as unpaired.
+    fn on_pulse(&mut self, _threshold: f32) {
         self.counters.pulses = self.counters.pulses.saturating_add(1);
         let capture = self.capture.get(..self.capture_len).unwrap_or_default();
-        let d = match dual_impulse(capture, &self.timing) {
-            Ok(d) if d.first_amp.min(d.second_amp) > threshold => d,
-            _ => {
+        let fs = self.cfg.fs_hz;
+        let d = self.decimation.max(1) as usize;
+        // The impact: the largest maximum within the anchor's uncertainty.
+        let anchor = self.capture_pre;
+        let (lo, hi) = (
+            anchor.saturating_sub(d + 1),
+            (anchor + d + 1).min(capture.len()),
+        );
+        let impact = capture
+            .get(lo..hi)
+            .unwrap_or_default()
+            .iter()
+            .enumerate()
+            .fold(None, |best: Option<(usize, f32)>, (k, &v)| match best {
+                Some((_, bv)) if bv >= v => best,
+                _ => Some((lo + k, v)),
+            });
+        let Some((p, peak)) = impact else {
+            self.counters.unpaired_pulses = self.counters.unpaired_pulses.saturating_add(1);
+            return;
+        };
+        if !self.template.add(capture, p) {
+            self.counters.unpaired_pulses = self.counters.unpaired_pulses.saturating_add(1);
+            return;
+        }
+        // The trigger ignores events below a tenth of the typical impact (a running mean
+        // over about 8 accepted captures).
+        self.impact_level += (peak - self.impact_level) * 0.125;
+        self.trigger.set_floor(IMPACT_FLOOR * self.impact_level);
+        let band = self.band_hz.map_or(fs, |(a, b)| b - a);
+        let resolution = (1.5 * fs / band).max(3.0);
+        let search = EntrySearch {
+            min_gap: self.timing.min_gap_s * fs,
+            max_gap: self.timing.max_gap_s * fs,
+            min_count: self.cfg.min_pulses as u32,
+            resolution,
+        };
+        self.entry = self.template.entry(&search);
+        let (level, spread) = self.trigger.level_spread();
+        let min_amp = level + 3.0 * spread;
+        let (gap, window) = match self.entry {
+            Entry::Found { gap, .. } => (gap, (0.1 * gap).max(resolution)),
+            // Until the template is ready every admissible entry is timed; what disagrees
+            // with the template once it is ready is dropped below.
+            Entry::NotReady => {
+                let (a, b) = (search.min_gap, search.max_gap);
+                (0.5 * (a + b), 0.5 * (b - a))
+            }
+            Entry::NotFound | Entry::Ambiguous { .. } => {
                 self.counters.unpaired_pulses = self.counters.unpaired_pulses.saturating_add(1);
                 return;
             }
         };
-        let g = d.interval_s * self.cfg.shaft_hz;
-        let peak = d.first_amp.max(d.second_amp);
+        if let Entry::Found { .. } = self.entry {
+            if (gap - self.hist_gap).abs() > window {
+                // The template settled on (or moved to) an event: keep only the intervals
+                // timed near it.
+                let to_norm = self.cfg.shaft_hz / fs;
+                let (lo, hi) = ((gap - window) * to_norm, (gap + window) * to_norm);
+                let near = |v: &f32| *v >= lo && *v <= hi;
+                self.outer.retain(near);
+                self.inner.retain(near);
+                if self.rev_best.is_some_and(|(_, _, g)| !near(&g)) {
+                    self.rev_best = None;
+                }
+                self.hist_gap = gap;
+            }
+        }
+        let t_impact = crate::impulse::refine(capture, p, self.timing.refine);
+        let Some((t_entry, _)) =
+            entry_near(capture, p, gap, window, min_amp, self.timing.max_valley)
+        else {
+            self.counters.unpaired_pulses = self.counters.unpaired_pulses.saturating_add(1);
+            return;
+        };
+        let g = (t_impact - t_entry) / fs * self.cfg.shaft_hz;
         self.outer.push(g);
         match self.rev_best {
             Some((rev, best, _)) if rev == self.revolution => {
@@ -846,6 +987,17 @@ impl<'a, const PULSE: usize, const HIST: usize> Estimator<'a, PULSE, HIST> {
             }
             None => self.rev_best = Some((self.revolution, peak, g)),
         }
+    }
+
+    /// What the impact-aligned template says about the entry so far.
+    pub fn entry(&self) -> Entry {
+        self.entry
+    }
+
+    /// The impact-aligned average envelope so far (impact last, normalised to 1), written
+    /// into `out`; returns the filled part (see [`crate::template`]).
+    pub fn template<'o>(&self, out: &'o mut [f32]) -> &'o [f32] {
+        self.template.average(out)
     }
 
     /// The fault kind in use (selected, or decided so far).
@@ -907,10 +1059,27 @@ impl<'a, const PULSE: usize, const HIST: usize> Estimator<'a, PULSE, HIST> {
             FaultKind::Inner => &self.inner,
         };
         let c = self.counters;
+        match self.entry {
+            Entry::Ambiguous { .. } => {
+                est.status = Status::Ambiguous;
+                return est;
+            }
+            // The averaged pulses show no entry before the impact: nothing to time.
+            Entry::NotFound => {
+                est.status = Status::Unpaired;
+                return est;
+            }
+            Entry::NotReady | Entry::Found { .. } => {}
+        }
         let mostly_unpaired = u64::from(c.pulses) >= 4 * self.cfg.min_pulses as u64
             && 4 * u64::from(c.unpaired_pulses) > 3 * u64::from(c.pulses);
+        // A capture that cannot hold the largest interval would pair with the wrong events
+        // whatever the pulses show: said as soon as the kind is known.
+        let too_short = self.capture_too_short(kind);
         let Some(summary) = hist.robust(self.cfg.outlier_k) else {
-            if mostly_unpaired {
+            if too_short {
+                est.status = Status::CaptureTooShort;
+            } else if mostly_unpaired {
                 est.status = Status::Unpaired;
             }
             return est;
@@ -921,6 +1090,10 @@ impl<'a, const PULSE: usize, const HIST: usize> Estimator<'a, PULSE, HIST> {
         est.interval_s = Some(t);
         est.interval_spread_s = Some(spread);
         est.pulses_used = summary.used;
+        if too_short {
+            est.status = Status::CaptureTooShort;
+            return est;
+        }
         if summary.used < self.cfg.min_pulses {
             if mostly_unpaired {
                 est.status = Status::Unpaired;
@@ -929,10 +1102,6 @@ impl<'a, const PULSE: usize, const HIST: usize> Estimator<'a, PULSE, HIST> {
         }
         if !(spread.is_finite() && spread <= self.cfg.max_interval_cv * t) {
             est.status = Status::Inconsistent;
-            return est;
-        }
-        if self.capture_too_short(kind) {
-            est.status = Status::CaptureTooShort;
             return est;
         }
         let (q, n_hz) = (f64::from(self.cfg.load_n), f64::from(fr));
@@ -965,7 +1134,7 @@ impl<'a, const PULSE: usize, const HIST: usize> Estimator<'a, PULSE, HIST> {
             return false;
         };
         let (q, n) = (f64::from(self.cfg.load_n), f64::from(self.cfg.shaft_hz));
-        let capture_s = (PULSE - Self::PRE - 2) as f64 / f64::from(self.cfg.fs_hz);
+        let capture_s = f64::from(self.capture_room_s);
         self.table
             .interval_s(kind, q, n, largest)
             .is_ok_and(|t| 1.05 * t > capture_s)
@@ -1036,11 +1205,16 @@ impl<'a, const PULSE: usize, const HIST: usize> Estimator<'a, PULSE, HIST> {
     }
 }
 
-/// A triggered capture: its last full-rate sample index, its length and the threshold at
-/// the trigger.
+/// A triggered capture: while `end` is `None` it watches the envelope until `watch_end`
+/// for its anchor (the impact: the largest value after the trigger); then `end` is its last
+/// full-rate sample index. `len` is its length, `threshold` the trigger threshold.
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct Pending {
-    end: u64,
+    watch_end: u64,
+    anchor: u64,
+    anchor_value: f32,
+    valley: f32,
+    end: Option<u64>,
     len: usize,
     threshold: f32,
 }

@@ -127,8 +127,9 @@ pub struct Trigger {
     /// Multipliers of the quartile tracker (envelope at/above, below `quartile`).
     up: f32,
     down: f32,
-    /// `threshold = quartile · thr_scale`.
+    /// `threshold = max(quartile · thr_scale, floor)`.
     thr_scale: f32,
+    floor: f32,
     hold: u32,
     seen: u32,
 }
@@ -150,6 +151,7 @@ impl Trigger {
             up: 1.0 + 0.25 * a,
             down: 1.0 - 0.75 * a,
             thr_scale: (RAYLEIGH_MEAN + cfg.threshold_k * RAYLEIGH_MEAN_ABS_DEV) / RAYLEIGH_Q25,
+            floor: 0.0,
             hold: 0,
             seen: 0,
         })
@@ -181,7 +183,19 @@ impl Trigger {
 
     /// Current trigger threshold: `level + k·spread`.
     pub fn threshold(&self) -> f32 {
-        self.quartile * self.thr_scale
+        (self.quartile * self.thr_scale).max(self.floor)
+    }
+
+    /// Never trigger below `floor` (e.g. a fraction of the pulses already seen: on a very
+    /// quiet channel the noise threshold is far below the fault's impulses and events a
+    /// hundred times weaker would otherwise occupy the trigger). Non-finite or negative
+    /// values reset it to 0.
+    pub fn set_floor(&mut self, floor: f32) {
+        self.floor = if floor.is_finite() && floor > 0.0 {
+            floor
+        } else {
+            0.0
+        };
     }
 
     /// Push one envelope sample (non-finite samples are ignored). Returns the threshold when

@@ -60,4 +60,5 @@ pub mod kurtosis;
 pub mod speed;
 pub mod stats;
 pub mod table;
+pub mod template;
 pub use table::{FaultKind, LookupError, Table, TableError};

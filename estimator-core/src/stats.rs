@@ -46,6 +46,11 @@ impl<const N: usize> History<N> {
         let _ = self.values.push(v);
     }
 
+    /// Keep only the values for which `keep` is true (order kept).
+    pub fn retain(&mut self, keep: impl FnMut(&f32) -> bool) {
+        self.values.retain(keep);
+    }
+
     /// Forget everything.
     pub fn clear(&mut self) {
         self.values.clear();

@@ -260,8 +260,8 @@ fn accuracy(fs: f64) -> Vec<Outcome> {
     });
     eprintln!("at {fs} Hz:");
     eprintln!(
-        "{:>5} {:>5} {:>6} {:>4} {:>5} {:>7} | {:>7} {:>7} {:>7} | {:>6} {:>6} | {:>7} {:>15} {:>7} {:>4} {:>3}",
-        "kind", "L mm", "Q N", "n Hz", "SNR", "rig", "T tab", "T est", "dT us", "L est", "err %", "bound", "", "status", "used", "D"
+        "{:>5} {:>5} {:>6} {:>4} {:>5} {:>7} | {:>7} {:>7} {:>7} | {:>6} {:>6} | {:>7} {:>15} {:>7} {:>4} {:>9} {:>3}",
+        "kind", "L mm", "Q N", "n Hz", "SNR", "rig", "T tab", "T est", "dT us", "L est", "err %", "bound", "", "status", "used", "pulses/unp", "D"
     );
     let mut abs_err = Vec::new();
     let mut inside = 0;
@@ -277,7 +277,7 @@ fn accuracy(fs: f64) -> Vec<Outcome> {
         inside += usize::from(ok);
         abs_err.push(if err.is_finite() { err.abs() } else { 100.0 });
         eprintln!(
-            "{:>5} {:>5.2} {:>6.0} {:>4.1} {:>5} {:>7} | {:>7.4} {:>7.4} {:>7.1} | {:>6.3} {:>+6.2} | [{:.3}, {:.3}] {:>3} {:>7} {:>4} {:>3}",
+            "{:>5} {:>5.2} {:>6.0} {:>4.1} {:>5} {:>7} | {:>7.4} {:>7.4} {:>7.1} | {:>6.3} {:>+6.2} | [{:.3}, {:.3}] {:>3} {:>7} {:>4} {:>9} {:>3}",
             c.kind.as_str(),
             c.size_mm,
             c.load_n,
@@ -294,6 +294,7 @@ fn accuracy(fs: f64) -> Vec<Outcome> {
             if ok { "in" } else { "OUT" },
             format!("{:?}", e.status),
             e.pulses_used,
+            format!("{}/{}", e.counters.pulses, e.counters.unpaired_pulses),
             o.decimation
         );
     }

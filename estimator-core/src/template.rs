@@ -1,0 +1,493 @@
+//! The impact-aligned average of the captured pulses and the search for the entry event in it.
+//!
+//! On real rigs the two events of a spall crossing differ: the exit **impact** (the element
+//! striking the exit edge and regaining compression) is sharp and strong, the **entry** (the
+//! element dropping in and losing compression) is often a weak, slow bump, and the impact's
+//! ringing makes strong peaks *after* it that a largest-two-peaks search pairs with it (HIT-SM
+//! outer 3.28 mm: 0.23 ms pairs instead of 4.6 ms). One pulse does not show the entry reliably;
+//! many do. So:
+//!
+//! * [`ImpactTemplate`] sums the envelope of every capture over the `len` samples up to and
+//!   including its impact (the capture's largest maximum), each capture normalised by its
+//!   impact's height, aligned on the impact sample. Noise and the previous pulse's ringing
+//!   average out (`1/√n`); the entry, at a fixed distance before the impact, adds up.
+//! * [`ImpactTemplate::entry`] looks for the entry only *before* the impact, between
+//!   `min_gap` and `max_gap` samples (the table's smallest and largest intervals at this
+//!   speed), as the most *prominent* maximum (height above the deeper of the two valleys
+//!   around it), significant against the template's own noise floor. A second candidate
+//!   almost as prominent at another distance makes the result [`Entry::Ambiguous`]: the
+//!   evidence does not say which is the entry, and no size must be given.
+//! * [`entry_near`] then times each capture's entry inside a window around the template's
+//!   gap, so the per-pulse intervals (and their scatter) still come from individual pulses.
+//!
+//! RAM: `N` `f32` (the sum). Cost: `len` additions per captured pulse, two passes over the
+//! window per [`ImpactTemplate::entry`] call (once per pulse in the estimator).
+
+/// The smallest prominence of an entry in the template relative to the impact (which is 1):
+/// an entry bump below 2 % of the impact is not told from the impact's own skirt.
+pub const MIN_ENTRY_PROMINENCE: f32 = 0.02;
+/// An entry's prominence must exceed this many noise-σ of the template's floor.
+pub const ENTRY_SIGNIFICANCE: f32 = 5.0;
+/// A second candidate with at least this fraction of the best one's prominence, at a
+/// different distance, makes the template ambiguous.
+pub const AMBIGUITY_RATIO: f32 = 0.7;
+/// A capture is added only if nothing before its impact exceeds this multiple of it.
+pub const LARGEST_BEFORE: f32 = 2.0;
+/// Candidates kept by [`ImpactTemplate::entry`].
+const TOP: usize = 6;
+
+/// The entry search settings, in samples at the capture rate.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EntrySearch {
+    /// Smallest admissible gap between entry and impact, samples.
+    pub min_gap: f32,
+    /// Largest admissible gap, samples.
+    pub max_gap: f32,
+    /// Captures needed before the template is searched.
+    pub min_count: u32,
+    /// Two candidates closer than this (samples) are the same event.
+    pub resolution: f32,
+}
+
+/// What the template says about the entry.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Entry {
+    /// Fewer than [`EntrySearch::min_count`] captures so far.
+    NotReady,
+    /// No maximum before the impact stands out of the template's noise floor.
+    NotFound,
+    /// Two candidates of similar prominence at different gaps (samples).
+    Ambiguous {
+        /// Gap of the most prominent candidate, samples.
+        best: f32,
+        /// Gap of the runner-up, samples.
+        second: f32,
+    },
+    /// The entry, `gap` samples before the impact.
+    Found {
+        /// Impact time − entry time, samples (refined to a fraction of a sample).
+        gap: f32,
+        /// Prominence relative to the impact.
+        prominence: f32,
+        /// Prominence over the template's noise σ.
+        snr: f32,
+    },
+}
+
+/// Sum of impact-aligned, impact-normalised envelope captures (see the module docs).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ImpactTemplate<const N: usize> {
+    sum: [f32; N],
+    /// Cells in use (the impact's cell last) and capture samples per cell.
+    len: usize,
+    stride: usize,
+    count: u32,
+}
+
+impl<const N: usize> Default for ImpactTemplate<N> {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl<const N: usize> ImpactTemplate<N> {
+    /// An empty template covering all `N` samples.
+    pub const fn new() -> Self {
+        Self {
+            sum: [0.0; N],
+            len: N,
+            stride: 1,
+            count: 0,
+        }
+    }
+
+    /// Empty the template and cover `samples` capture samples up to the impact: in cells of
+    /// `stride = ⌈samples / N⌉` samples (their mean; the impact's cell is the impact sample
+    /// alone), so a template of `N` cells serves any capture length. The entry is only
+    /// located to a cell by the template; each capture's own entry is then timed at the
+    /// full rate ([`entry_near`]).
+    pub fn reset(&mut self, samples: usize) {
+        let samples = samples.max(1);
+        let stride = samples.div_ceil(N.max(1)).max(1);
+        self.sum = [0.0; N];
+        self.stride = stride;
+        self.len = (samples / stride).clamp(1, N);
+        self.count = 0;
+    }
+
+    /// Cells in use, the impact's last.
+    pub fn len(&self) -> usize {
+        self.len
+    }
+
+    /// Capture samples per cell.
+    pub fn stride(&self) -> usize {
+        self.stride
+    }
+
+    /// True if no capture was added.
+    pub fn is_empty(&self) -> bool {
+        self.count == 0
+    }
+
+    /// Captures added.
+    pub fn count(&self) -> u32 {
+        self.count
+    }
+
+    /// The average so far (`values()[len − 1]` is the impact, 1 once a capture was added),
+    /// written into `out` (its first `len` samples); returns the filled part.
+    pub fn average<'o>(&self, out: &'o mut [f32]) -> &'o [f32] {
+        let n = self.len.min(out.len());
+        let scale = if self.count > 0 {
+            1.0 / self.count as f32
+        } else {
+            0.0
+        };
+        let (dst, _) = out.split_at_mut(n);
+        for (d, s) in dst.iter_mut().zip(self.sum.iter()) {
+            *d = s * scale;
+        }
+        dst
+    }
+
+    /// Add capture `env` whose impact is at index `impact`; returns false (nothing added)
+    /// when the capture does not reach `len − 1` samples before the impact, the impact is
+    /// not positive and finite, or something before it is more than [`LARGEST_BEFORE`]
+    /// times larger (the capture holds the tail of a stronger pulse, or its anchor is not
+    /// an impact: normalised by its own height such a capture would outweigh the others).
+    pub fn add(&mut self, env: &[f32], impact: usize) -> bool {
+        let st = self.stride;
+        // Cell j < len − 1 holds the mean of the `st` samples ending `(len − 1 − j)·st`
+        // before the impact... (cell len − 1: the impact itself).
+        let reach = (self.len - 1) * st + (st - 1);
+        let Some(start) = impact.checked_sub(reach) else {
+            return false;
+        };
+        let Some(seg) = env.get(start..=impact) else {
+            return false;
+        };
+        let peak = seg.last().copied().unwrap_or(0.0);
+        let largest = seg.iter().copied().fold(0.0f32, f32::max);
+        if !(peak.is_finite() && peak > 0.0 && largest <= LARGEST_BEFORE * peak) {
+            return false;
+        }
+        let inv = 1.0 / peak;
+        if st == 1 {
+            for (s, &e) in self.sum.iter_mut().zip(seg) {
+                *s += e * inv;
+            }
+        } else {
+            // seg[0..] is the oldest; cell j covers seg[j·st .. j·st + st] for j < len − 1.
+            let scale = inv / st as f32;
+            for (s, chunk) in self.sum.iter_mut().zip(seg.chunks_exact(st)) {
+                *s += chunk.iter().sum::<f32>() * scale;
+            }
+            if let Some(last) = self.sum.get_mut(self.len - 1) {
+                // The last chunk (cell len − 1) was the st samples ending at the impact;
+                // replace its mean by the impact itself.
+                let tail = seg.get(seg.len() - st..).unwrap_or_default();
+                *last += 1.0 - tail.iter().sum::<f32>() * scale;
+            }
+        }
+        self.count = self.count.saturating_add(1);
+        true
+    }
+
+    /// Search the template for the entry (see the module docs).
+    pub fn entry(&self, cfg: &EntrySearch) -> Entry {
+        if self.count < cfg.min_count.max(1) {
+            return Entry::NotReady;
+        }
+        let at = |k: usize| self.sum.get(k).copied().unwrap_or(0.0);
+        let peak = at(self.len - 1);
+        if !(peak.is_finite() && peak > 0.0) {
+            return Entry::NotFound;
+        }
+        let p = self.len - 1;
+        // Gaps in cells: a cell j < p is centred `(p − j)·st + (st − 1)/2` samples before
+        // the impact.
+        let st = self.stride as f32;
+        let centre = 0.5 * (st - 1.0);
+        let to_cells = |samples: f32| (samples - centre) / st;
+        let hi_gap = to_cells(cfg.max_gap).clamp(1.0, (self.len - 1) as f32) as usize;
+        let lo_gap = (libm::ceilf(to_cells(cfg.min_gap)).max(1.0) as usize).min(hi_gap);
+        // Window of candidate maxima: gaps lo_gap..=hi_gap, i.e. indices p−hi..=p−lo.
+        let (w0, w1) = (p - hi_gap, p - lo_gap);
+        // The template's floor: the mean of the span before the window's end, then again
+        // over the values within 3 mean absolute deviations (the entry bump and the
+        // impact's skirt do not raise it).
+        let floor = |clip: f32| {
+            let (mut s, mut n) = (0.0f32, 0u32);
+            for k in 0..=w1 {
+                let v = at(k);
+                if v <= clip {
+                    s += v;
+                    n += 1;
+                }
+            }
+            let m = if n > 0 { s / n as f32 } else { 0.0 };
+            let (mut d, mut n2) = (0.0f32, 0u32);
+            for k in 0..=w1 {
+                let v = at(k);
+                if v <= clip {
+                    d += (v - m).abs();
+                    n2 += 1;
+                }
+            }
+            (m, if n2 > 0 { d / n2 as f32 } else { 0.0 })
+        };
+        let (m0, d0) = floor(f32::INFINITY);
+        let (floor_mean, _) = floor(m0 + 3.0 * d0);
+        // The template's noise σ from its differences at the envelope's correlation length
+        // (`resolution`): slow bumps barely change over that lag, the residual noise of the
+        // average does (σ_diff = √2·σ; mean |diff| = 0.798·σ_diff).
+        let lag = ((cfg.resolution / st).max(1.0) as usize).min(w1.max(1));
+        let (mut dsum, mut dn) = (0.0f32, 0u32);
+        for k in lag..=w1.saturating_sub(lag) {
+            dsum += (at(k) - at(k - lag)).abs();
+            dn += 1;
+        }
+        let sigma = if dn > 0 {
+            dsum / dn as f32 / (0.798 * core::f32::consts::SQRT_2) / peak
+        } else {
+            0.0
+        };
+        let res = (cfg.resolution / st).max(1.0) as usize;
+        // Candidates: local maxima in the window, by prominence: the height above the
+        // deeper of the valley towards the impact (a running minimum, walking back from the
+        // impact) and the floor's mean (the reference on the far side).
+        // The most prominent candidates, best first.
+        let mut top = [(0usize, f32::NEG_INFINITY); TOP];
+        let mut right = peak;
+        for c in (w0.max(1)..p).rev() {
+            let v = at(c);
+            right = right.min(v);
+            if c > w1 || !(v > at(c - 1) && v >= at(c + 1)) {
+                continue;
+            }
+            let prom = (v - right.max(floor_mean)) / peak;
+            if let Some(slot) = top.iter().position(|&(_, tp)| prom > tp) {
+                // Shift the weaker ones down one place (slot < TOP, so the range is valid).
+                top.copy_within(slot..TOP - 1, slot + 1);
+                if let Some(dst) = top.get_mut(slot) {
+                    *dst = (c, prom);
+                }
+            }
+        }
+        let best = top.first().copied().filter(|&(_, p)| p.is_finite());
+        // The runner-up: the most prominent other candidate that is a different event, i.e.
+        // separated from the best by a valley below half its height above the floor.
+        let distinct = |a: usize, b: usize| {
+            let (x, y) = (a.min(b), a.max(b));
+            let valley = (x..=y).map(at).fold(f32::INFINITY, f32::min);
+            let lower = at(a).min(at(b));
+            valley - floor_mean <= 0.5 * (lower - floor_mean)
+        };
+        let second = best.and_then(|(bc, _)| {
+            top.iter()
+                .skip(1)
+                .copied()
+                .filter(|&(_, p)| p.is_finite())
+                .find(|&(c, _)| c.abs_diff(bc) > res && distinct(bc, c))
+        });
+        let Some((c, prom)) = best else {
+            return Entry::NotFound;
+        };
+        let snr = if sigma > 0.0 {
+            prom / sigma
+        } else {
+            f32::INFINITY
+        };
+        if prom < MIN_ENTRY_PROMINENCE || snr < ENTRY_SIGNIFICANCE {
+            return Entry::NotFound;
+        }
+        let gap_of = |c: usize| {
+            let (a, b, d) = (at(c - 1), at(c), at(c + 1));
+            let den = a - 2.0 * b + d;
+            let off = if den < 0.0 { 0.5 * (a - d) / den } else { 0.0 };
+            ((p as f32) - (c as f32 + off.clamp(-0.5, 0.5))) * st + centre
+        };
+        if let Some((s, sp)) = second {
+            if sp >= AMBIGUITY_RATIO * prom
+                && sp / sigma.max(f32::MIN_POSITIVE) >= ENTRY_SIGNIFICANCE
+            {
+                return Entry::Ambiguous {
+                    best: gap_of(c),
+                    second: gap_of(s),
+                };
+            }
+        }
+        Entry::Found {
+            gap: gap_of(c),
+            prominence: prom,
+            snr,
+        }
+    }
+}
+
+/// The entry of one capture near where the template puts it: the largest local maximum of
+/// `env` at a gap in `gap ± window` samples before the impact at `impact`, at or above
+/// `min_amp`, with the envelope dipping between it and the impact to at most `max_valley` of
+/// its height. Returns its refined position (samples) and height.
+pub fn entry_near(
+    env: &[f32],
+    impact: usize,
+    gap: f32,
+    window: f32,
+    min_amp: f32,
+    max_valley: f32,
+) -> Option<(f32, f32)> {
+    let at = |k: usize| env.get(k).copied().unwrap_or(0.0);
+    let lo = libm::floorf(gap - window).max(1.0) as usize;
+    let hi = libm::ceilf(gap + window).max(1.0) as usize;
+    let mut best: Option<(usize, f32)> = None;
+    // Walk from the impact back, keeping the valley as a running minimum.
+    let mut valley = at(impact);
+    for g in 1..=hi {
+        let Some(k) = impact.checked_sub(g) else {
+            break;
+        };
+        if k == 0 {
+            break;
+        }
+        let v = at(k);
+        valley = valley.min(v);
+        if g < lo {
+            continue;
+        }
+        let is_max = v > at(k - 1) && v >= at(k + 1);
+        if is_max && v >= min_amp && valley <= max_valley * v && best.is_none_or(|(_, b)| v > b) {
+            best = Some((k, v));
+        }
+    }
+    let (k, v) = best?;
+    Some((
+        crate::impulse::refine(env, k, crate::impulse::Refine::LogParabolic),
+        v,
+    ))
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used, clippy::indexing_slicing, clippy::panic)]
+mod tests {
+    use super::*;
+
+    /// A capture of `n` samples: a Gaussian bump of height `entry` at `impact − gap`, an
+    /// impact of height 1 at `impact`, its ringing after, and a floor with pseudo-noise.
+    fn capture(n: usize, impact: usize, gap: f32, entry: f32, seed: u32) -> [f32; 600] {
+        let mut out = [0.0f32; 600];
+        let mut s = seed.wrapping_mul(2_654_435_761).wrapping_add(1);
+        for (k, o) in out.iter_mut().enumerate().take(n) {
+            s = s.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+            let noise = 0.05 + 0.04 * ((s >> 8) as f32 / (1u32 << 24) as f32);
+            let t = k as f32;
+            let e = entry * libm::expf(-((t - (impact as f32 - gap)) / 6.0).powi(2));
+            let i = libm::expf(-((t - impact as f32) / 2.0).powi(2));
+            let ringing = if k > impact {
+                0.8 * libm::expf(-(t - impact as f32) / 20.0)
+                    * (0.5 + 0.5 * libm::cosf(0.6 * (t - impact as f32)))
+            } else {
+                0.0
+            };
+            *o = noise + e + i + ringing;
+        }
+        out
+    }
+
+    fn search() -> EntrySearch {
+        EntrySearch {
+            min_gap: 8.0,
+            max_gap: 380.0,
+            min_count: 8,
+            resolution: 4.0,
+        }
+    }
+
+    #[test]
+    fn weak_entry_is_found_in_the_average_not_the_ringing() {
+        let mut t = ImpactTemplate::<512>::new();
+        t.reset(450);
+        for seed in 0..40 {
+            let c = capture(600, 500, 286.0, 0.12, seed);
+            assert!(t.add(&c, 500));
+        }
+        match t.entry(&search()) {
+            // The bump is 8 samples wide at 1/e and the floor is noisy: within 2.5 samples.
+            Entry::Found { gap, .. } => assert!((gap - 286.0).abs() < 2.5, "{gap}"),
+            other => panic!("{other:?}"),
+        }
+    }
+
+    #[test]
+    fn a_long_capture_is_averaged_in_cells() {
+        // 450 samples into 128 cells: 4 samples a cell; the entry is located to a cell.
+        let mut t = ImpactTemplate::<128>::new();
+        t.reset(450);
+        assert_eq!((t.stride(), t.len()), (4, 112));
+        for seed in 0..40 {
+            let c = capture(600, 500, 286.0, 0.12, seed);
+            assert!(t.add(&c, 500));
+        }
+        let mut avg = [0.0f32; 128];
+        assert_eq!(t.average(&mut avg).last().copied(), Some(1.0));
+        match t.entry(&search()) {
+            Entry::Found { gap, .. } => assert!((gap - 286.0).abs() < 4.0, "{gap}"),
+            other => panic!("{other:?}"),
+        }
+    }
+
+    #[test]
+    fn noise_alone_has_no_entry() {
+        let mut t = ImpactTemplate::<512>::new();
+        t.reset(450);
+        for seed in 0..40 {
+            let c = capture(600, 500, 100.0, 0.0, seed);
+            t.add(&c, 500);
+        }
+        assert_eq!(t.entry(&search()), Entry::NotFound);
+    }
+
+    #[test]
+    fn two_equal_candidates_are_ambiguous() {
+        let mut t = ImpactTemplate::<512>::new();
+        t.reset(450);
+        for seed in 0..40 {
+            let mut c = capture(600, 500, 100.0, 0.3, seed);
+            let d = capture(600, 500, 300.0, 0.3, seed + 100);
+            for (a, b) in c.iter_mut().zip(d.iter()) {
+                *a = a.max(*b);
+            }
+            t.add(&c, 500);
+        }
+        assert!(matches!(t.entry(&search()), Entry::Ambiguous { .. }));
+    }
+
+    #[test]
+    fn not_ready_before_min_count_and_short_captures_are_refused() {
+        let mut t = ImpactTemplate::<512>::new();
+        t.reset(450);
+        let c = capture(600, 500, 100.0, 0.3, 1);
+        assert!(!t.add(&c, 400), "reaches only 401 samples back");
+        assert!(t.add(&c, 500));
+        assert_eq!(t.entry(&search()), Entry::NotReady);
+        assert!(!t.add(&[0.0; 600], 500), "zero impact");
+        assert_eq!(t.count(), 1);
+    }
+
+    #[test]
+    fn entry_near_times_one_capture() {
+        let c = capture(600, 500, 120.0, 0.4, 7);
+        let (pos, amp) = entry_near(&c, 500, 118.0, 15.0, 0.2, 0.7).unwrap();
+        assert!((500.0 - pos - 120.0).abs() < 0.5, "{pos}");
+        assert!(amp > 0.4);
+        assert!(
+            entry_near(&c, 500, 118.0, 15.0, 0.9, 0.7).is_none(),
+            "below min_amp"
+        );
+        assert!(
+            entry_near(&c, 500, 250.0, 15.0, 0.2, 0.7).is_none(),
+            "nothing there"
+        );
+    }
+}
