@@ -41,15 +41,20 @@
 //!   by more than two candidate spacings, or none qualifies, the nominal speed is kept
 //!   ([`SpeedSource::Nominal`], with the reason): never a confident wrong speed.
 //!
-//! # Cost (6205 ratios, `C` = 16; figures in `docs/design.md`)
+//! # Cost (6205 ratios, `C` = 16; `docs/design.md`)
 //!
 //! Per fed envelope sample a box-car add; every `M`-th one (the internal decimation: the
 //! rate `fs₂ = f_env/M` is at least [`OVERSAMPLING`] × the highest line at `+span`) the
-//! mean removal and, for each line still running, its Hann weight and `C` Goertzel updates
-//! (3 flops each): `8·(3·16 + 8) ≈ 450` flops. Per input sample that is `450·fs₂/fs`:
-//! `fs₂` scales with the shaft speed, not with `D`. At 48 kHz, `D` = 8: ≈ 8 flops at 20 Hz,
-//! ≈ 14 at 30 Hz, ≈ 2 at 4 Hz. Once the observation is complete, [`SpeedSearch::push`]
-//! returns at once. RAM: `size_of::<SpeedSearch<16>>()` ≈ 2.3 KiB (`C` = 12: 1.8 KiB).
+//! mean removal and, for each line still running, its Hann weight (a rotating phasor) and
+//! `C` Goertzel updates (3 flops each): `8·(3·16 + 8) ≈ 450` flops per internal sample.
+//! Per input sample that is `450·fs₂/fs`: `fs₂` scales with the shaft speed, not with `D`
+//! (`M` absorbs it). Callgrind (x86_64, bins SSE-vectorised), per input sample at 48 kHz and
+//! `D` = 8 over a whole observation: 23 instructions at a 30 Hz shaft, 16 at 20 Hz, 8 at
+//! 10 Hz, 5 at 4 Hz; half of it is the eight window phasors. Scalar Cortex-M4F estimate
+//! (≈ 7 cycles per bin): ≈ 31, 21, 9, 3.5 cycles. Once the observation is complete
+//! [`SpeedSearch::push`] returns at once. RAM: `size_of::<SpeedSearch<16>>()` = 2 400 B
+//! (`C` = 12: 1 888 B), no heap, no statics; [`SpeedSearch::families`] puts ≈ 3·`C` floats
+//! on the stack.
 
 use crate::goertzel::{GoertzelError, Window};
 use crate::kinematics::{Frequencies, Geometry};
