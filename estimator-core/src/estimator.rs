@@ -49,6 +49,7 @@ use crate::fault::{Evidence, FaultAnalyzer, FaultError, Verdict, DEFAULT_SNR_THR
 use crate::impulse::{DetectorConfig, Locate, TimingConfig, Trigger};
 use crate::kinematics::Frequencies;
 use crate::kurtosis::{BandBank, Selection};
+use crate::speed::{FaultRatios, SpeedConfig, SpeedFix, SpeedSearch, SpeedSource};
 use crate::stats::{History, MAD_TO_SIGMA};
 use crate::table::{Clamp, FaultKind, LookupError, Table};
 use crate::template::{entry_near, Entry, EntrySearch, ImpactTemplate};
@@ -88,6 +89,9 @@ pub const MAX_DECIMATION: u32 = 8;
 /// impact (regaining contact at the exit edge) is the later event, and under heavy load the
 /// entry can be the larger one.
 pub const LATER_EVENT: f32 = 0.8;
+/// Extra evidence a refined speed needs per span it moves away from the nominal speed, dB
+/// (on top of the search's own threshold): at the edge of the span 4 dB more.
+pub const FAR_FIX_DB: f32 = 4.0;
 /// The pulse trigger ignores envelope values below this fraction of the running mean of the
 /// accepted impacts' peaks: on a quiet channel events far weaker than the fault's impacts
 /// would otherwise trigger captures that keep the trigger busy when the next fault pulse
@@ -144,8 +148,17 @@ pub struct Config {
     pub fs_hz: f32,
     /// Shaft speed, Hz (rev/s).
     pub shaft_hz: f32,
-    /// Radial load, N.
+    /// Radial load, N (with [`Config::load_range_n`]: the load the size is given at).
     pub load_n: f32,
+    /// The radial load is only known to lie in `(low, high)`, N: the size bounds cover the
+    /// whole range (instead of `load_n ± load_tolerance`), and [`Estimate::size_range_m`]
+    /// gives the size at both ends (default `None`: the load is `load_n`).
+    pub load_range_n: Option<(f32, f32)>,
+    /// The shaft speed is nominal, known only to `± speed_span` (a fraction): the estimator
+    /// refines it from the envelope spectrum ([`crate::speed`]) once, after the band is
+    /// chosen, and then uses the refined speed (default `None`: the speed is measured, e.g.
+    /// by a tachometer, and used as given).
+    pub speed_span: Option<f32>,
     /// Fault kind selection (default `Auto`).
     pub fault: FaultSelect,
     /// Band selection (default `Auto`).
@@ -194,6 +207,8 @@ impl Config {
             fs_hz,
             shaft_hz,
             load_n,
+            load_range_n: None,
+            speed_span: None,
             fault: FaultSelect::Auto,
             band: BandSelect::Auto,
             learning_s: 1.0,
@@ -370,6 +385,13 @@ pub struct Estimate {
     /// Why the table could not invert the interval (e.g. which axis is out of range), when
     /// the status is `OutsideTable` or `BelowDetectionLimit` because of a lookup error.
     pub lookup_error: Option<LookupError>,
+    /// Shaft speed in use, Hz (the given one, or the one refined from the signal).
+    pub shaft_hz: f32,
+    /// How the speed was refined ([`Config::speed_span`]), once the search is complete.
+    pub speed_fix: Option<SpeedFix>,
+    /// With [`Config::load_range_n`]: the size at the low and at the high end of the load
+    /// range (clamped to the table's load axis), m.
+    pub size_range_m: Option<(f32, f32)>,
 }
 
 /// Size by the paper's Step 4: `L = L0 + v(n)·(T_meas − T_sim(L0, Q, n))`, with `T_sim` from
@@ -410,8 +432,9 @@ pub struct Estimator<
     trigger: Trigger,
     /// A triggered capture waiting for its last sample.
     pending: Option<Pending>,
-    /// Full-rate envelope of the last capture (its first `capture_len` samples).
-    capture: [f32; PULSE],
+    /// The speed search while it runs, then the full-rate envelope of the last capture (its
+    /// first `capture_len` samples): the two share their memory.
+    work: Work<PULSE>,
     capture_len: usize,
     /// Impact-aligned average of the captures (reset when the speed changes) and what it
     /// says about the entry; `hist_gap` is the template gap the interval history was
@@ -421,6 +444,8 @@ pub struct Estimator<
     hist_gap: f32,
     /// Running mean of the accepted impacts' envelope peaks (see [`IMPACT_FLOOR`]).
     impact_level: f32,
+    /// The speed search's result ([`Config::speed_span`]).
+    speed_fix: Option<SpeedFix>,
     /// Capture reach before and after its anchor (the impact), samples, and the longest
     /// gap the capture holds before the anchor, s (see `update_max_gap`).
     capture_pre: usize,
@@ -469,6 +494,13 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
         }
         check_speed(cfg.shaft_hz)?;
         check_load(cfg.load_n)?;
+        if let Some((lo, hi)) = cfg.load_range_n {
+            check_load(lo)?;
+            check_load(hi)?;
+            if lo > hi {
+                return Err(ConfigError::BadLoad);
+            }
+        }
         let pos = |x: f32| x.is_finite() && x > 0.0;
         let nonneg = |x: f32| x.is_finite() && x >= 0.0;
         if !(pos(cfg.learning_s)
@@ -486,7 +518,10 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
             && nonneg(cfg.timing_tolerance_s)
             && cfg.silent_s.is_none_or(pos)
             && pos(cfg.max_interval_cv)
-            && cfg.max_decimation >= 1)
+            && cfg.max_decimation >= 1
+            && cfg
+                .speed_span
+                .is_none_or(|s| s.is_finite() && s > 0.0 && s < crate::speed::MAX_SPAN))
         {
             return Err(ConfigError::BadParameter);
         }
@@ -534,12 +569,13 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
             dec_left: 0,
             trigger,
             pending: None,
-            capture: [0.0; PULSE],
+            work: Work::Capture([0.0; PULSE]),
             capture_len: 0,
             template: ImpactTemplate::new(),
             entry: Entry::NotReady,
             hist_gap: 0.0,
             impact_level: 0.0,
+            speed_fix: None,
             capture_pre: PULSE / 2,
             capture_post: PULSE / 4,
             capture_room_s: 0.0,
@@ -589,10 +625,16 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
             self.capture_room_s
         };
         let gap = libm::ceilf(self.timing.max_gap_s * fs).clamp(1.0, room as f32) as usize;
-        self.capture_post = post;
-        self.capture_pre = (gap + margin + d + 1).min(PULSE - 1 - post);
-        self.template.reset(self.capture_pre - d - 1);
-        self.entry = Entry::NotReady;
+        let pre = (gap + margin + d + 1).min(PULSE - 1 - post);
+        if (pre, post) != (self.capture_pre, self.capture_post) || self.template.is_empty() {
+            // The template is in samples before the impact: it stays valid across a speed
+            // change that leaves the capture's shape alone (the gap moves by the speed
+            // change, within the per-pulse window).
+            self.capture_post = post;
+            self.capture_pre = pre;
+            self.template.reset(pre - d - 1);
+            self.entry = Entry::NotReady;
+        }
     }
 
     /// The interval history of `kind`, oldest first, speed-normalised (`T·f_shaft`, in
@@ -791,6 +833,16 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
             self.decimation = d;
             self.dec_left = 0;
         }
+        // The speed search runs on the same detection-rate envelope (once per estimator).
+        if let (Some(span), None) = (self.cfg.speed_span, self.speed_fix) {
+            let mut sc = SpeedConfig::new(self.cfg.shaft_hz);
+            sc.span = span;
+            let ratios = FaultRatios::from_frequencies(&freqs);
+            if let Ok(search) = SpeedSearch::new(sc, fs / self.decimation as f32, ratios) {
+                self.work = Work::Speed(search);
+                self.pending = None;
+            }
+        }
         self.update_max_gap();
     }
 
@@ -825,6 +877,12 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
                 None => f32::NAN,
             };
             self.spectrum.push(e);
+            if let Work::Speed(search) = &mut self.work {
+                search.push(e);
+                if search.is_done() {
+                    self.apply_speed_fix();
+                }
+            }
             self.phase += step;
             if self.phase >= 1.0 {
                 self.phase -= 1.0;
@@ -850,7 +908,8 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
                     p.end = Some(p.anchor + self.capture_post as u64);
                 }
             }
-            if let Some(threshold) = self.trigger.process(e, self.pending.is_none()) {
+            let armed = self.pending.is_none() && matches!(self.work, Work::Capture(_));
+            if let Some(threshold) = self.trigger.process(e, armed) {
                 let gap = libm::ceilf(self.timing.max_gap_s * self.cfg.fs_hz) as u64;
                 self.pending = Some(Pending {
                     watch_end: i + gap,
@@ -879,9 +938,12 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
         };
         self.pending = None;
         let len = p.len.min(PULSE);
+        let Work::Capture(buf) = &mut self.work else {
+            return;
+        };
         let (Some(x), Some(capture)) = (
             self.ring.stretch(end, len + HILBERT_TAPS - 1),
-            self.capture.get_mut(..len),
+            buf.get_mut(..len),
         ) else {
             return;
         };
@@ -897,7 +959,10 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
     /// while the template does not show an entry, the capture counts as unpaired.
     fn on_pulse(&mut self, _threshold: f32) {
         self.counters.pulses = self.counters.pulses.saturating_add(1);
-        let capture = self.capture.get(..self.capture_len).unwrap_or_default();
+        let Work::Capture(buf) = &self.work else {
+            return;
+        };
+        let capture = buf.get(..self.capture_len).unwrap_or_default();
         let fs = self.cfg.fs_hz;
         let d = self.decimation.max(1) as usize;
         // The impact: the largest maximum within the anchor's uncertainty.
@@ -989,6 +1054,46 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
         }
     }
 
+    /// Take the completed speed search's result: use the refined speed (the interval
+    /// history, stored as `T·f`, is rescaled to it), and drop the search.
+    fn apply_speed_fix(&mut self) {
+        let fix = match &self.work {
+            Work::Speed(search) => search.fix(),
+            Work::Capture(_) => return,
+        };
+        self.work = Work::Capture([0.0; PULSE]);
+        let Some(fix) = fix else {
+            return;
+        };
+        let old = self.cfg.shaft_hz;
+        let span = self.cfg.speed_span.unwrap_or(crate::speed::DEFAULT_SPAN);
+        let moved = ((fix.shaft_hz - old) / old).abs() / span;
+        // A fix far from the nominal speed needs more evidence: a healthy bearing's shaft
+        // harmonics line up with a fault family at some speed inside a wide span (HIT-SM
+        // healthy 600 rpm: the 4× shaft line is BPFO at +11 %).
+        let fix = if fix.source != SpeedSource::Nominal
+            && fix.strength_db < crate::speed::DEFAULT_MIN_STRENGTH_DB + FAR_FIX_DB * moved
+        {
+            SpeedFix {
+                shaft_hz: old,
+                source: SpeedSource::Nominal,
+                kept: Some(crate::speed::KeptBecause::Weak),
+                ..fix
+            }
+        } else {
+            fix
+        };
+        self.speed_fix = Some(fix);
+        if fix.source != SpeedSource::Nominal && self.set_speed_hz(fix.shaft_hz).is_ok() {
+            let k = self.cfg.shaft_hz / old;
+            self.outer.scale(k);
+            self.inner.scale(k);
+            if let Some((rev, peak, g)) = self.rev_best {
+                self.rev_best = Some((rev, peak, g * k));
+            }
+        }
+    }
+
     /// What the impact-aligned template says about the entry so far.
     pub fn entry(&self) -> Entry {
         self.entry
@@ -1016,6 +1121,17 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
 
     /// The current estimate (median interval, its table inversion and the size bounds).
     pub fn estimate(&self) -> Estimate {
+        let mut est = self.assess();
+        // A kind is only reported with a status that rests on it: while still measuring
+        // the spectrum's lean is not a decision (HIT-SM healthy 900 rpm read `inner`).
+        if est.status == Status::Measuring && self.cfg.fault == FaultSelect::Auto {
+            est.kind = None;
+        }
+        est
+    }
+
+    /// [`Estimator::estimate`] before the kind is withheld while measuring.
+    fn assess(&self) -> Estimate {
         let mut est = Estimate {
             kind: None,
             interval_s: None,
@@ -1029,6 +1145,9 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
             band_hz: self.band_hz,
             counters: self.counters,
             lookup_error: None,
+            shaft_hz: self.cfg.shaft_hz,
+            speed_fix: self.speed_fix,
+            size_range_m: None,
         };
         let n = self.counters.samples.max(1) as f32;
         if self.counters.nonfinite_samples as f32 > INPUT_PROBLEM_FRACTION * n {
@@ -1059,6 +1178,26 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
             FaultKind::Inner => &self.inner,
         };
         let c = self.counters;
+        // Load or speed outside the table: said as such, whatever the pulses show.
+        if let Some(largest) = self.table.size_axis_m().last() {
+            let (q, n) = (f64::from(self.cfg.load_n), f64::from(self.cfg.shaft_hz));
+            if let Err(
+                e @ (LookupError::LoadOutOfRange { .. } | LookupError::SpeedOutOfRange { .. }),
+            ) = self.table.interval_s(kind, q, n, largest)
+            {
+                est.status = Status::OutsideTable;
+                est.lookup_error = Some(e);
+                return est;
+            }
+        }
+        // A capture that cannot hold the table's largest interval at this speed cannot see
+        // the entry of a fault that large: where no entry is seen, that is the reason given.
+        let too_short = self.capture_too_short(kind);
+        let no_entry = if too_short {
+            Status::CaptureTooShort
+        } else {
+            Status::Unpaired
+        };
         match self.entry {
             Entry::Ambiguous { .. } => {
                 est.status = Status::Ambiguous;
@@ -1066,21 +1205,16 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
             }
             // The averaged pulses show no entry before the impact: nothing to time.
             Entry::NotFound => {
-                est.status = Status::Unpaired;
+                est.status = no_entry;
                 return est;
             }
             Entry::NotReady | Entry::Found { .. } => {}
         }
         let mostly_unpaired = u64::from(c.pulses) >= 4 * self.cfg.min_pulses as u64
             && 4 * u64::from(c.unpaired_pulses) > 3 * u64::from(c.pulses);
-        // A capture that cannot hold the largest interval would pair with the wrong events
-        // whatever the pulses show: said as soon as the kind is known.
-        let too_short = self.capture_too_short(kind);
         let Some(summary) = hist.robust(self.cfg.outlier_k) else {
-            if too_short {
-                est.status = Status::CaptureTooShort;
-            } else if mostly_unpaired {
-                est.status = Status::Unpaired;
+            if mostly_unpaired {
+                est.status = no_entry;
             }
             return est;
         };
@@ -1090,13 +1224,9 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
         est.interval_s = Some(t);
         est.interval_spread_s = Some(spread);
         est.pulses_used = summary.used;
-        if too_short {
-            est.status = Status::CaptureTooShort;
-            return est;
-        }
         if summary.used < self.cfg.min_pulses {
             if mostly_unpaired {
-                est.status = Status::Unpaired;
+                est.status = no_entry;
             }
             return est;
         }
@@ -1124,6 +1254,16 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
         let (lo, hi) = self.bounds(kind, t, spread, summary.used);
         est.size_low_m = lo;
         est.size_high_m = hi;
+        if let Some((q_lo, q_hi)) = self.cfg.load_range_n {
+            let at = |q: f32| {
+                let q = clamp_to(self.table.load_axis_n(), f64::from(q));
+                self.table
+                    .size_m(kind, q, n_hz, f64::from(t))
+                    .ok()
+                    .map(|s| s.size_m as f32)
+            };
+            est.size_range_m = at(q_lo).zip(at(q_hi));
+        }
         est
     }
 
@@ -1155,12 +1295,14 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
         let c = &self.cfg;
         let n = used.max(1) as f32;
         let u = f64::from(2.0 * 1.2533 * spread / libm::sqrtf(n) + c.timing_tolerance_s);
-        let axis = |a: crate::table::Axis<'_>, x: f64| {
-            let (lo, hi) = (a.first().unwrap_or(x), a.last().unwrap_or(x));
-            x.clamp(lo.min(hi), hi.max(lo))
-        };
+        let axis = clamp_to;
         let (q, f) = (f64::from(c.load_n), f64::from(c.shaft_hz));
         let (tq, tf) = (f64::from(c.load_tolerance), f64::from(c.speed_tolerance));
+        // The load's corners: the given range, or the load ± its tolerance.
+        let (q_lo, q_hi) = match c.load_range_n {
+            Some((a, b)) => (f64::from(a), f64::from(b)),
+            None => (q * (1.0 - tq), q * (1.0 + tq)),
+        };
         let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
         for (dt, dq, df) in [
             (-1.0, -1.0, -1.0),
@@ -1172,7 +1314,7 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
             (1.0, 1.0, -1.0),
             (1.0, 1.0, 1.0),
         ] {
-            let qq = axis(self.table.load_axis_n(), q * (1.0 + dq * tq));
+            let qq = axis(self.table.load_axis_n(), if dq < 0.0 { q_lo } else { q_hi });
             let ff = axis(self.table.speed_axis_hz(), f * (1.0 + df * tf));
             let tt = f64::from(t) + dt * u;
             let size = match self.table.size_m(kind, qq, ff, tt) {
@@ -1205,6 +1347,15 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
     }
 }
 
+/// Memory the estimator uses in turn: while the speed is searched ([`Config::speed_span`],
+/// after the band is chosen) no pulse is captured; then the capture's envelope.
+#[derive(Debug, Clone)]
+#[allow(clippy::large_enum_variant)]
+enum Work<const PULSE: usize> {
+    Speed(SpeedSearch),
+    Capture([f32; PULSE]),
+}
+
 /// A triggered capture: while `end` is `None` it watches the envelope until `watch_end`
 /// for its anchor (the impact: the largest value after the trigger); then `end` is its last
 /// full-rate sample index. `len` is its length, `threshold` the trigger threshold.
@@ -1217,6 +1368,12 @@ struct Pending {
     end: Option<u64>,
     len: usize,
     threshold: f32,
+}
+
+/// `x` clamped to the range of `axis`.
+fn clamp_to(axis: crate::table::Axis<'_>, x: f64) -> f64 {
+    let (lo, hi) = (axis.first().unwrap_or(x), axis.last().unwrap_or(x));
+    x.clamp(lo.min(hi), hi.max(lo))
 }
 
 /// The pulse trigger for an envelope at `fs_hz` (the detection rate).

@@ -46,6 +46,16 @@ impl<const N: usize> History<N> {
         let _ = self.values.push(v);
     }
 
+    /// Multiply every value by `k` (e.g. speed-normalised intervals after a speed
+    /// correction); a non-finite or non-positive `k` changes nothing.
+    pub fn scale(&mut self, k: f32) {
+        if k.is_finite() && k > 0.0 {
+            for v in self.values.iter_mut() {
+                *v *= k;
+            }
+        }
+    }
+
     /// Keep only the values for which `keep` is true (order kept).
     pub fn retain(&mut self, keep: impl FnMut(&f32) -> bool) {
         self.values.retain(keep);

@@ -33,6 +33,9 @@ pub const ENTRY_SIGNIFICANCE: f32 = 5.0;
 pub const AMBIGUITY_RATIO: f32 = 0.7;
 /// A capture is added only if nothing before its impact exceeds this multiple of it.
 pub const LARGEST_BEFORE: f32 = 2.0;
+/// Before an entry candidate (over as far back as it is from the impact) the template must
+/// come down to within this fraction of the candidate's height above the floor.
+pub const RISE_FROM_FLOOR: f32 = 0.5;
 /// Candidates kept by [`ImpactTemplate::entry`].
 const TOP: usize = 6;
 
@@ -255,9 +258,12 @@ impl<const N: usize> ImpactTemplate<N> {
         };
         let res = (cfg.resolution / st).max(1.0) as usize;
         // Candidates: local maxima in the window, by prominence: the height above the
-        // deeper of the valley towards the impact (a running minimum, walking back from the
-        // impact) and the floor's mean (the reference on the far side).
-        // The most prominent candidates, best first.
+        // higher of two valleys, the one towards the impact (a running minimum, walking back
+        // from the impact) and the one before the candidate, over as far back as the
+        // candidate is from the impact (at least `res` cells). The entry rises from the
+        // floor: the element was rolling on the intact raceway before it. A maximum on a
+        // ringing or beating stretch that never returns to the floor (CWRU 48 kHz outer
+        // 0.18 mm: bumps every 0.22 ms before the largest peak) is no entry.
         let mut top = [(0usize, f32::NEG_INFINITY); TOP];
         let mut right = peak;
         for c in (w0.max(1)..p).rev() {
@@ -266,7 +272,14 @@ impl<const N: usize> ImpactTemplate<N> {
             if c > w1 || !(v > at(c - 1) && v >= at(c + 1)) {
                 continue;
             }
-            let prom = (v - right.max(floor_mean)) / peak;
+            let back = (p - c).max(res);
+            let left = (c.saturating_sub(back)..c)
+                .map(at)
+                .fold(f32::INFINITY, f32::min);
+            if left - floor_mean > RISE_FROM_FLOOR * (v - floor_mean) {
+                continue;
+            }
+            let prom = (v - right.max(left).max(floor_mean)) / peak;
             if let Some(slot) = top.iter().position(|&(_, tp)| prom > tp) {
                 // Shift the weaker ones down one place (slot < TOP, so the range is valid).
                 top.copy_within(slot..TOP - 1, slot + 1);
