@@ -232,3 +232,71 @@ fn builds_are_identical_across_threads_and_shards() {
     ]);
     assert!(!out.status.success());
 }
+
+#[test]
+fn simulate_fault_depth_overrides_the_definition_and_reports_bottoming() {
+    let at = |depth: &str| {
+        let out = run(&[
+            "simulate",
+            "--bearing",
+            "tables/HIT-SM.toml",
+            "--size-mm",
+            "3.3",
+            "--load-n",
+            "50",
+            "--speed-hz",
+            "10",
+            "--dt-s",
+            "1e-6",
+            "--fault-depth-mm",
+            depth,
+            "--json",
+        ]);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        serde_json::from_slice::<serde_json::Value>(&out.stdout).unwrap()
+    };
+    let (shallow, deep) = (at("0.1"), at("1"));
+    assert_eq!(shallow["fault_depth_m"].as_f64(), Some(1e-4));
+    assert_eq!(shallow["bottoms_out"], true);
+    assert_eq!(deep["bottoms_out"], false);
+    let p = deep["pivot_path_depth_m"].as_f64().unwrap();
+    assert!((p - 300.6e-6).abs() < 1e-6, "{p}");
+    // docs/fault-depth.md: the interval does not depend on a depth the ball cannot feel.
+    assert_eq!(shallow["interval_s"], deep["interval_s"]);
+    let bad = run(&["simulate", "--fault-depth-mm", "0"]);
+    assert!(!bad.status.success());
+}
+
+#[test]
+fn inspect_looks_the_table_up() {
+    let out = run(&[
+        "inspect",
+        "tables/HIT-SM.tbl",
+        "--json",
+        "--fault",
+        "outer",
+        "--size-mm",
+        "3.28,0.1",
+        "--load-n",
+        "50",
+        "--speed-hz",
+        "10",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let l = v["lookups"].as_array().unwrap();
+    assert_eq!(l.len(), 2);
+    let e = l[0]["effective_arc_mm"].as_f64().unwrap();
+    assert!(e > 2.9 && e < 3.1, "{e}");
+    assert!(l[1]["interval_s"].is_null() && l[1]["error"].is_string());
+    let out = run(&["inspect", "tables/HIT-SM.tbl", "--size-mm", "1"]);
+    assert!(!out.status.success(), "--size-mm without --load-n");
+}

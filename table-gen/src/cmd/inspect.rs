@@ -15,6 +15,19 @@ pub struct InspectArgs {
     /// Print one JSON object.
     #[arg(long)]
     pub json: bool,
+    /// Look the table up at these fault sizes, mm (comma separated): the interval and the
+    /// effective arc length at every `--load-n` × `--speed-hz` (both required with it).
+    #[arg(long, value_delimiter = ',')]
+    pub size_mm: Option<Vec<f64>>,
+    /// Loads of the lookups, N (comma separated).
+    #[arg(long, value_delimiter = ',', requires = "size_mm")]
+    pub load_n: Option<Vec<f64>>,
+    /// Shaft speeds of the lookups, Hz (comma separated).
+    #[arg(long, value_delimiter = ',', requires = "size_mm")]
+    pub speed_hz: Option<Vec<f64>>,
+    /// Fault kind of the lookups (default: every kind in the table).
+    #[arg(long, requires = "size_mm")]
+    pub fault: Option<String>,
 }
 
 /// Arguments of `table-gen plot`.
@@ -59,6 +72,7 @@ pub fn inspect(args: &InspectArgs) -> Result<()> {
         })
         .collect();
     let kinds: Vec<String> = t.kinds().map(|k| k.to_string()).collect();
+    let lookups = lookups(args, &t)?;
     if args.json {
         println!(
             "{}",
@@ -80,6 +94,7 @@ pub fn inspect(args: &InspectArgs) -> Result<()> {
                 "size_axis_mm": axis(t.size_axis_m(), 1e3),
                 "resolution_um": t.resolution_m() * 1e6,
                 "detection_limits": limits,
+                "lookups": lookups.iter().map(Lookup::to_json).collect::<Vec<_>>(),
             })
         );
         return Ok(());
@@ -130,7 +145,85 @@ pub fn inspect(args: &InspectArgs) -> Result<()> {
             .collect();
         println!("  {k} detection limit at {speed0} Hz: {}", lims.join(", "));
     }
+    if !lookups.is_empty() {
+        println!("  lookups (interval T, effective arc length e = T·v):");
+    }
+    for l in &lookups {
+        let what = match l.result {
+            Ok(t_s) => format!(
+                "T = {:.4} ms, e = {:.4} mm",
+                t_s * 1e3,
+                t_s * l.surface_speed_m_s * 1e3
+            ),
+            Err(e) => format!("{e}"),
+        };
+        println!(
+            "    {} {:.3} mm, {} N, {} Hz: {what}",
+            l.kind, l.size_mm, l.load_n, l.speed_hz
+        );
+    }
     Ok(())
+}
+
+/// One forward lookup asked for on the command line.
+struct Lookup {
+    kind: FaultKind,
+    size_mm: f64,
+    load_n: f64,
+    speed_hz: f64,
+    surface_speed_m_s: f64,
+    result: Result<f64, estimator_core::table::LookupError>,
+}
+
+impl Lookup {
+    fn to_json(&self) -> serde_json::Value {
+        let (t, err) = match self.result {
+            Ok(t) => (Some(t), None),
+            Err(e) => (None, Some(e.to_string())),
+        };
+        json!({
+            "kind": self.kind.to_string(),
+            "size_mm": self.size_mm,
+            "load_n": self.load_n,
+            "speed_hz": self.speed_hz,
+            "interval_s": t,
+            "effective_arc_mm": t.map(|t| t * self.surface_speed_m_s * 1e3),
+            "error": err,
+        })
+    }
+}
+
+fn lookups(args: &InspectArgs, t: &Table<'_>) -> Result<Vec<Lookup>> {
+    let Some(sizes) = &args.size_mm else {
+        return Ok(Vec::new());
+    };
+    let (Some(loads), Some(speeds)) = (&args.load_n, &args.speed_hz) else {
+        anyhow::bail!("--size-mm needs --load-n and --speed-hz");
+    };
+    let kinds: Vec<FaultKind> = match args.fault.as_deref() {
+        None => t.kinds().collect(),
+        Some("outer") => vec![FaultKind::Outer],
+        Some("inner") => vec![FaultKind::Inner],
+        Some(other) => anyhow::bail!("--fault must be outer or inner, got {other}"),
+    };
+    let mut out = Vec::new();
+    for &kind in &kinds {
+        for &size_mm in sizes {
+            for &load_n in loads {
+                for &speed_hz in speeds {
+                    out.push(Lookup {
+                        kind,
+                        size_mm,
+                        load_n,
+                        speed_hz,
+                        surface_speed_m_s: t.geometry().surface_speed_m_s(speed_hz),
+                        result: t.interval_s(kind, load_n, speed_hz, size_mm * 1e-3),
+                    });
+                }
+            }
+        }
+    }
+    Ok(out)
 }
 
 /// Run `table-gen plot`.

@@ -50,6 +50,10 @@ pub struct Args {
     /// Shaft speed, Hz.
     #[arg(long, default_value_t = 4.0)]
     pub speed_hz: f64,
+    /// Fault depth, mm (default: the bearing definition's `rig.fault_depth_mm`); the element
+    /// bottoms out where the pivot path would go deeper.
+    #[arg(long)]
+    pub fault_depth_mm: Option<f64>,
     /// Excitation law of the fault.
     #[arg(long, value_enum, default_value_t = ExcitationArg::Paper)]
     pub excitation: ExcitationArg,
@@ -143,8 +147,14 @@ fn scenario(args: &Args, bearing: &Bearing, load_n: f64) -> Result<Scenario> {
 
 /// Run `table-gen simulate`.
 pub fn run(args: &Args) -> Result<()> {
-    let bearing = Bearing::load(&args.bearing)
+    let mut bearing = Bearing::load(&args.bearing)
         .with_context(|| format!("reading bearing definition {}", args.bearing.display()))?;
+    if let Some(h) = args.fault_depth_mm {
+        if !(h.is_finite() && h > 0.0) {
+            bail!("--fault-depth-mm must be a positive number, got {h}");
+        }
+        bearing.fault_depth_m = h * 1e-3;
+    }
     if !(args.fs_hz.is_finite() && args.fs_hz >= 100.0 && args.fs_hz <= 10e6) {
         bail!(
             "--fs-hz must be between 100 Hz and 10 MHz, got {}",
@@ -230,6 +240,18 @@ fn report(args: &Args, b: &Bearing, sc: &Scenario, out: &Outcome, dominant: Opti
     let qs = sc
         .fault
         .and_then(|fs| quasistatic::interval_s(b, fs.kind, fs.size_m, sc.load_n, sc.speed_hz));
+    // Geometric depth of the pivot path at the fault centre, before the depth limit: the
+    // element bottoms out where this exceeds the fault depth.
+    let pivot_depth = sc.fault.map(|fs| {
+        let path = FaultPath::new(
+            &b.geometry,
+            fs.kind,
+            fs.size_m,
+            b.fault_depth_m,
+            fs.excitation,
+        );
+        path.pivot_drop_m(path.half_angle_rad)
+    });
     let e = out.events;
     if args.json {
         let mut obj = json!({
@@ -247,6 +269,9 @@ fn report(args: &Args, b: &Bearing, sc: &Scenario, out: &Outcome, dominant: Opti
             "interval_s": e.interval_s(),
             "quasi_static_interval_s": qs,
             "arc_length_of_interval_mm": e.interval_s().map(|t| t * v * 1e3),
+            "fault_depth_m": b.fault_depth_m,
+            "pivot_path_depth_m": pivot_depth,
+            "bottoms_out": pivot_depth.map(|p| p > b.fault_depth_m),
             "static_compression_m": out.static_compression_m,
             "passages": out.passages.len(),
             "duration_s": out.duration_s,
@@ -271,6 +296,18 @@ fn report(args: &Args, b: &Bearing, sc: &Scenario, out: &Outcome, dominant: Opti
         "  static compression of the element at the fault: {:.3} µm",
         out.static_compression_m * 1e6
     );
+    if let Some(p) = pivot_depth {
+        println!(
+            "  pivot path depth at the fault centre {:.1} µm, fault depth {:.1} µm{}",
+            p * 1e6,
+            b.fault_depth_m * 1e6,
+            if p > b.fault_depth_m {
+                ": the element bottoms out"
+            } else {
+                ""
+            }
+        );
+    }
     let ms = |t: Option<f64>| t.map_or("-".to_string(), |t| format!("{:.4} ms", t * 1e3));
     println!(
         "  events: enter {}  lose {}  regain {}  leave {}",
