@@ -46,7 +46,7 @@ use crate::biquad::{butterworth_bandpass4, Cascade, DesignError};
 use crate::capture::SignalRing;
 use crate::envelope::HilbertTaps;
 use crate::fault::{Evidence, FaultAnalyzer, FaultError, Verdict, DEFAULT_SNR_THRESHOLD_DB};
-use crate::impulse::{DetectorConfig, Locate, TimingConfig, Trigger};
+use crate::impulse::{min_over, refine, rise, DetectorConfig, Locate, TimingConfig, Trigger};
 use crate::kinematics::Frequencies;
 use crate::kurtosis::{BandBank, Selection};
 use crate::speed::{FaultRatios, SpeedConfig, SpeedFix, SpeedSearch, SpeedSource};
@@ -446,6 +446,8 @@ pub struct Estimator<
     impact_level: f32,
     /// The speed search's result ([`Config::speed_span`]).
     speed_fix: Option<SpeedFix>,
+    /// Samples the pulse trigger was armed for (band chosen, speed search done).
+    armed_samples: u64,
     /// Capture reach before and after its anchor (the impact), samples, and the longest
     /// gap the capture holds before the anchor, s (see `update_max_gap`).
     capture_pre: usize,
@@ -576,6 +578,7 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
             hist_gap: 0.0,
             impact_level: 0.0,
             speed_fix: None,
+            armed_samples: 0,
             capture_pre: PULSE / 2,
             capture_post: PULSE / 4,
             capture_room_s: 0.0,
@@ -862,6 +865,9 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
     /// The main path for finite samples `xs`: band-pass, history, decimated envelope
     /// (spectrum, trigger) and the captures that complete.
     fn run(&mut self, xs: &mut [f32]) {
+        if matches!(self.work, Work::Capture(_)) {
+            self.armed_samples += xs.len() as u64;
+        }
         self.bandpass.process_block(xs);
         let first = self.ring.count();
         self.ring.extend(xs);
@@ -1031,12 +1037,28 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
                 self.hist_gap = gap;
             }
         }
-        let t_impact = crate::impulse::refine(capture, p, self.timing.refine);
-        let Some((t_entry, _)) =
+        let Some((k_entry, _)) =
             entry_near(capture, p, gap, window, min_amp, self.timing.max_valley)
         else {
             self.counters.unpaired_pulses = self.counters.unpaired_pulses.saturating_add(1);
             return;
+        };
+        let (t_entry, t_impact) = match self.timing.locate {
+            Locate::Peak => (
+                refine(capture, k_entry, self.timing.refine),
+                refine(capture, p, self.timing.refine),
+            ),
+            Locate::Rise { fraction } => {
+                // Each rise from the valley before it: for the entry, the lowest point over
+                // as far back as it is from the impact; for the impact, the valley between.
+                let back = p - k_entry;
+                let base_e = min_over(capture, k_entry.saturating_sub(back), k_entry);
+                let base_i = min_over(capture, k_entry, p);
+                (
+                    rise(capture, k_entry, base_e, fraction),
+                    rise(capture, p, base_i, fraction),
+                )
+            }
         };
         let g = (t_impact - t_entry) / fs * self.cfg.shaft_hz;
         self.outer.push(g);
@@ -1172,6 +1194,24 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
                 return est;
             }
         };
+        // The spectrum's verdict needs the impulses it stands for: over 4·min_pulses fault
+        // periods without a single pulse above the noise the lean is no fault (HIT-SM
+        // healthy 900 rpm: BPFI 6.7 dB, not one pulse in 2 s).
+        if self.cfg.fault == FaultSelect::Auto && self.counters.pulses == 0 {
+            let freqs = self
+                .table
+                .geometry()
+                .frequencies(f64::from(self.cfg.shaft_hz));
+            let bpf = match kind {
+                FaultKind::Outer => freqs.bpfo_hz,
+                FaultKind::Inner => freqs.bpfi_hz,
+            } as f32;
+            let periods = self.armed_samples as f32 / self.cfg.fs_hz * bpf;
+            if periods >= 4.0 * self.cfg.min_pulses as f32 {
+                est.status = Status::NoFaultFound;
+                return est;
+            }
+        }
         est.kind = Some(kind);
         let hist = match kind {
             FaultKind::Outer => &self.outer,

@@ -565,14 +565,14 @@ impl Gate {
 }
 
 /// Smallest envelope value in `env[from..=to]` (0 if empty).
-fn min_over(env: &[f32], from: usize, to: usize) -> f32 {
+pub(crate) fn min_over(env: &[f32], from: usize, to: usize) -> f32 {
     env.get(from..=to)
         .map_or(0.0, |w| w.iter().copied().fold(f32::INFINITY, f32::min))
         .min(env.get(to).copied().unwrap_or(0.0))
 }
 
 /// Last crossing (fractional sample) before maximum `p` of `base + fraction·(env[p] − base)`.
-fn rise(env: &[f32], p: usize, base: f32, fraction: f32) -> f32 {
+pub(crate) fn rise(env: &[f32], p: usize, base: f32, fraction: f32) -> f32 {
     let at = |k: usize| env.get(k).copied().unwrap_or(0.0);
     let level = base + fraction * (at(p) - base);
     let mut k = p;

@@ -342,7 +342,7 @@ impl<const N: usize> ImpactTemplate<N> {
 /// The entry of one capture near where the template puts it: the largest local maximum of
 /// `env` at a gap in `gap ± window` samples before the impact at `impact`, at or above
 /// `min_amp`, with the envelope dipping between it and the impact to at most `max_valley` of
-/// its height. Returns its refined position (samples) and height.
+/// its height. Returns its index and height.
 pub fn entry_near(
     env: &[f32],
     impact: usize,
@@ -350,7 +350,7 @@ pub fn entry_near(
     window: f32,
     min_amp: f32,
     max_valley: f32,
-) -> Option<(f32, f32)> {
+) -> Option<(usize, f32)> {
     let at = |k: usize| env.get(k).copied().unwrap_or(0.0);
     let lo = libm::floorf(gap - window).max(1.0) as usize;
     let hi = libm::ceilf(gap + window).max(1.0) as usize;
@@ -374,11 +374,7 @@ pub fn entry_near(
             best = Some((k, v));
         }
     }
-    let (k, v) = best?;
-    Some((
-        crate::impulse::refine(env, k, crate::impulse::Refine::LogParabolic),
-        v,
-    ))
+    best
 }
 
 #[cfg(test)]
@@ -492,7 +488,7 @@ mod tests {
     fn entry_near_times_one_capture() {
         let c = capture(600, 500, 120.0, 0.4, 7);
         let (pos, amp) = entry_near(&c, 500, 118.0, 15.0, 0.2, 0.7).unwrap();
-        assert!((500.0 - pos - 120.0).abs() < 0.5, "{pos}");
+        assert!((500.0 - pos as f32 - 120.0).abs() <= 1.0, "{pos}");
         assert!(amp > 0.4);
         assert!(
             entry_near(&c, 500, 118.0, 15.0, 0.9, 0.7).is_none(),

@@ -11,7 +11,7 @@ use serde::Serialize;
 
 use crate::explain::explain;
 use crate::manifest::{FaultKind, Manifest, ManifestError, ManifestRow};
-use crate::run::{run, RunOptions};
+use crate::run::{run, RefineSpeed, RunOptions};
 
 /// The table file name (in the tables folder) for a manifest row's bearing and data set.
 ///
@@ -264,6 +264,9 @@ pub fn run_row(manifest: &Manifest, row: &ManifestRow, tables: &Path, block: usi
         fs_hz: Some(row.fs_hz),
         speed_hz: Some(row.shaft_hz()),
         load_n: row.radial_load_n,
+        // The manifest's rpm is nominal where the file records none (HIT-SM: from the file
+        // name): refined from the signal there.
+        refine_speed: RefineSpeed::UnlessInFile,
         fault: FaultSelect::Auto,
         block,
         ..RunOptions::new(table_path, manifest.file(row))

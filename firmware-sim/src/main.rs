@@ -6,7 +6,7 @@ use std::process::ExitCode;
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand, ValueEnum};
 use estimator_core::estimator::FaultSelect;
-use firmware_sim::run::{RunOptions, DEFAULT_BLOCK};
+use firmware_sim::run::{RefineSpeed, RunOptions, DEFAULT_BLOCK};
 
 #[derive(Parser, Debug)]
 #[command(
@@ -68,8 +68,15 @@ struct RunArgs {
     #[arg(long)]
     speed_rpm: Option<f64>,
     /// Radial load, N (else from the file, else unknown)
-    #[arg(long)]
+    #[arg(long, conflicts_with = "load_range_n")]
     load_n: Option<f64>,
+    /// The radial load is only known to lie in LOW..HIGH, N (e.g. 0..150): the size is
+    /// bounded over the range and given at both ends
+    #[arg(long, value_name = "LOW..HIGH", value_parser = parse_range)]
+    load_range_n: Option<(f64, f64)>,
+    /// The speed is nominal (no tachometer): refine it from the envelope spectrum (±12 %)
+    #[arg(long)]
+    refine_speed: bool,
     /// Fault kind
     #[arg(long, value_enum, default_value_t = FaultArg::Auto)]
     fault: FaultArg,
@@ -106,6 +113,22 @@ struct BatchArgs {
     /// As --plot, into DIR/size_accuracy.png
     #[arg(long, value_name = "DIR")]
     plot_dir: Option<PathBuf>,
+}
+
+fn parse_range(s: &str) -> Result<(f64, f64), String> {
+    let (a, b) = s
+        .split_once("..")
+        .ok_or_else(|| format!("expected LOW..HIGH, got {s:?}"))?;
+    let num = |x: &str| {
+        x.trim()
+            .parse::<f64>()
+            .map_err(|e| format!("{x:?} is not a number: {e}"))
+    };
+    let (lo, hi) = (num(a)?, num(b)?);
+    if !(lo.is_finite() && hi.is_finite() && lo >= 0.0 && lo <= hi) {
+        return Err(format!("need 0 <= LOW <= HIGH, got {lo}..{hi}"));
+    }
+    Ok((lo, hi))
 }
 
 fn parse_block(s: &str) -> Result<usize, String> {
@@ -158,6 +181,12 @@ fn cmd_run(a: RunArgs) -> Result<()> {
         fs_hz,
         speed_hz,
         load_n: a.load_n,
+        load_range_n: a.load_range_n,
+        refine_speed: if a.refine_speed {
+            RefineSpeed::Yes
+        } else {
+            RefineSpeed::No
+        },
         fault: a.fault.into(),
         block: a.block,
         clip_level: a.clip_level,

@@ -16,6 +16,7 @@ use std::path::{Path, PathBuf};
 use estimator_core::estimator::{
     Config, ConfigError, Estimate, Estimator, FaultSelect, InputProblem, Status, DEFAULT_SILENT_S,
 };
+use estimator_core::speed::{KeptBecause, SpeedFix, SpeedSource};
 use estimator_core::table::{FaultKind, Table, TableError};
 
 use crate::recording::{open, OpenOptions, RecordingError};
@@ -45,6 +46,12 @@ pub struct RunOptions {
     pub speed_hz: Option<f64>,
     /// Radial load, N; `None`: from the file, else unknown.
     pub load_n: Option<f64>,
+    /// The radial load lies in `(low, high)`, N: the size bounds cover the range and the
+    /// report gives the size at both ends (the estimator runs at `load_n`, else the table's
+    /// rig load clamped into the range).
+    pub load_range_n: Option<(f64, f64)>,
+    /// Whether to refine the shaft speed from the signal ([`RefineSpeed`]).
+    pub refine_speed: RefineSpeed,
     /// Fault kind selection.
     pub fault: FaultSelect,
     /// Samples per `process` call (≥ 1).
@@ -67,6 +74,8 @@ impl RunOptions {
             fs_hz: None,
             speed_hz: None,
             load_n: None,
+            load_range_n: None,
+            refine_speed: RefineSpeed::No,
             fault: FaultSelect::Auto,
             block: DEFAULT_BLOCK,
             clip_level: None,
@@ -136,6 +145,19 @@ pub enum RunError {
     },
 }
 
+/// When the shaft speed is refined from the envelope spectrum (the estimator's
+/// `Config::speed_span`, ±[`estimator_core::speed::DEFAULT_SPAN`] around the speed given).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum RefineSpeed {
+    /// Use the speed as given or stated in the file (a tachometer's).
+    No,
+    /// The speed is nominal: refine it.
+    Yes,
+    /// Refine it unless the file states the speed (the batch: a manifest's rpm taken from a
+    /// file name is nominal, a recorded rpm channel is measured).
+    UnlessInFile,
+}
+
 /// Final state of a run: the estimator's [`Status`] plus the harness's resolution check.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum RunStatus {
@@ -166,6 +188,7 @@ pub fn status_str(s: Status) -> &'static str {
         Status::InputProblem(_) => "input_problem",
         Status::Inconsistent => "inconsistent",
         Status::Unpaired => "unpaired",
+        Status::Ambiguous => "ambiguous",
         Status::CaptureTooShort => "capture_too_short",
     }
 }
@@ -188,6 +211,8 @@ pub enum LoadSource {
     File,
     /// Unknown: the table's rig load (or, without one, the middle of its load axis) is used.
     Unknown,
+    /// Only a range is known: the rig load clamped into it is used, bounds cover it.
+    Range,
 }
 
 impl LoadSource {
@@ -197,6 +222,7 @@ impl LoadSource {
             LoadSource::Given => "given",
             LoadSource::File => "file",
             LoadSource::Unknown => "unknown: rig load from table",
+            LoadSource::Range => "range: rig load within the given range",
         }
     }
 }
@@ -265,21 +291,28 @@ pub fn run(opts: &RunOptions) -> Result<RunOutcome, RunError> {
     })?;
     let meta = reader.recording().clone();
     let fs_hz = reader.fs_hz();
-    let (shaft_hz, speed_source) = match (opts.speed_hz, meta.shaft_hz) {
+    let (nominal_hz, speed_source) = match (opts.speed_hz, meta.shaft_hz) {
         (Some(s), _) => (s, "given"),
         (None, Some(s)) => (s, "file"),
         (None, None) => return Err(RunError::UnknownSpeed { path: rec_path }),
     };
-    let loads: Vec<f64> = table.load_axis_n().iter().collect();
-    let (load_n, load_source) = match (opts.load_n, meta.radial_load_n) {
-        (Some(q), _) => (q, LoadSource::Given),
-        (None, Some(q)) => (q, LoadSource::File),
-        (None, None) => {
-            let mid = loads.get(loads.len() / 2).copied().unwrap_or(0.0);
-            (table.rig_load_n().unwrap_or(mid), LoadSource::Unknown)
-        }
+    let refine = match opts.refine_speed {
+        RefineSpeed::No => false,
+        RefineSpeed::Yes => true,
+        RefineSpeed::UnlessInFile => meta.shaft_hz.is_none(),
     };
-    let mut cfg = Config::new(fs_hz as f32, shaft_hz as f32, load_n as f32);
+    let loads: Vec<f64> = table.load_axis_n().iter().collect();
+    let mid = loads.get(loads.len() / 2).copied().unwrap_or(0.0);
+    let rig = table.rig_load_n().unwrap_or(mid);
+    let (load_n, load_source) = match (opts.load_n, meta.radial_load_n, opts.load_range_n) {
+        (Some(q), _, _) => (q, LoadSource::Given),
+        (None, _, Some((lo, hi))) => (rig.clamp(lo, hi.max(lo)), LoadSource::Range),
+        (None, Some(q), None) => (q, LoadSource::File),
+        (None, None, None) => (rig, LoadSource::Unknown),
+    };
+    let mut cfg = Config::new(fs_hz as f32, nominal_hz as f32, load_n as f32);
+    cfg.load_range_n = opts.load_range_n.map(|(a, b)| (a as f32, b as f32));
+    cfg.speed_span = refine.then_some(estimator_core::speed::DEFAULT_SPAN);
     cfg.fault = opts.fault;
     cfg.clip_level = opts.clip_level;
     cfg.silent_s = Some(DEFAULT_SILENT_S);
@@ -287,7 +320,7 @@ pub fn run(opts: &RunOptions) -> Result<RunOutcome, RunError> {
     let mut est: FirmwareEstimator<'_> =
         Estimator::new(cfg, table).map_err(|reason| RunError::Config {
             fs_hz,
-            shaft_hz,
+            shaft_hz: nominal_hz,
             load_n,
             reason,
         })?;
@@ -320,6 +353,12 @@ pub fn run(opts: &RunOptions) -> Result<RunOutcome, RunError> {
         b.finish_and_clear();
     }
     let e = est.estimate();
+    // The speed in use from here on: the refined one where the signal gave it.
+    let shaft_hz = f64::from(e.shaft_hz);
+    let speed_source = match e.speed_fix {
+        None => speed_source.to_string(),
+        Some(fix) => speed_fix_str(speed_source, nominal_hz, &fix),
+    };
 
     // Harness-level resolution checks: (a) the measured interval must span at least
     // MIN_RESOLVED_SAMPLES and the envelope's time resolution 1/bandwidth; (b) a fault at the
@@ -352,8 +391,26 @@ pub fn run(opts: &RunOptions) -> Result<RunOutcome, RunError> {
         RunStatus::Estimator(e.status)
     };
 
-    // Unknown load: invert the same interval at both ends of the load axis.
+    // Unknown load: invert the same interval at both ends of the load axis; a given range:
+    // at both ends of the range (clamped to the axis).
     let load_range = match (load_source, e.kind, e.interval_s) {
+        (LoadSource::Range, Some(kind), Some(t)) if !unresolved => {
+            opts.load_range_n.map(|(lo, hi)| {
+                let axis = |q: f64| {
+                    q.clamp(
+                        loads.first().copied().unwrap_or(q),
+                        loads.last().copied().unwrap_or(q),
+                    )
+                };
+                let at = |q: f64| {
+                    table
+                        .size_m(kind, axis(q), shaft_hz, f64::from(t))
+                        .ok()
+                        .map(|s| s.size_m * 1e3)
+                };
+                ((lo, hi), (at(lo), at(hi)))
+            })
+        }
         (LoadSource::Unknown, Some(kind), Some(t)) if !unresolved => {
             let at = |q: f64| {
                 table
@@ -384,10 +441,10 @@ pub fn run(opts: &RunOptions) -> Result<RunOutcome, RunError> {
         },
         fs_hz,
         shaft_hz,
-        speed_source: speed_source.to_string(),
+        speed_source,
         load_n,
         load_source: load_source.as_str().to_string(),
-        load_known: load_source != LoadSource::Unknown,
+        load_known: matches!(load_source, LoadSource::Given | LoadSource::File),
         fault_select: match opts.fault {
             FaultSelect::Auto => "auto",
             FaultSelect::Outer => "outer",
@@ -440,6 +497,35 @@ pub fn run(opts: &RunOptions) -> Result<RunOutcome, RunError> {
         trace,
         table_bytes,
     })
+}
+
+/// How the speed was found, for the report: e.g. `given 15 Hz (nominal), refined from the
+/// inner-race harmonics: 15.055 Hz (+0.37 %, 9.5 dB)` or `... kept: no line family stands out`.
+pub fn speed_fix_str(source: &str, nominal_hz: f64, fix: &SpeedFix) -> String {
+    let family = match fix.source {
+        SpeedSource::Nominal => None,
+        SpeedSource::OuterHarmonics => Some("outer-race harmonics"),
+        SpeedSource::InnerHarmonics => Some("inner-race harmonics"),
+        SpeedSource::ShaftLines => Some("1x and 2x shaft lines"),
+    };
+    let head = format!("{source} {nominal_hz:.4} Hz (nominal)");
+    match family {
+        Some(f) => format!(
+            "{head}, refined from the {f}: {:.4} Hz ({:+.2} %, {:.1} dB)",
+            fix.shaft_hz,
+            100.0 * (f64::from(fix.shaft_hz) / nominal_hz - 1.0),
+            fix.strength_db
+        ),
+        None => {
+            let why = match fix.kept {
+                Some(KeptBecause::NoEvidence) => "no usable envelope spectrum",
+                Some(KeptBecause::AtEdge) => "the strongest lines peak at the edge of the search",
+                Some(KeptBecause::Conflict) => "the line families disagree",
+                Some(KeptBecause::Weak) | None => "no line family stands out",
+            };
+            format!("{head}, kept: {why}")
+        }
+    }
 }
 
 /// `"outer"`, `"inner"`, `"none"` (no fault found) or `"undecided"`.
