@@ -316,11 +316,12 @@ pub enum Status {
     Inconsistent,
     /// The pulse capture cannot hold the dual-impulse interval of the table's largest size
     /// at this load and speed ([`Estimator::max_interval_s`] is shorter than 1.05× that
-    /// interval): a fault that large would have its second impulse outside the capture and
-    /// its pulses would pair with ringing instead, giving a size far too small (−75 % seen
-    /// on model recordings at 48 kHz and 1.5 Hz with a 256-sample capture). So no size is
-    /// reported. Use a longer capture (`PULSE ≥ 1.5·fs·T`) or a lower sample rate.
-    /// `interval_s` and `interval_spread_s` are still given.
+    /// interval): a fault that large would have its entry outside the capture, and another
+    /// event would pass for it, giving a size far too small (−75 % seen on model recordings
+    /// at 48 kHz and 1.5 Hz with a 256-sample capture; −68 % with the impact-aligned
+    /// template in a 512-sample one). So no size is reported, as soon as the kind is known.
+    /// Use a longer capture (`PULSE ≥ fs·T + 2 ms·fs`: the capture reaches `T` + 1 ms before
+    /// its impact and 1 ms after it) or a lower sample rate.
     CaptureTooShort,
     /// Pulses are captured but (almost) none holds an admissible dual impulse: at least
     /// `4·min_pulses` captures, more than 3/4 of them unpaired, and fewer than `min_pulses`
@@ -1231,13 +1232,14 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
             }
         }
         // A capture that cannot hold the table's largest interval at this speed cannot see
-        // the entry of a fault that large: where no entry is seen, that is the reason given.
-        let too_short = self.capture_too_short(kind);
-        let no_entry = if too_short {
-            Status::CaptureTooShort
-        } else {
-            Status::Unpaired
-        };
+        // the entry of a fault that large, and something inside the spall then passes for
+        // it (model, 1.27 mm at 1.5 Hz in a 7.5 ms capture: an event 1.15 ms before the
+        // impact, −68 %): no size, whatever the pulses show.
+        if self.capture_too_short(kind) {
+            est.status = Status::CaptureTooShort;
+            return est;
+        }
+        let no_entry = Status::Unpaired;
         match self.entry {
             Entry::Ambiguous { .. } => {
                 est.status = Status::Ambiguous;
@@ -1344,27 +1346,32 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
             None => (q * (1.0 - tq), q * (1.0 + tq)),
         };
         let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-        for (dt, dq, df) in [
-            (-1.0, -1.0, -1.0),
-            (-1.0, -1.0, 1.0),
-            (-1.0, 1.0, -1.0),
-            (-1.0, 1.0, 1.0),
-            (1.0, -1.0, -1.0),
-            (1.0, -1.0, 1.0),
-            (1.0, 1.0, -1.0),
-            (1.0, 1.0, 1.0),
-        ] {
-            let qq = axis(self.table.load_axis_n(), if dq < 0.0 { q_lo } else { q_hi });
-            let ff = axis(self.table.speed_axis_hz(), f * (1.0 + df * tf));
-            let tt = f64::from(t) + dt * u;
+        let mut take = |qq: f64, ff: f64, tt: f64, shorter: bool| {
             let size = match self.table.size_m(kind, qq, ff, tt) {
                 Ok(s) => Some(s.size_m),
-                Err(_) if dt < 0.0 => self.table.detection_limit_m(kind, qq, ff).ok(),
+                Err(_) if shorter => self.table.detection_limit_m(kind, qq, ff).ok(),
                 Err(_) => None,
             };
-            if let Some(s) = size {
+            if let Some(s) = size.filter(|s| s.is_finite()) {
                 lo = lo.min(s);
                 hi = hi.max(s);
+            }
+        };
+        // Loads: both ends of the range and, for a range, the table's load nodes inside it
+        // (at the light end of a wide range the element may not unload at all: that load
+        // then says nothing, the lightest one that does bounds the size).
+        let nodes = self
+            .table
+            .load_axis_n()
+            .iter()
+            .filter(|&x| c.load_range_n.is_some() && x > q_lo && x < q_hi);
+        let ends = [q_lo, q_hi];
+        for qq in ends.into_iter().chain(nodes) {
+            let qq = axis(self.table.load_axis_n(), qq);
+            for df in [-1.0, 1.0] {
+                let ff = axis(self.table.speed_axis_hz(), f * (1.0 + df * tf));
+                take(qq, ff, f64::from(t) - u, true);
+                take(qq, ff, f64::from(t) + u, false);
             }
         }
         let fin = |x: f64| x.is_finite().then_some(x as f32);

@@ -25,8 +25,10 @@ use crate::report::{RunReport, TableInfo};
 /// An interval shorter than this many sample periods is not resolved by the data.
 pub const MIN_RESOLVED_SAMPLES: f64 = 5.0;
 
-/// The estimator type the harness runs (default capacities), as firmware would instantiate it.
-pub type FirmwareEstimator<'a> = Estimator<'a>;
+/// The estimator type the harness runs, as firmware would instantiate it: a 1024-sample
+/// capture (15.9 KiB of RAM, within the 16 KiB budget), so that at 48-51.2 kHz it holds the
+/// dual impulse of a 7.5 mm fault on a 6205 at 10 Hz (12 ms); the default 512 holds 7.6 ms.
+pub type FirmwareEstimator<'a> = Estimator<'a, 1024>;
 
 /// Default samples per `process` call: a typical DMA half-buffer.
 pub const DEFAULT_BLOCK: usize = 512;
@@ -311,7 +313,15 @@ pub fn run(opts: &RunOptions) -> Result<RunOutcome, RunError> {
         (None, None, None) => (rig, LoadSource::Unknown),
     };
     let mut cfg = Config::new(fs_hz as f32, nominal_hz as f32, load_n as f32);
-    cfg.load_range_n = opts.load_range_n.map(|(a, b)| (a as f32, b as f32));
+    // The size bounds cover the load's uncertainty: a given range, or, where the load is
+    // unknown, the table's whole load axis (the rig load alone would make them far too
+    // narrow: HIT-SM inner 0.54 mm at 600 rpm, 0.70 mm [0.65, 0.75] at the assumed 100 N).
+    cfg.load_range_n = match load_source {
+        LoadSource::Range => opts.load_range_n,
+        LoadSource::Unknown => loads.first().copied().zip(loads.last().copied()),
+        LoadSource::Given | LoadSource::File => None,
+    }
+    .map(|(a, b)| (a as f32, b as f32));
     cfg.speed_span = refine.then_some(estimator_core::speed::DEFAULT_SPAN);
     cfg.fault = opts.fault;
     cfg.clip_level = opts.clip_level;

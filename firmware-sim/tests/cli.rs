@@ -474,3 +474,35 @@ fn missing_sample_rate_is_a_clear_error() {
         "--fs-hz",
     );
 }
+
+/// Regression: `--speed-hz 300` on the NU1007 sample (table speeds 1-8 Hz) gave `unpaired`:
+/// the captures could not pair at a speed that far off. A speed outside the table is said as
+/// such, with the axis and the value.
+#[test]
+fn regression_speed_outside_the_table_is_outside_table_not_unpaired() {
+    let out = fsim(&[
+        "run",
+        "--table",
+        "tables/NU1007.tbl",
+        "--recording",
+        SAMPLE,
+        "--speed-hz",
+        "300",
+        "--load-n",
+        "1200",
+        "--json",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["status"], "outside_table", "{v}");
+    assert!(v["size_mm"].is_null());
+    let why = v["lookup_error"].as_str().unwrap_or_default();
+    assert!(
+        why.contains("speed 300 Hz") && why.contains("[1, 8] Hz"),
+        "{why}"
+    );
+}

@@ -11,7 +11,7 @@ use std::path::PathBuf;
 use estimator_core::estimator::{
     BandSelect, Config, ConfigError, Estimator, FaultSelect, InputProblem, Status,
 };
-use estimator_core::table::{FaultKind, Table, TableError};
+use estimator_core::table::{FaultKind, LookupError, Table, TableError};
 use firmware_sim::recording::{Format, OpenOptions, RecordingError};
 
 const FS: f32 = 20_000.0;
@@ -42,6 +42,8 @@ impl Lcg {
 
 /// Dual impulses at the outer-race rate for `speed_hz`, interval of an outer spall of
 /// `size_m` at `load_n` from the table, plus white noise; `start_s` offsets the time base.
+/// The exit impact is the stronger of the two, as in the model (MODEL.md §6) and on real
+/// rigs: the entry 0.8 of it.
 fn outer_train(seconds: f64, speed_hz: f64, load_n: f64, size_m: f64, start_s: f64) -> Vec<f32> {
     let t = table();
     let interval = t
@@ -58,7 +60,7 @@ fn outer_train(seconds: f64, speed_hz: f64, load_n: f64, size_m: f64, start_s: f
             for j in [k - 1.0, k] {
                 if j >= 0.0 {
                     let t0 = j * period + 0.37e-3;
-                    x += ring(tt, t0) + 0.8 * ring(tt, t0 + interval);
+                    x += 0.8 * ring(tt, t0) + ring(tt, t0 + interval);
                 }
             }
             (x + 0.03 * rng.next()) as f32
@@ -354,11 +356,14 @@ fn speed_outside_table() {
         let x = outer_train(2.0, inside, 1000.0, 0.8e-3, 0.0);
         e.process(&x);
         let est = e.estimate();
-        if est.pulses_used >= 8 {
-            assert_eq!(est.status, Status::OutsideTable, "{speed} Hz: {est:?}");
-        } else {
-            assert_eq!(est.status, Status::Measuring, "{speed} Hz: {est:?}");
-        }
+        // Said as soon as the kind is known, naming the axis and the value, whatever the
+        // pulses show (it used to wait for 8 intervals, and read `unpaired` where the
+        // captures could not pair at the wrong speed).
+        assert_eq!(est.status, Status::OutsideTable, "{speed} Hz: {est:?}");
+        assert!(
+            matches!(est.lookup_error, Some(LookupError::SpeedOutOfRange { speed_hz, .. }) if speed_hz == speed),
+            "{speed} Hz: {est:?}"
+        );
         assert_eq!(est.size_m, None);
     }
     let mut e = estimator(config(4.0, 1000.0));

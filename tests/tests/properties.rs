@@ -230,7 +230,8 @@ fn signal() -> &'static [f32] {
                 for j in [k - 1.0, k] {
                     if j >= 0.0 {
                         let t0 = j * period + 0.37e-3;
-                        x += ring(tt, t0) + 0.8 * ring(tt, t0 + interval);
+                        // The exit impact is the stronger event (MODEL.md §6), the entry 0.8 of it.
+                        x += 0.8 * ring(tt, t0) + ring(tt, t0 + interval);
                     }
                 }
                 s = s.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
