@@ -165,21 +165,22 @@ fn batch(test: &str, extra: &[&str]) -> Option<String> {
     Some(String::from_utf8_lossy(&out.stdout).into_owned())
 }
 
-/// `batch --out results.json` over the shared manifest: (stdout, the JSON).
+/// `batch --out results.json` over the shared manifest: (stdout, the JSON). Run once per
+/// test binary (45 recordings) and shared by the tests that read it.
 fn batch_json(test: &str) -> Option<(String, Value)> {
-    let dir = tempfile::tempdir().unwrap();
-    let out_file = dir.path().join("results.json");
-    let stdout = batch(test, &["--out", out_file.to_str().unwrap()])?;
-    let v = serde_json::from_str(&std::fs::read_to_string(&out_file).unwrap()).unwrap();
-    Some((stdout, v))
-}
-
-/// Whether a row failed only because its table is not in `tables/` (yet).
-fn table_missing(r: &Value) -> bool {
-    let (Some(table), Some(e)) = (r["table"].as_str(), r["error"].as_str()) else {
-        return false;
-    };
-    e.contains(table) && e.contains("is missing") && !root().join("tables").join(table).is_file()
+    static RESULT: std::sync::OnceLock<(String, Value)> = std::sync::OnceLock::new();
+    recordings_dir_or_skip(test)?;
+    Some(
+        RESULT
+            .get_or_init(|| {
+                let dir = tempfile::tempdir().unwrap();
+                let out_file = dir.path().join("results.json");
+                let stdout = batch(test, &["--out", out_file.to_str().unwrap()]).unwrap();
+                let text = std::fs::read_to_string(&out_file).unwrap();
+                (stdout, serde_json::from_str(&text).unwrap())
+            })
+            .clone(),
+    )
 }
 
 #[test]
@@ -202,19 +203,15 @@ fn batch_over_the_shared_recordings() {
     let mut wrong = Vec::new();
     for r in rows {
         let file = r["file"].as_str().unwrap();
-        // No row fails, except where its table is not built yet.
-        assert!(
-            r["error"].is_null() || table_missing(r),
-            "{file}: {}",
-            r["error"]
-        );
+        // No row fails.
+        assert!(r["error"].is_null(), "{file}: {}", r["error"]);
         if r["dataset"] == "HIT-SM" {
             assert_eq!(r["table"], "HIT-SM.tbl", "{file}");
         }
         // The manifest's kinds (outer, inner, none) are the decided kinds' names; they are
-        // right for every CWRU and MFPT file.
+        // right for every file (healthy ones: `none`).
         let want = r["true_kind"].as_str().unwrap();
-        if matches!(r["dataset"].as_str(), Some("CWRU" | "MFPT")) && r["decided_kind"] != want {
+        if r["decided_kind"] != want {
             wrong.push(format!("{file} ({want} -> {})", r["decided_kind"]));
         }
         // 12 kHz CWRU: the pit is crossed in 1-4 samples: the status must say so, no size.
@@ -294,15 +291,10 @@ fn no_confident_wrong_size_on_real_recordings() {
     }
     let unrun: Vec<&str> = rows
         .iter()
-        .filter(|r| r["true_size_mm"].is_number() && table_missing(r))
+        .filter(|r| !r["error"].is_null())
         .map(|r| r["file"].as_str().unwrap())
         .collect();
-    if !unrun.is_empty() {
-        eprintln!(
-            "NOTE no_confident_wrong_size_on_real_recordings: {} documented rows not checked, their table is missing: {unrun:?}",
-            unrun.len()
-        );
-    }
+    assert!(unrun.is_empty(), "rows that did not run: {unrun:?}");
     eprintln!("no_confident_wrong_size_on_real_recordings: {checked} ok rows with a documented size checked");
     assert!(
         wrong.is_empty(),
@@ -505,4 +497,68 @@ fn regression_speed_outside_the_table_is_outside_table_not_unpaired() {
         why.contains("speed 300 Hz") && why.contains("[1, 8] Hz"),
         "{why}"
     );
+}
+
+/// HIT-SM (SpectraQuest rig, 6205, documented sizes 0.54-3.28 mm, load not given): at least
+/// 15 of the 18 faulty files sized within ±15 % of the documented size with no load given,
+/// every other one with a status that says why and no size; the healthy files `none`; and
+/// the dynamic model is worth it: the naive reading L = v·T of the same intervals is
+/// further off.
+#[test]
+fn hitsm_sizes_within_15_percent_and_the_rest_explained() {
+    let Some((_, v)) = batch_json("hitsm_sizes_within_15_percent_and_the_rest_explained") else {
+        return;
+    };
+    let rows: Vec<&Value> = v["rows"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|r| r["dataset"] == "HIT-SM")
+        .collect();
+    assert_eq!(rows.len(), 21);
+    let (mut within, mut faulty) = (0, 0);
+    let (mut est_err, mut naive_err) = (Vec::new(), Vec::new());
+    for r in &rows {
+        let file = r["file"].as_str().unwrap();
+        assert!(r["error"].is_null(), "{file}: {}", r["error"]);
+        assert_eq!(r["decided_kind"], r["true_kind"], "{file}");
+        let Some(truth) = r["true_size_mm"].as_f64() else {
+            assert_eq!(r["status"], "no_fault_found", "{file}");
+            continue;
+        };
+        faulty += 1;
+        if r["status"] == "ok" {
+            let size = r["size_mm"].as_f64().unwrap();
+            let naive = r["naive_size_mm"].as_f64().unwrap();
+            let err = (size / truth - 1.0).abs();
+            within += usize::from(err <= 0.15);
+            est_err.push(err);
+            naive_err.push((naive / truth - 1.0).abs());
+            // The bounds (over the table's load axis: the load is unknown) hold the truth.
+            let (lo, hi) = (
+                r["size_low_mm"].as_f64().unwrap(),
+                r["size_high_mm"].as_f64().unwrap(),
+            );
+            assert!(
+                lo <= truth && truth <= hi,
+                "{file}: {truth} outside [{lo}, {hi}]"
+            );
+        } else {
+            assert!(r["size_mm"].is_null(), "{file}");
+            assert!(!r["why"].as_str().unwrap_or("").trim().is_empty(), "{file}");
+        }
+    }
+    assert_eq!(faulty, 18);
+    assert!(within >= 15, "{within} of 18 within ±15 %");
+    let median = |v: &mut Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        v[v.len() / 2]
+    };
+    let (e, n) = (median(&mut est_err), median(&mut naive_err));
+    eprintln!(
+        "HIT-SM: {within}/18 within ±15 %, median |err| {:.1} % (naive v·T {:.1} %)",
+        100.0 * e,
+        100.0 * n
+    );
+    assert!(2.0 * e < n, "median |err| {e} vs naive {n}");
 }
