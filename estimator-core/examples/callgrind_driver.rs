@@ -65,11 +65,15 @@ fn sizes() {
     use estimator_core::biquad::Cascade;
     use estimator_core::capture::SignalRing;
     use estimator_core::envelope::HilbertTaps;
-    use estimator_core::estimator::{BANK_BANDS, DEFAULT_HIST, DEFAULT_PULSE, HILBERT_TAPS};
+    use estimator_core::estimator::{
+        BANK_BANDS, DEFAULT_HIST, DEFAULT_PULSE, DEFAULT_TEMPLATE, HILBERT_TAPS,
+    };
     use estimator_core::fault::FaultAnalyzer;
     use estimator_core::impulse::Trigger;
     use estimator_core::kurtosis::BandBank;
+    use estimator_core::speed::SpeedSearch;
     use estimator_core::stats::History;
+    use estimator_core::template::ImpactTemplate;
     let rows = [
         (
             "Estimator<'_> (PULSE = 512, HIST = 64)",
@@ -87,6 +91,14 @@ fn sizes() {
         (
             "  capture [f32; 512] (envelope of a pulse)",
             size_of::<[f32; DEFAULT_PULSE]>(),
+        ),
+        (
+            "  SpeedSearch<16> (shares the capture's memory)",
+            size_of::<SpeedSearch>(),
+        ),
+        (
+            "  ImpactTemplate<256> (impact-aligned average)",
+            size_of::<ImpactTemplate<DEFAULT_TEMPLATE>>(),
         ),
         ("  HilbertTaps<63>", size_of::<HilbertTaps<HILBERT_TAPS>>()),
         ("  Trigger", size_of::<Trigger>()),
