@@ -1,16 +1,23 @@
 //! The streaming `Estimator` on arbitrary configurations and sample streams: raw `f32` blocks
 //! (NaN, ±∞, subnormals, huge values), synthesized blocks (noise, dual-impulse trains, DC,
 //! clipping, NaN-laced), arbitrary block sizes, speed and load changes mid-stream, and
-//! `estimate()` / `step4_size_m()` at any point.
+//! `estimate()` / `step4_size_m()` at any point; a nominal speed refined from the signal
+//! (`Config::speed_span`) and a load known only as a range (`Config::load_range_n`); three
+//! capacities (tiny, the default 512 and the harness's 1024).
 //!
-//! Checked besides "no panic": every reported number is finite (sizes inside the table),
-//! the sample counters match what was fed, and `pulses_used` never exceeds the history.
+//! Checked besides "no panic": every reported number is finite (sizes inside the table, the
+//! speed in use and the speed fix positive), the sample counters match what was fed,
+//! `pulses_used` never exceeds the history, and each status carries what it documents (a
+//! size only with `Ok`, `BelowDetectionLimit` and `OutsideTable`; no interval when
+//! `Ambiguous`; a speed fix only with a speed span, a size range only with a load range).
 #![no_main]
 
 use arbitrary::Arbitrary;
 use estimator_core::estimator::{
     BandSelect, Config, Estimate, Estimator, FaultSelect, Status, DEFAULT_HIST, DEFAULT_PULSE,
+    DEFAULT_TEMPLATE,
 };
+use estimator_core::speed::SpeedSource;
 use estimator_core::table::Table;
 use libfuzzer_sys::fuzz_target;
 use std::sync::OnceLock;
@@ -62,6 +69,7 @@ struct Input {
     fs: Param,
     shaft: Param,
     load: Param,
+    /// Bits 0–1: fault selection; bits 2–4: [`SPEED_SPANS`]; bits 5–7: [`load_range`].
     fault: u8,
     band: Option<(Param, Param)>,
     learning: u8,
@@ -72,8 +80,39 @@ struct Input {
     min_gap: Option<Param>,
     snr_db: Option<Param>,
     max_decimation: u8,
-    small: bool,
+    /// Bit 0: tiny capacities (`PULSE` 64, `HIST` 4, `TEMPLATE` 16); else bit 1: `PULSE`
+    /// 1024 (firmware-sim's harness); else the defaults. (Was a `bool`: the committed seeds
+    /// keep their meaning.)
+    capacity: u8,
     ops: Vec<Op>,
+}
+
+/// `Config::speed_span` by bits 2–4 of `Input::fault` (the last is refused: the span must
+/// be below `speed::MAX_SPAN`). Mostly valid, so the committed seeds still reach the
+/// streaming code.
+const SPEED_SPANS: [Option<f32>; 8] = [
+    None,
+    None,
+    None,
+    Some(0.12),
+    Some(0.05),
+    Some(0.19),
+    Some(0.01),
+    Some(0.2),
+];
+
+/// `Config::load_range_n` by bits 5–7 of `Input::fault`, around the load `q` and the
+/// table's load axis (the last, an inverted range, is refused).
+fn load_range(sel: u8, q: f32, axis: Option<(f64, f64)>) -> Option<(f32, f32)> {
+    let (lo, hi) = axis.map_or((10.0, 3000.0), |(a, b)| (a as f32, b as f32));
+    match sel % 8 {
+        0..=2 => None,
+        3 => Some((0.5 * q, 1.5 * q)),
+        4 => Some((lo, hi)),
+        5 => Some((q, q)),
+        6 => Some((0.0, 2.0 * q)),
+        _ => Some((hi, lo)),
+    }
 }
 
 const FS: [f32; 8] = [
@@ -151,22 +190,30 @@ fn synth(kind: u8, len: usize, amp: f32, seed: u32, period: u16, gap: u8, pos: u
         .collect()
 }
 
-fn check(e: &Estimate, shaft_hz: f32, top_m: f32, hist: usize, fed: u64, nonfinite: u64) {
+fn check(e: &Estimate, cfg: &Config, top_m: f32, hist: usize, fed: u64, nonfinite: u64) {
     // Speeds outside 1 mHz..10 kHz are refused (a subnormal one once overflowed to +inf).
-    let _ = shaft_hz;
+    assert!(
+        e.shaft_hz.is_finite() && e.shaft_hz > 0.0,
+        "speed in use {}: {e:?}",
+        e.shaft_hz
+    );
+    assert_eq!(e.shaft_hz.to_bits(), cfg.shaft_hz.to_bits(), "{e:?}");
+    let (range_lo, range_hi) = e.size_range_m.unzip();
     for x in [
         e.interval_s,
         e.interval_spread_s,
         e.size_m,
         e.size_low_m,
         e.size_high_m,
+        range_lo,
+        range_hi,
     ]
     .into_iter()
     .flatten()
     {
         assert!(x.is_finite(), "non-finite number in {e:?}");
     }
-    for s in [e.size_m, e.size_low_m, e.size_high_m]
+    for s in [e.size_m, e.size_low_m, e.size_high_m, range_lo, range_hi]
         .into_iter()
         .flatten()
     {
@@ -190,20 +237,64 @@ fn check(e: &Estimate, shaft_hz: f32, top_m: f32, hist: usize, fed: u64, nonfini
     assert!(e.pulses_used <= hist, "{e:?}");
     assert_eq!(e.counters.samples, fed);
     assert_eq!(e.counters.nonfinite_samples, nonfinite);
-    if e.status == Status::Ok {
-        assert!(e.size_m.is_some() && e.kind.is_some(), "{e:?}");
+    if let Some(fix) = e.speed_fix {
+        assert!(
+            cfg.speed_span.is_some(),
+            "a speed fix without a speed span: {e:?}"
+        );
+        assert!(
+            fix.shaft_hz.is_finite() && fix.shaft_hz > 0.0 && !fix.strength_db.is_nan(),
+            "{e:?}"
+        );
+        assert_eq!(
+            fix.source == SpeedSource::Nominal,
+            fix.kept.is_some(),
+            "kept is the reason a nominal speed was kept: {e:?}"
+        );
+    }
+    if e.size_range_m.is_some() {
+        assert!(cfg.load_range_n.is_some() && e.size_m.is_some(), "{e:?}");
+    }
+    // Exhaustive on purpose: a new status must say here what it carries.
+    let sized = match e.status {
+        Status::Ok => {
+            assert!(e.size_m.is_some() && e.kind.is_some(), "{e:?}");
+            true
+        }
+        Status::BelowDetectionLimit | Status::OutsideTable => true,
+        Status::Ambiguous => {
+            assert!(e.interval_s.is_none(), "interval with Ambiguous: {e:?}");
+            false
+        }
+        Status::Measuring
+        | Status::NoFaultFound
+        | Status::InputProblem(_)
+        | Status::Inconsistent
+        | Status::CaptureTooShort
+        | Status::Unpaired => false,
+    };
+    if !sized {
+        assert!(
+            e.size_m.is_none() && e.size_low_m.is_none() && e.size_high_m.is_none(),
+            "a size with {:?}: {e:?}",
+            e.status
+        );
     }
 }
 
-fn run<const P: usize, const H: usize>(input: &Input, table: Table<'_>, cfg: Config) {
-    let Ok(mut est) = Estimator::<'_, P, H>::new(cfg, table) else {
+fn run<const P: usize, const H: usize, const T: usize>(
+    input: &Input,
+    table: Table<'_>,
+    cfg: Config,
+) {
+    let Ok(mut est) = Estimator::<'_, P, H, T>::new(cfg, table) else {
         return;
     };
     let top = table.size_axis_m().last().unwrap() as f32;
     let loads = axis_range(table.load_axis_n());
     let speeds = axis_range(table.speed_axis_hz());
     let (mut fed, mut nonfinite, mut budget) = (0u64, 0u64, MAX_SAMPLES);
-    let mut feed = |est: &mut Estimator<'_, P, H>, x: &[f32]| {
+    let mut feed = |est: &mut Estimator<'_, P, H, T>, x: &[f32]| {
         est.process(x);
         fed += x.len() as u64;
         nonfinite += x.iter().filter(|v| !v.is_finite()).count() as u64;
@@ -246,14 +337,7 @@ fn run<const P: usize, const H: usize>(input: &Input, table: Table<'_>, cfg: Con
                     Err(_) => assert_eq!(est.config().load_n.to_bits(), before.to_bits()),
                 }
             }
-            Op::Estimate => check(
-                &est.estimate(),
-                est.config().shaft_hz,
-                top,
-                H,
-                counts.0,
-                counts.1,
-            ),
+            Op::Estimate => check(&est.estimate(), est.config(), top, H, counts.0, counts.1),
             Op::Step4(l) => {
                 let l0 = f64::from(*l) * 1e-7;
                 if let Some(s) = est.step4_size_m(l0) {
@@ -265,14 +349,7 @@ fn run<const P: usize, const H: usize>(input: &Input, table: Table<'_>, cfg: Con
             break;
         }
     }
-    check(
-        &est.estimate(),
-        est.config().shaft_hz,
-        top,
-        H,
-        counts.0,
-        counts.1,
-    );
+    check(&est.estimate(), est.config(), top, H, counts.0, counts.1);
 }
 
 /// The committed tables, parsed once (their parsing is the `table_from_bytes` target's job;
@@ -304,6 +381,8 @@ fuzz_target!(|input: Input| {
         axis_range(table.load_axis_n()),
     );
     let mut cfg = Config::new(fs, shaft, load);
+    cfg.speed_span = SPEED_SPANS[usize::from(input.fault >> 2) % 8];
+    cfg.load_range_n = load_range(input.fault >> 5, load, axis_range(table.load_axis_n()));
     cfg.fault = match input.fault % 4 {
         0 | 3 => FaultSelect::Auto,
         1 => FaultSelect::Outer,
@@ -334,9 +413,11 @@ fuzz_target!(|input: Input| {
     }
     cfg.max_decimation =
         [8, 1, 2, 3, 0, 100, 4096, u32::MAX][usize::from(input.max_decimation) % 8];
-    if input.small {
-        run::<64, 4>(&input, table, cfg);
+    if input.capacity & 1 == 1 {
+        run::<64, 4, 16>(&input, table, cfg);
+    } else if input.capacity & 2 == 2 {
+        run::<1024, DEFAULT_HIST, DEFAULT_TEMPLATE>(&input, table, cfg);
     } else {
-        run::<DEFAULT_PULSE, DEFAULT_HIST>(&input, table, cfg);
+        run::<DEFAULT_PULSE, DEFAULT_HIST, DEFAULT_TEMPLATE>(&input, table, cfg);
     }
 });
