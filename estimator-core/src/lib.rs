@@ -16,7 +16,7 @@
 //! detection and dual-impulse timing), [`stats`] (robust
 //! aggregation), [`goertzel`] and [`fault`] (fault-kind decision), [`table`] (the calibration
 //! table, zero-copy), [`estimator`] (all of it, block by block); [`kinematics`] is shared by
-//! every crate.
+//! every crate; [`testing`] is the synthetic test-signal kit every test uses.
 //!
 //! ```
 //! use estimator_core::estimator::{Config, Estimator, Status};
@@ -61,4 +61,5 @@ pub mod speed;
 pub mod stats;
 pub mod table;
 pub mod template;
+pub mod testing;
 pub use table::{FaultKind, LookupError, Table, TableError};

@@ -5,13 +5,13 @@
 //! low for the band; load and speed outside the table; a speed change mid-recording; and
 //! malformed WAV / CSV / NPY / MAT files through the `firmware_sim` readers.
 
-use std::f64::consts::PI;
 use std::path::PathBuf;
 
 use estimator_core::estimator::{
     BandSelect, Config, ConfigError, Estimator, FaultSelect, InputProblem, Status,
 };
 use estimator_core::table::{FaultKind, LookupError, Table, TableError};
+use estimator_core::testing::{DualImpulseTrain, Noise};
 use firmware_sim::recording::{Format, OpenOptions, RecordingError};
 
 const FS: f32 = 20_000.0;
@@ -21,50 +21,27 @@ fn table() -> Table<'static> {
     Table::from_bytes(NU1007).unwrap()
 }
 
-/// Damped 2.8 kHz sinusoid from `t0`, τ = 0.2 ms (the NU1007 housing mode).
-fn ring(t: f64, t0: f64) -> f64 {
-    if t < t0 {
-        0.0
-    } else {
-        let d = t - t0;
-        (-d / 0.2e-3).exp() * (2.0 * PI * 2800.0 * d).sin()
-    }
-}
-
-/// Deterministic noise in [-0.5, 0.5).
-struct Lcg(u32);
-impl Lcg {
-    fn next(&mut self) -> f64 {
-        self.0 = self.0.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
-        f64::from(self.0 >> 8) / f64::from(1u32 << 24) - 0.5
-    }
-}
-
-/// Dual impulses at the outer-race rate for `speed_hz`, interval of an outer spall of
-/// `size_m` at `load_n` from the table, plus white noise; `start_s` offsets the time base.
-/// The exit impact is the stronger of the two, as in the model (MODEL.md §6) and on real
-/// rigs: the entry 0.8 of it.
+/// Dual impulses (the kit's default NU1007 ring, 2.8 kHz, τ = 0.2 ms) at the outer-race
+/// rate for `speed_hz`, interval of an outer spall of `size_m` at `load_n` from the table,
+/// plus white noise; `start_s` offsets the time base. The exit impact is the stronger of
+/// the two, as in the model (MODEL.md §6) and on real rigs: the entry 0.8 of it.
 fn outer_train(seconds: f64, speed_hz: f64, load_n: f64, size_m: f64, start_s: f64) -> Vec<f32> {
     let t = table();
     let interval = t
         .interval_s(FaultKind::Outer, load_n, speed_hz, size_m)
         .unwrap();
     let period = 1.0 / t.geometry().frequencies(speed_hz).bpfo_hz;
-    let n = (seconds * f64::from(FS)) as usize;
-    let mut rng = Lcg(7);
-    (0..n)
-        .map(|i| {
-            let tt = start_s + i as f64 / f64::from(FS);
-            let k = (tt / period).floor();
-            let mut x = 0.0;
-            for j in [k - 1.0, k] {
-                if j >= 0.0 {
-                    let t0 = j * period + 0.37e-3;
-                    x += 0.8 * ring(tt, t0) + ring(tt, t0 + interval);
-                }
-            }
-            (x + 0.03 * rng.next()) as f32
-        })
+    let train = DualImpulseTrain {
+        entry_amp: 0.8,
+        exit_amp: 1.0,
+        noise: Noise::Uniform(0.03),
+        seed: 7,
+        start_s,
+        ..DualImpulseTrain::new(f64::from(FS), period, interval)
+    };
+    train
+        .samples()
+        .take((seconds * f64::from(FS)) as usize)
         .collect()
 }
 

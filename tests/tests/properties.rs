@@ -10,11 +10,11 @@
 //! * the block size never changes the result: the same samples split at random points give
 //!   an identical `estimate()`.
 
-use std::f64::consts::PI;
 use std::sync::OnceLock;
 
 use estimator_core::estimator::{BandSelect, Config, Estimate, Estimator, FaultSelect, Status};
 use estimator_core::table::{Clamp, FaultKind, Table};
+use estimator_core::testing::{DualImpulseTrain, Noise};
 use proptest::prelude::*;
 
 const FS: f32 = 20_000.0;
@@ -204,41 +204,24 @@ proptest! {
 // Estimator
 // ---------------------------------------------------------------------------------------
 
-/// Damped 2.8 kHz ring from `t0`.
-fn ring(t: f64, t0: f64) -> f64 {
-    if t < t0 {
-        0.0
-    } else {
-        let d = t - t0;
-        (-d / 0.2e-3).exp() * (2.0 * PI * 2800.0 * d).sin()
-    }
-}
-
 /// 1 s of an outer 0.8 mm spall at 4 Hz, 1000 N (intervals from the table), light noise.
+/// The exit impact is the stronger event (MODEL.md §6), the entry 0.8 of it.
 fn signal() -> &'static [f32] {
     static S: OnceLock<Vec<f32>> = OnceLock::new();
     S.get_or_init(|| {
         let t = nu1007();
         let interval = t.interval_s(FaultKind::Outer, 1000.0, 4.0, 0.8e-3).unwrap();
         let period = 1.0 / t.geometry().frequencies(4.0).bpfo_hz;
-        let mut s = 12_345u32;
-        (0..20_000)
-            .map(|i| {
-                let tt = f64::from(i) / f64::from(FS);
-                let k = (tt / period).floor();
-                let mut x = 0.0;
-                for j in [k - 1.0, k] {
-                    if j >= 0.0 {
-                        let t0 = j * period + 0.37e-3;
-                        // The exit impact is the stronger event (MODEL.md §6), the entry 0.8 of it.
-                        x += 0.8 * ring(tt, t0) + ring(tt, t0 + interval);
-                    }
-                }
-                s = s.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
-                let noise = f64::from(s >> 8) / f64::from(1u32 << 24) - 0.5;
-                (x + 0.03 * noise) as f32
-            })
-            .collect()
+        let train = DualImpulseTrain {
+            entry_amp: 0.8,
+            exit_amp: 1.0,
+            noise: Noise::Uniform(0.03),
+            seed: 12_345,
+            ..DualImpulseTrain::new(f64::from(FS), period, interval)
+        };
+        let mut x = vec![0.0; 20_000];
+        train.fill(&mut x);
+        x
     })
 }
 

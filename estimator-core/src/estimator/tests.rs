@@ -10,7 +10,7 @@ extern crate std;
 use super::*;
 use crate::kinematics::Geometry;
 use crate::table::{encode, encoded_len, TableSpec};
-use core::f64::consts::PI;
+use crate::testing::{DualImpulseTrain, Lcg, Modulation, Noise};
 use std::vec::Vec;
 
 const FS: f32 = 20_000.0;
@@ -66,57 +66,27 @@ fn table_bytes() -> Vec<u8> {
     out
 }
 
-/// Damped 2.8 kHz sinusoid from `t0`, τ = 0.2 ms.
-fn ring(t: f64, t0: f64) -> f64 {
-    if t < t0 {
-        0.0
-    } else {
-        let d = t - t0;
-        libm::exp(-d / 0.2e-3) * libm::sin(2.0 * PI * 2800.0 * d)
-    }
-}
-
-struct Lcg(u32);
-impl Lcg {
-    fn gauss(&mut self) -> f64 {
-        let mut s = 0.0;
-        for _ in 0..4 {
-            self.0 = self.0.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
-            s += f64::from(self.0 >> 8) / f64::from(1u32 << 24) - 0.5;
-        }
-        s * 1.732
-    }
-}
-
-/// A train of dual impulses at `rate_hz` (interval `interval_s`), each pulse's amplitude
-/// given by `amp(t)`, plus white noise of standard deviation `noise`.
+/// A train of dual impulses at `rate_hz` (interval `interval_s`, the kit's default 2.8 kHz
+/// ring, τ = 0.2 ms), each pulse's amplitude from `modulation`, plus white noise of
+/// standard deviation `noise`. Here the entry event is the stronger one, 0.8 of it the exit.
 fn train(
     seconds: f64,
     rate_hz: f64,
     interval_s: f64,
-    amp: impl Fn(f64) -> f64,
+    modulation: Modulation,
     noise: f64,
 ) -> Vec<f32> {
-    let n = (seconds * f64::from(FS)) as usize;
-    let period = 1.0 / rate_hz;
-    let mut rng = Lcg(42);
-    (0..n)
-        .map(|i| {
-            let t = i as f64 / f64::from(FS);
-            // Sum the current and the previous pulse (tails).
-            let k = libm::floor(t / period);
-            let mut x = 0.0;
-            for j in [k - 1.0, k] {
-                if j < 0.0 {
-                    continue;
-                }
-                // Fractional start so pulses do not sit on the sample grid.
-                let t0 = j * period + 0.37e-3;
-                let a = amp(t0);
-                x += a * (ring(t, t0) + 0.8 * ring(t, t0 + interval_s));
-            }
-            (x + noise * rng.gauss()) as f32
-        })
+    let train = DualImpulseTrain {
+        entry_amp: 1.0,
+        exit_amp: 0.8,
+        modulation,
+        noise: Noise::Gauss(noise),
+        seed: 42,
+        ..DualImpulseTrain::new(f64::from(FS), 1.0 / rate_hz, interval_s)
+    };
+    train
+        .samples()
+        .take((seconds * f64::from(FS)) as usize)
         .collect()
 }
 
@@ -139,7 +109,7 @@ fn outer_fault_end_to_end() {
         .interval_s(FaultKind::Outer, 1000.0, 4.0, size)
         .unwrap();
     let bpfo = geometry().frequencies(4.0).bpfo_hz;
-    let x = train(5.0, bpfo, t_true, |_| 1.0, 0.03);
+    let x = train(5.0, bpfo, t_true, Modulation::Constant, 0.03);
     let mut est: Estimator<'_> = Estimator::new(Config::new(FS, 4.0, 1000.0), table).unwrap();
     let start = std::time::Instant::now();
     est.process(&x);
@@ -168,7 +138,7 @@ fn result_does_not_depend_on_block_split() {
     let bytes = table_bytes();
     let table = Table::from_bytes(&bytes).unwrap();
     let bpfo = geometry().frequencies(4.0).bpfo_hz;
-    let x = train(2.5, bpfo, 1.5e-3, |_| 1.0, 0.03);
+    let x = train(2.5, bpfo, 1.5e-3, Modulation::Constant, 0.03);
     let run = |block: usize| {
         let mut est: Estimator<'_> = Estimator::new(Config::new(FS, 4.0, 1000.0), table).unwrap();
         for chunk in x.chunks(block) {
@@ -192,7 +162,11 @@ fn inner_fault_uses_load_zone_pulses() {
         .unwrap();
     let bpfi = geometry().frequencies(4.0).bpfi_hz;
     // Load-zone modulation at the shaft rate; pulses outside it are weak.
-    let amp = |t: f64| 0.15 + libm::pow(libm::cos(PI * 4.0 * t).abs(), 4.0);
+    let amp = Modulation::LoadZone {
+        shaft_hz: 4.0,
+        floor: 0.15,
+        exponent: 4.0,
+    };
     let x = train(6.0, bpfi, t_true, amp, 0.02);
     let mut cfg = Config::new(FS, 4.0, 1000.0);
     cfg.band = BandSelect::Fixed {
@@ -252,7 +226,7 @@ fn outside_table_and_speed_changes() {
     let t_true = table
         .interval_s(FaultKind::Outer, 1000.0, 4.0, 0.8e-3)
         .unwrap();
-    let x = train(3.0, bpfo, t_true, |_| 1.0, 0.03);
+    let x = train(3.0, bpfo, t_true, Modulation::Constant, 0.03);
     let mut cfg = Config::new(FS, 4.0, 1000.0);
     cfg.fault = FaultSelect::Outer;
     let mut est: Estimator<'_> = Estimator::new(cfg, table).unwrap();
@@ -322,22 +296,21 @@ fn decimated_detection_matches_full_rate() {
         .interval_s(FaultKind::Outer, 1000.0, 4.0, 0.6e-3)
         .unwrap();
     let bpfo = geometry().frequencies(4.0).bpfo_hz;
-    let mut rng = Lcg(9);
-    let n = (4.0 * fs) as usize;
-    let x: Vec<f32> = (0..n)
-        .map(|i| {
-            let t = f64::from(i as u32) / f64::from(fs);
-            let k = libm::floor(t * bpfo);
-            let mut v = 0.0;
-            for j in [k - 1.0, k] {
-                let t0 = j / bpfo + 0.37e-3;
-                // Pulse amplitudes vary 0.3–1.0 so that some are marginal.
-                let a = 0.3 + 0.7 * (0.5 + 0.5 * libm::sin(j * 1.7));
-                v += a * (ring(t, t0) + 0.8 * ring(t, t0 + t_true));
-            }
-            (v + 0.08 * rng.gauss()) as f32
-        })
-        .collect();
+    // Pulse amplitudes vary 0.3–1.0 so that some are marginal.
+    let train = DualImpulseTrain {
+        entry_amp: 1.0,
+        exit_amp: 0.8,
+        modulation: Modulation::PerPulse {
+            base: 0.3,
+            depth: 0.7,
+            step_rad: 1.7,
+        },
+        noise: Noise::Gauss(0.08),
+        seed: 9,
+        ..DualImpulseTrain::new(f64::from(fs), 1.0 / bpfo, t_true)
+    };
+    let mut x = std::vec![0.0f32; (4.0 * fs) as usize];
+    train.fill(&mut x);
     let mut cfg = Config::new(fs, 4.0, 1000.0);
     cfg.band = BandSelect::Fixed {
         low_hz: 2000.0,
