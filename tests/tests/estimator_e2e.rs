@@ -345,3 +345,95 @@ fn short_capture_at_48_khz_gives_no_undersized_fault() {
     let err = f64::from(e.size_m.unwrap()) * 1e3 / c.size_mm - 1.0;
     assert!(err.abs() < 0.03, "{e:?}");
 }
+
+/// A nominal speed 6 % off (no tachometer): with `speed_span` the estimator refines the
+/// speed from the envelope spectrum before it times pulses, and the size comes out as with
+/// the true speed. Without it the same recording is sized at the wrong speed.
+#[test]
+fn nominal_speed_is_refined_from_the_signal() {
+    let c = Case {
+        kind: FaultKind::Outer,
+        size_mm: 0.93,
+        load_n: 1100.0,
+        speed_hz: 3.0,
+        snr_db: Some(10.0),
+        rig: Rig::Nominal,
+        speed_err: 0.0,
+        load_err: 0.0,
+        duration_s: 8.0,
+        fs: 20_000.0,
+    };
+    let bytes = table_bytes();
+    let table = Table::from_bytes(&bytes).unwrap();
+    let mut x = record(&c);
+    let band = run(table, &c, &x).0.band_hz.unwrap();
+    add_band_noise(&mut x, c.fs, band, 10.0, 3);
+    let xf: Vec<f32> = x.iter().map(|&v| v as f32).collect();
+    let nominal = (c.speed_hz * 0.94) as f32;
+    let size_with = |span: Option<f32>| {
+        let mut cfg = Config::new(c.fs as f32, nominal, c.load_n as f32);
+        cfg.fault = FaultSelect::Outer;
+        cfg.speed_span = span;
+        let mut est: Estimator<'_> = Estimator::new(cfg, table).unwrap();
+        est.process(&xf);
+        est.estimate()
+    };
+    let e = size_with(Some(0.12));
+    let fix = e.speed_fix.expect("the search completed");
+    assert!(
+        (f64::from(e.shaft_hz) / c.speed_hz - 1.0).abs() < 0.005,
+        "{e:?}"
+    );
+    assert_ne!(
+        fix.source,
+        estimator_core::speed::SpeedSource::Nominal,
+        "{fix:?}"
+    );
+    assert_eq!(e.status, Status::Ok, "{e:?}");
+    let err = f64::from(e.size_m.unwrap()) * 1e3 / c.size_mm - 1.0;
+    assert!(err.abs() < 0.03, "{e:?}");
+    let unrefined = size_with(None);
+    assert_eq!(unrefined.shaft_hz, nominal);
+    if let Some(s) = unrefined.size_m {
+        assert!(
+            (f64::from(s) * 1e3 / c.size_mm - 1.0).abs() > err.abs(),
+            "{unrefined:?}"
+        );
+    }
+}
+
+/// A load known only to lie in a range: the bounds cover the sizes at both ends, which
+/// `size_range_m` gives, and the true size is inside.
+#[test]
+fn load_range_bounds_the_size() {
+    let c = cases(20_000.0)
+        .into_iter()
+        .find(|c| c.kind == FaultKind::Outer && c.size_mm == 0.62 && c.load_n == 1100.0)
+        .unwrap();
+    let bytes = table_bytes();
+    let table = Table::from_bytes(&bytes).unwrap();
+    let x: Vec<f32> = record(&c).iter().map(|&v| v as f32).collect();
+    let mut cfg = Config::new(c.fs as f32, c.speed_hz as f32, 1000.0);
+    cfg.fault = FaultSelect::Outer;
+    cfg.load_range_n = Some((600.0, 1600.0));
+    let mut est: Estimator<'_> = Estimator::new(cfg, table).unwrap();
+    est.process(&x);
+    let e = est.estimate();
+    assert_eq!(e.status, Status::Ok, "{e:?}");
+    let (at_lo, at_hi) = e.size_range_m.unwrap();
+    assert!(
+        at_lo < at_hi,
+        "{e:?}: more load, larger offset, larger size"
+    );
+    let (lo, hi) = (e.size_low_m.unwrap(), e.size_high_m.unwrap());
+    assert!(lo <= at_lo && at_hi <= hi, "{e:?}");
+    let truth = (c.size_mm * 1e-3) as f32;
+    assert!(lo <= truth && truth <= hi, "{e:?}");
+    // A range the wrong way round is a typed error.
+    cfg.load_range_n = Some((1600.0, 600.0));
+    let bad: Result<Estimator<'_>, _> = Estimator::new(cfg, table);
+    assert!(matches!(
+        bad,
+        Err(estimator_core::estimator::ConfigError::BadLoad)
+    ));
+}
