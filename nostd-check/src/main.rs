@@ -79,7 +79,7 @@ fn run() -> i32 {
         low_hz: 2000.0,
         high_hz: 5000.0,
     };
-    // The default capacities (PULSE = 256, HIST = 64), as in the firmware.
+    // The default capacities (PULSE = 512, HIST = 64, TEMPLATE = 256), as in the firmware.
     let est: Result<Estimator<'_>, _> = Estimator::new(cfg, table);
     let Ok(mut est) = est else {
         return 3;
