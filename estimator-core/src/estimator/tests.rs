@@ -68,7 +68,7 @@ fn table_bytes() -> Vec<u8> {
 
 /// A train of dual impulses at `rate_hz` (interval `interval_s`, the kit's default 2.8 kHz
 /// ring, τ = 0.2 ms), each pulse's amplitude from `modulation`, plus white noise of
-/// standard deviation `noise`. Here the entry event is the stronger one, 0.8 of it the exit.
+/// standard deviation `noise`. The exit impact is the stronger event, the entry 0.8 of it.
 fn train(
     seconds: f64,
     rate_hz: f64,
@@ -77,8 +77,9 @@ fn train(
     noise: f64,
 ) -> Vec<f32> {
     let train = DualImpulseTrain {
-        entry_amp: 1.0,
-        exit_amp: 0.8,
+        // The kit's default: the exit impact is the stronger event.
+        entry_amp: 0.8,
+        exit_amp: 1.0,
         modulation,
         noise: Noise::Gauss(noise),
         seed: 42,
@@ -298,8 +299,9 @@ fn decimated_detection_matches_full_rate() {
     let bpfo = geometry().frequencies(4.0).bpfo_hz;
     // Pulse amplitudes vary 0.3–1.0 so that some are marginal.
     let train = DualImpulseTrain {
-        entry_amp: 1.0,
-        exit_amp: 0.8,
+        // The kit's default: the exit impact is the stronger event.
+        entry_amp: 0.8,
+        exit_amp: 1.0,
         modulation: Modulation::PerPulse {
             base: 0.3,
             depth: 0.7,
