@@ -144,40 +144,31 @@ impl RunReport {
                 size(self.size_high_mm),
                 self.load_n
             ),
-            "ok" if self.load_source.starts_with("range") => {
-                let mut s = format!(
-                    "fault size {} at {:.0} N, bound {} .. {} over the given load range",
-                    size(self.size_mm),
-                    self.load_n,
-                    size(self.size_low_mm),
-                    size(self.size_high_mm),
-                );
-                if let (Some([ql, qh]), Some([sl, sh])) =
-                    (self.load_range_n, self.size_at_load_range_mm)
-                {
-                    let _ = write!(
-                        s,
-                        " {ql:.0}..{qh:.0} N (the interval means {} at {ql:.0} N, {} at {qh:.0} N)",
-                        size(sl),
-                        size(sh)
-                    );
-                }
-                s
-            }
             "ok" => {
-                let mut s = format!(
-                    "radial load UNKNOWN: fault size {} only if the load is the table's rig load {:.0} N (bound {} .. {} over the table's load axis)",
-                    size(self.size_mm),
-                    self.load_n,
-                    size(self.size_low_mm),
-                    size(self.size_high_mm),
-                );
+                let given = self.load_source.starts_with("range");
+                let mut s = if given {
+                    format!(
+                        "fault size {} at {:.0} N, bound {} .. {} over the given load range",
+                        size(self.size_mm),
+                        self.load_n,
+                        size(self.size_low_mm),
+                        size(self.size_high_mm),
+                    )
+                } else {
+                    format!(
+                        "radial load UNKNOWN: fault size {} only if the load is the table's rig load {:.0} N (bound {} .. {} over the table's load axis)",
+                        size(self.size_mm),
+                        self.load_n,
+                        size(self.size_low_mm),
+                        size(self.size_high_mm),
+                    )
+                };
                 if let (Some([ql, qh]), Some([sl, sh])) =
                     (self.load_range_n, self.size_at_load_range_mm)
                 {
                     let _ = write!(
                         s,
-                        "; over the table's load range {ql:.0}..{qh:.0} N the same interval means {} .. {}",
+                        "; at {ql:.0} N the same interval means {}, at {qh:.0} N {}",
                         size(sl),
                         size(sh)
                     );
