@@ -4,12 +4,14 @@
 //! and counters, 4-section Butterworth band-pass, into a ring of the band-passed signal
 //! ([`crate::capture::SignalRing`]). Every `D`-th sample ([`ENVELOPE_OVERSAMPLING`]): one
 //! value of the 63-tap Hilbert envelope for (a) the adaptive-threshold pulse trigger and
-//! (b) the box-car decimated envelope spectrum (Goertzel) of the fault-kind decision. Per
-//! captured pulse: the full-rate envelope of the capture (up to `PULSE` samples, reaching
-//! [`Estimator::max_interval_s`] + [`CAPTURE_MARGIN_S`] either side of the trigger),
+//! (b) the box-car decimated envelope spectrum (Goertzel) of the fault-kind decision (and,
+//! with [`Config::speed_span`], once, the speed search of [`crate::speed`]). Per captured
+//! pulse: the full-rate envelope of the capture (up to `PULSE` samples, anchored on the
+//! impact and reaching [`Estimator::max_interval_s`] + [`CAPTURE_MARGIN_S`] before it), the
+//! impact-aligned template and the entry it shows ([`crate::template`]), this pulse's
 //! dual-impulse timing (§6 of MODEL.md) and the robust interval history. Per
 //! [`Estimator::estimate`] call: median/MAD and the table inversion (§7). Cost and RAM:
-//! `docs/cost.md` (113–144 instructions/sample at 48 kHz, 8.7 KiB).
+//! `docs/cost.md`; `size_of` 10.2 KiB at default capacities, 15.9 KiB with `PULSE` 1024.
 //!
 //! * **Band** ([`BandSelect::Auto`]): for the first `learning_s` a 5-band kurtogram
 //!   ([`crate::kurtosis::BandBank`]) over `[1 kHz, 0.45·fs]` picks the band; nothing else
@@ -31,12 +33,16 @@
 //!   faults pair ringing peaks at 8–58 samples, 1.4826·MAD ≈ 22–90 % of the median).
 //! * **Bounds** `size_low_m`/`size_high_m`: the extreme sizes over the corners of
 //!   `median ± u` (`u` = 95 % interval of the median + [`Config::timing_tolerance_s`]),
-//!   `load ± load_tolerance` and `speed ± speed_tolerance`: an honest range for a reading
-//!   whose inputs are uncertain, not only the scatter of the pulses.
+//!   `load ± load_tolerance` (or over [`Config::load_range_n`] and the table's load nodes
+//!   inside it) and `speed ± speed_tolerance`: an honest range for a reading whose inputs
+//!   are uncertain, not only the scatter of the pulses.
 //! * **Step 4** of the paper is available for comparison: [`Estimator::step4_size_m`].
-//! * **Pair admission**: both impulses must exceed the trigger threshold and the envelope
-//!   must dip between them ([`crate::impulse::TimingConfig::max_valley`]); otherwise the
-//!   capture is counted as unpaired.
+//! * **Pair admission**: the template must show an entry before the impact (else
+//!   [`Status::Unpaired`], or [`Status::Ambiguous`] for two candidates); this pulse's entry,
+//!   near the template's, must stand above the noise floor (`level + 3·spread`) and the
+//!   envelope must dip between it and the impact
+//!   ([`crate::impulse::TimingConfig::max_valley`]); otherwise the capture is counted as
+//!   unpaired. Why: `docs/design.md`, "Dual-impulse timing on real rigs".
 //! * **Limit** (model recordings, `tests/tests/estimator_e2e.rs`): to 0 dB in-band SNR
 //!   (mean-square power in the demodulation band) the size error stays within a few per cent;
 //!   at −6 dB some cases stay `Measuring` but some report wrong sizes (±10–30 %, bounds

@@ -18,7 +18,9 @@
 //! last `W` samples). Cost: a compare and a multiply per sample for the tracker; the copy
 //! is per pulse.
 //!
-//! (b) [`dual_impulse`] finds, inside a capture, the largest envelope maximum and the
+//! (b) [`dual_impulse`] (one capture on its own; the estimator instead times each pulse near
+//! where the average of many shows the entry, [`crate::template`]) finds, inside a capture,
+//! the largest envelope maximum and the
 //! largest other maximum at least `min_gap_s` (and at most `max_gap_s`) away from it, and
 //! refines each to a fraction of a sample (see [`Refine`]). The interval is their separation;
 //! the envelope's group delay is common to both and cancels. [`Locate::Rise`] times the

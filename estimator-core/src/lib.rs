@@ -7,14 +7,15 @@
 //! `table-gen` from the dynamic model) to report the spall size with a bound.
 //!
 //! `#![no_std]`, no allocation, no panics (clippy denies `unwrap`, `expect`, `panic` and
-//! indexing), a fixed memory budget (`size_of::<Estimator>()` is 8.7 KiB at default
-//! capacities) and a bounded cost per sample (see `docs/cost.md`). SI units everywhere
+//! indexing), a fixed memory budget (`size_of::<Estimator>()` is 10.2 KiB at default
+//! capacities, 15.9 KiB with a 1024-sample capture) and a bounded cost per sample (see `docs/cost.md`). SI units everywhere
 //! (m, N, s, Hz) unless a name says otherwise.
 //!
 //! Modules, in signal order: [`biquad`] (band-pass), [`kurtosis`] (automatic band choice),
 //! [`capture`] (the band-passed signal's history), [`envelope`], [`impulse`] (pulse
-//! detection and dual-impulse timing), [`stats`] (robust
-//! aggregation), [`goertzel`] and [`fault`] (fault-kind decision), [`table`] (the calibration
+//! detection and dual-impulse timing), [`template`] (the impact-aligned average of the
+//! pulses and the entry in it), [`stats`] (robust aggregation), [`goertzel`] and [`fault`]
+//! (fault-kind decision), [`speed`] (the shaft speed from the envelope spectrum), [`table`] (the calibration
 //! table, zero-copy), [`estimator`] (all of it, block by block); [`kinematics`] is shared by
 //! every crate; [`testing`] is the synthetic test-signal kit every test uses.
 //!
