@@ -20,8 +20,11 @@
 //! * [`entry_near`] then times each capture's entry inside a window around the template's
 //!   gap, so the per-pulse intervals (and their scatter) still come from individual pulses.
 //!
-//! RAM: `N` `f32` (the sum). Cost: `len` additions per captured pulse, two passes over the
-//! window per [`ImpactTemplate::entry`] call (once per pulse in the estimator).
+//! RAM: `N` `f32` (the sum). Cost: one addition per capture sample before the impact per
+//! captured pulse; per [`ImpactTemplate::entry`] call (once per pulse in the estimator)
+//! four passes over the `len` cells plus, for each local maximum in the window, a pass over
+//! as many cells as it is from the impact (the valley before it): `O(len²)` at worst, a few
+//! thousand operations for a smooth average.
 
 /// The smallest prominence of an entry in the template relative to the impact (which is 1):
 /// an entry bump below 2 % of the impact is not told from the impact's own skirt.
