@@ -90,6 +90,9 @@ pub const ENVELOPE_OVERSAMPLING: f32 = 2.5;
 pub const CAPTURE_MARGIN_S: f32 = 1e-3;
 /// Default [`Config::max_decimation`]: largest envelope decimation for detection.
 pub const MAX_DECIMATION: u32 = 8;
+/// Once the template holds `2·min_pulses` captures its entry is searched again every this
+/// many captures only (`docs/cost.md`).
+pub const ENTRY_EVERY: u32 = 4;
 /// A capture is anchored on a later envelope maximum instead of the largest one when it is at
 /// least this fraction of the largest and the envelope dips between them to half of it: the
 /// impact (regaining contact at the exit edge) is the later event, and under heavy load the
@@ -642,7 +645,8 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
             // change, within the per-pulse window).
             self.capture_post = post;
             self.capture_pre = pre;
-            self.template.reset(pre - d - 1);
+            // The impact lies within the anchor's uncertainty (±d) of `pre`.
+            self.template.reset(pre.saturating_sub(d + 1).max(1));
             self.entry = Entry::NotReady;
         }
     }
@@ -1013,7 +1017,13 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
             min_count: self.cfg.min_pulses as u32,
             resolution,
         };
-        self.entry = self.template.entry(&search);
+        // The search reads an average of many pulses: once it is settled it is repeated
+        // every ENTRY_EVERY-th capture only (it costs ~26 k instructions; a pulse ~50 k).
+        let n = self.template.count();
+        let min = search.min_count.max(1);
+        if n <= 2 * min || n % ENTRY_EVERY == 0 || self.entry == Entry::NotReady {
+            self.entry = self.template.entry(&search);
+        }
         let (level, spread) = self.trigger.level_spread();
         let min_amp = level + 3.0 * spread;
         let (gap, window) = match self.entry {

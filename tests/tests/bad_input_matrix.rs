@@ -903,3 +903,24 @@ fn regression_table_with_absurd_resolution_or_speed_is_rejected() {
         TableError::BadAxisValue { .. }
     ));
 }
+
+/// Regression (fuzzing): with a capture shorter than the envelope decimation allows for,
+/// the template's length was computed as `pre − d − 1` and underflowed (a panic with debug
+/// assertions, a wrapped length in release). A tiny capture with a narrow band and a large
+/// decimation now builds, runs and reports without a size.
+#[test]
+fn regression_small_capture_with_large_decimation_does_not_underflow() {
+    let mut cfg = config(4.0, 1000.0);
+    cfg.band = BandSelect::Fixed {
+        low_hz: 2000.0,
+        high_hz: 2100.0,
+    };
+    cfg.max_decimation = 100;
+    let mut e: Estimator<'_, 64, 4, 16> = Estimator::new(cfg, table()).unwrap();
+    assert!(e.envelope_decimation() > 32, "{}", e.envelope_decimation());
+    e.process(&outer_train(1.0, 4.0, 1000.0, 0.8e-3, 0.0));
+    let est = e.estimate();
+    assert_eq!(est.size_m, None, "{est:?}");
+    let mut avg = [0.0f32; 16];
+    assert!(e.template(&mut avg).len() <= 16);
+}
