@@ -140,15 +140,19 @@ fn check(
 #[test]
 fn hitsm_table_interpolates_within_half_a_percent() {
     let points = grid(
+        // Between the load nodes (5 to 17.5 N every 1.25 N, then 20, 22.5, 25, 30, 35, 40,
+        // 50, 65, 80, 100, 125, 150, 200, ... N): the light end is curved, with the 10 µm
+        // clearance most of all, where the load first closes the gap.
         &[
-            6.0, 8.75, 17.5, 35.0, 72.0, 112.0, 162.0, 225.0, 325.0, 375.0,
+            5.625, 8.125, 13.125, 16.875, 18.75, 23.75, 32.5, 45.0, 72.5, 112.5, 175.0, 225.0,
+            325.0, 375.0,
         ],
         &[5.25, 5.75, 6.75, 8.5, 11.5, 12.75, 16.25, 18.75, 23.75],
         &[0.375, 0.543, 0.82, 1.357, 2.171, 3.28, 4.5, 6.5],
     );
     // Reported separately: the recordings' range, 10-20 Hz and up to about 150 N.
     let w = check("HIT-SM", "whole grid", &points, 5e-3, |p| {
-        p.load_n <= 162.0 && (8.5..=18.75).contains(&p.speed_hz)
+        p.load_n <= 175.0 && (8.5..=18.75).contains(&p.speed_hz)
     });
     assert!(
         w.checked > 1000,
