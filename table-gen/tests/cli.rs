@@ -294,8 +294,18 @@ fn inspect_looks_the_table_up() {
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     let l = v["lookups"].as_array().unwrap();
     assert_eq!(l.len(), 2);
+    // What the reader itself gives (the interval × the raceway surface speed), and a few
+    // tenths of a mm short of the 3.28 mm fault at 50 N (the offset).
     let e = l[0]["effective_arc_mm"].as_f64().unwrap();
-    assert!(e > 2.9 && e < 3.1, "{e}");
+    let bytes =
+        std::fs::read(concat!(env!("CARGO_MANIFEST_DIR"), "/../tables/HIT-SM.tbl")).unwrap();
+    let table = estimator_core::table::Table::from_bytes(&bytes).unwrap();
+    let t = table
+        .interval_s(estimator_core::table::FaultKind::Outer, 50.0, 10.0, 3.28e-3)
+        .unwrap();
+    let want = t * table.geometry().surface_speed_m_s(10.0) * 1e3;
+    assert!((e - want).abs() < 1e-6, "{e} vs {want}");
+    assert!(e > 2.7 && e < 3.2, "{e}");
     assert!(l[1]["interval_s"].is_null() && l[1]["error"].is_string());
     let out = run(&["inspect", "tables/HIT-SM.tbl", "--size-mm", "1"]);
     assert!(!out.status.success(), "--size-mm without --load-n");
