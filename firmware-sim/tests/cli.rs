@@ -24,7 +24,8 @@ fn fsim(args: &[&str]) -> Output {
         .expect("run firmware-sim")
 }
 
-fn run_sample(extra: &[&str]) -> Value {
+/// `run --json` on the sample recording at `speed_hz` and 1200 N, plus `extra`.
+fn sample_at(speed_hz: &str, extra: &[&str]) -> Output {
     let mut args = vec![
         "run",
         "--table",
@@ -32,13 +33,17 @@ fn run_sample(extra: &[&str]) -> Value {
         "--recording",
         SAMPLE,
         "--speed-hz",
-        "3",
+        speed_hz,
         "--load-n",
         "1200",
         "--json",
     ];
     args.extend_from_slice(extra);
-    let out = fsim(&args);
+    fsim(&args)
+}
+
+fn run_sample(extra: &[&str]) -> Value {
+    let out = sample_at("3", extra);
     assert!(
         out.status.success(),
         "firmware-sim failed: {}",
@@ -472,18 +477,7 @@ fn missing_sample_rate_is_a_clear_error() {
 /// such, with the axis and the value.
 #[test]
 fn regression_speed_outside_the_table_is_outside_table_not_unpaired() {
-    let out = fsim(&[
-        "run",
-        "--table",
-        "tables/NU1007.tbl",
-        "--recording",
-        SAMPLE,
-        "--speed-hz",
-        "300",
-        "--load-n",
-        "1200",
-        "--json",
-    ]);
+    let out = sample_at("300", &[]);
     assert!(
         out.status.success(),
         "{}",
