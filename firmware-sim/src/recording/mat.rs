@@ -733,24 +733,25 @@ fn chars(el: &Element<'_>, big: bool, dims: &[u64], numel: u64) -> Result<String
 /// Names of all selectable signals (real numeric vectors with more than one element), with
 /// struct fields as `struct.field`.
 pub fn signal_names(vars: &[MatVar]) -> Vec<String> {
-    fn walk(prefix: &str, vars: &[MatVar], out: &mut Vec<String>) {
+    // `prefix` is `None` at the top level: a struct whose own name is empty still prefixes
+    // its fields (`.gs`), as `lookup` resolves them (fuzzing: `gs` was listed but not found).
+    fn walk(prefix: Option<&str>, vars: &[MatVar], out: &mut Vec<String>) {
         for v in vars {
-            let name = if prefix.is_empty() {
-                v.name.clone()
-            } else {
-                format!("{prefix}.{}", v.name)
+            let name = match prefix {
+                None => v.name.clone(),
+                Some(p) => format!("{p}.{}", v.name),
             };
             if v.is_vector() && v.numel() > 1 {
                 out.push(name);
             } else if let MatData::Struct { elements, .. } = &v.data {
                 if let [only] = elements.as_slice() {
-                    walk(&name, only, out);
+                    walk(Some(&name), only, out);
                 }
             }
         }
     }
     let mut out = Vec::new();
-    walk("", vars, &mut out);
+    walk(None, vars, &mut out);
     out
 }
 

@@ -822,6 +822,25 @@ fn mat_variable_names_with_dots_are_selectable() {
     assert!(matches!(e, RecordingError::MissingVariable { .. }), "{e}");
 }
 
+/// Regression (fuzzing): a struct whose own name is empty listed its field `gs` as `gs`,
+/// which no lookup could find (every listed signal must be selectable). It is `.gs` now.
+#[test]
+fn mat_struct_with_an_empty_name_lists_selectable_fields() {
+    let dir = tempfile::tempdir().unwrap();
+    let w = matw::W { big: false };
+    let gs: Vec<f64> = (0..30).map(|i| f64::from(i).cos()).collect();
+    let bytes = w.file(&[w.structure("", &[("gs", w.doubles("", &gs))])], false);
+    let vars = mat::parse(&bytes).unwrap();
+    let names = mat::signal_names(&vars);
+    assert_eq!(names, vec![".gs"]);
+    for n in &names {
+        assert!(mat::lookup(&vars, n).is_some(), "{n}");
+    }
+    let p = write(dir.path(), "empty.mat", &bytes);
+    let mut r = open(&p, &opts(Some(".gs"), Some(1000.0))).unwrap();
+    approx(&read_blocks(&mut r), &gs, 1e-7);
+}
+
 #[test]
 fn mat_rejects_other_files() {
     let dir = tempfile::tempdir().unwrap();
