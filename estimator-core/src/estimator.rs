@@ -926,7 +926,7 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
                 }
             }
             let armed = self.pending.is_none() && matches!(self.work, Work::Capture(_));
-            if let Some(threshold) = self.trigger.process(e, armed) {
+            if self.trigger.process(e, armed).is_some() {
                 let gap = libm::ceilf(self.timing.max_gap_s * self.cfg.fs_hz) as u64;
                 self.pending = Some(Pending {
                     watch_end: i + gap,
@@ -935,7 +935,6 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
                     valley: e,
                     end: None,
                     len: self.capture_pre + self.capture_post + 1,
-                    threshold,
                 });
             }
             i += d;
@@ -966,7 +965,7 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
         };
         self.hilbert.block(x, capture);
         self.capture_len = len;
-        self.on_pulse(p.threshold);
+        self.on_pulse();
     }
 
     /// Per-pulse work: find the impact, add the capture to the impact-aligned template,
@@ -974,7 +973,7 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
     /// ([`crate::template`]). The entry must stand above the noise floor (`level + 3·spread`
     /// of the trigger) and the envelope must dip between it and the impact; otherwise, or
     /// while the template does not show an entry, the capture counts as unpaired.
-    fn on_pulse(&mut self, _threshold: f32) {
+    fn on_pulse(&mut self) {
         self.counters.pulses = self.counters.pulses.saturating_add(1);
         let Work::Capture(buf) = &self.work else {
             return;
@@ -1255,7 +1254,6 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
             est.status = Status::CaptureTooShort;
             return est;
         }
-        let no_entry = Status::Unpaired;
         match self.entry {
             Entry::Ambiguous { .. } => {
                 est.status = Status::Ambiguous;
@@ -1263,7 +1261,7 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
             }
             // The averaged pulses show no entry before the impact: nothing to time.
             Entry::NotFound => {
-                est.status = no_entry;
+                est.status = Status::Unpaired;
                 return est;
             }
             Entry::NotReady | Entry::Found { .. } => {}
@@ -1272,7 +1270,7 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
             && 4 * u64::from(c.unpaired_pulses) > 3 * u64::from(c.pulses);
         let Some(summary) = hist.robust(self.cfg.outlier_k) else {
             if mostly_unpaired {
-                est.status = no_entry;
+                est.status = Status::Unpaired;
             }
             return est;
         };
@@ -1284,7 +1282,7 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
         est.pulses_used = summary.used;
         if summary.used < self.cfg.min_pulses {
             if mostly_unpaired {
-                est.status = no_entry;
+                est.status = Status::Unpaired;
             }
             return est;
         }
@@ -1421,7 +1419,7 @@ enum Work<const PULSE: usize> {
 
 /// A triggered capture: while `end` is `None` it watches the envelope until `watch_end`
 /// for its anchor (the impact: the largest value after the trigger); then `end` is its last
-/// full-rate sample index. `len` is its length, `threshold` the trigger threshold.
+/// full-rate sample index. `len` is its length.
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct Pending {
     watch_end: u64,
@@ -1430,7 +1428,6 @@ struct Pending {
     valley: f32,
     end: Option<u64>,
     len: usize,
-    threshold: f32,
 }
 
 /// `x` clamped to the range of `axis`.
