@@ -345,6 +345,37 @@ pub enum Status {
     Ambiguous,
 }
 
+impl InputProblem {
+    /// Stable snake_case name (`non_finite`, `clipping`, `silent`), as reports print it.
+    pub const fn as_str(self) -> &'static str {
+        match self {
+            InputProblem::NonFinite => "non_finite",
+            InputProblem::Clipping => "clipping",
+            InputProblem::Silent => "silent",
+        }
+    }
+}
+
+impl Status {
+    /// Stable snake_case name, as reports print it: `measuring`, `ok`, `no_fault_found`,
+    /// `below_detection_limit`, `outside_table`, `input_problem`, `inconsistent`,
+    /// `capture_too_short`, `unpaired`, `ambiguous`.
+    pub const fn as_str(self) -> &'static str {
+        match self {
+            Status::Measuring => "measuring",
+            Status::Ok => "ok",
+            Status::NoFaultFound => "no_fault_found",
+            Status::BelowDetectionLimit => "below_detection_limit",
+            Status::OutsideTable => "outside_table",
+            Status::InputProblem(_) => "input_problem",
+            Status::Inconsistent => "inconsistent",
+            Status::CaptureTooShort => "capture_too_short",
+            Status::Unpaired => "unpaired",
+            Status::Ambiguous => "ambiguous",
+        }
+    }
+}
+
 /// Sample counters.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub struct Counters {

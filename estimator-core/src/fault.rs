@@ -30,6 +30,11 @@ pub const NOISE_OFFSETS: [f32; 4] = [-1.5, -0.5, 0.5, 1.5];
 pub const MAX_BLOCK: u32 = 16_384;
 /// Default decision threshold, dB.
 pub const DEFAULT_SNR_THRESHOLD_DB: f32 = 6.0;
+/// A speed change that moves every line by at most this fraction of a bin over one block
+/// leaves the tuning (and the running block) as it is: a tachometer reading every second
+/// with a little jitter would otherwise restart the block every time, and at low speed,
+/// where a block lasts 4 revolutions, no block would ever complete.
+pub const RETUNE_DRIFT_BINS: f32 = 0.125;
 
 const OUTER_BINS: usize = HARMONICS;
 const INNER_BINS: usize = 3 * HARMONICS;
@@ -102,6 +107,8 @@ pub struct FaultAnalyzer {
     inner_acc: f32,
     noise_acc: f32,
     blocks: u32,
+    /// Shaft frequency, BPFO and BPFI the bins are tuned to, Hz (zeros before the first).
+    tuned_hz: [f32; 3],
 }
 
 impl FaultAnalyzer {
@@ -124,13 +131,16 @@ impl FaultAnalyzer {
             inner_acc: 0.0,
             noise_acc: 0.0,
             blocks: 0,
+            tuned_hz: [0.0; 3],
         };
         a.set_frequencies(freqs)?;
         Ok(a)
     }
 
     /// Retune to new frequencies (e.g. after a speed change); clears the accumulated
-    /// evidence. On error the analyser is left unchanged.
+    /// evidence. A change within [`RETUNE_DRIFT_BINS`] of the tuned frequencies is ignored
+    /// (the bins stay where they are and the evidence is kept). On error the analyser is
+    /// left unchanged.
     pub fn set_frequencies(&mut self, freqs: &Frequencies) -> Result<(), FaultError> {
         let fr = freqs.shaft_hz as f32;
         let (bpfo, bpfi) = (freqs.bpfo_hz as f32, freqs.bpfi_hz as f32);
@@ -141,6 +151,14 @@ impl FaultAnalyzer {
         let f_max = HARMONICS as f32 * bpfo.max(bpfi) + 1.5 * fr;
         if f_max >= 0.5 * self.fs_hz {
             return Err(FaultError::SampleRateTooLow);
+        }
+        // Largest line shift, Hz, times the block's duration: the shift in bins.
+        let [fr0, bpfo0, bpfi0] = self.tuned_hz;
+        let shift_hz = HARMONICS as f32 * (bpfo - bpfo0).abs().max((bpfi - bpfi0).abs())
+            + 1.5 * (fr - fr0).abs();
+        let block_s = self.window.len() as f32 * self.decimation as f32 / self.fs_hz;
+        if fr0 > 0.0 && shift_hz * block_s <= RETUNE_DRIFT_BINS {
+            return Ok(());
         }
         let decimation = libm::floorf(self.fs_hz / (4.0 * f_max)).clamp(1.0, 4096.0) as u32;
         let fs_dec = self.fs_hz / decimation as f32;
@@ -167,6 +185,7 @@ impl FaultAnalyzer {
             };
             g.retune(fs_dec, h as f32 * base + off * fr)?;
         }
+        next.tuned_hz = [fr, bpfo, bpfi];
         next.clear();
         *self = next;
         Ok(())
@@ -296,6 +315,16 @@ mod tests {
     /// Synthetic envelope: exponential pulses at `rate_hz`, amplitude-modulated at the shaft
     /// rate by `1 + m cos(2π f_r t)`, on a noisy floor.
     fn run(rate_hz: f32, modulation: f32, pulse_amp: f32) -> (Option<Verdict>, Evidence) {
+        run_with_tachometer(rate_hz, modulation, pulse_amp, |_| None)
+    }
+
+    /// [`run`], with `tach(n)` giving a new shaft speed (Hz) to retune to before sample `n`.
+    fn run_with_tachometer(
+        rate_hz: f32,
+        modulation: f32,
+        pulse_amp: f32,
+        tach: impl Fn(usize) -> Option<f64>,
+    ) -> (Option<Verdict>, Evidence) {
         let fs = 20_000.0f32;
         let g = Geometry::new(16, 6.5e-3, 48.5e-3, 0.0).unwrap();
         let f = g.frequencies(4.0);
@@ -303,6 +332,9 @@ mod tests {
         let mut seed = 99u32;
         let period = fs / rate_hz;
         for n in 0..(4.0 * fs) as usize {
+            if let Some(hz) = tach(n) {
+                a.set_frequencies(&g.frequencies(hz)).unwrap();
+            }
             let k = libm::floorf(n as f32 / period);
             let since = (n as f32 - k * period) / fs;
             let m = 1.0 + modulation * libm::cosf(2.0 * PI * 4.0 * k * period / fs);
@@ -329,6 +361,24 @@ mod tests {
         let (v, e) = run(f.bpfo_hz as f32, 0.0, 0.0);
         assert_eq!(v, Some(Verdict::NoFault), "{e:?}");
         assert!(e.blocks >= 3);
+    }
+
+    /// Regression (firmware on an emulated M4F): a tachometer reading every 0.5 s, jittering
+    /// by 0.05 %, retuned the bins and cleared the evidence each time; a block lasts 4
+    /// revolutions (1 s at 4 Hz), so none ever completed and the kind stayed unknown.
+    #[test]
+    fn tachometer_jitter_does_not_restart_the_spectrum() {
+        let g = Geometry::new(16, 6.5e-3, 48.5e-3, 0.0).unwrap();
+        let bpfo = g.frequencies(4.0).bpfo_hz as f32;
+        let every = 10_000; // 0.5 s at 20 kHz
+        let jitter = |n: usize| (n % every == 0).then(|| 4.0 + 0.002 * ((n / every) % 3) as f64 - 0.002);
+        let (v, e) = run_with_tachometer(bpfo, 0.0, 0.5, jitter);
+        assert_eq!(v, Some(Verdict::Outer), "{e:?}");
+        assert!(e.blocks >= 3, "{e:?}");
+        // A real speed change (4 → 4.4 Hz, 10 %) retunes and starts over.
+        let step = |n: usize| (n == 70_000).then_some(4.4);
+        let (_, e) = run_with_tachometer(bpfo, 0.0, 0.5, step);
+        assert_eq!(e.blocks, 0, "{e:?}");
     }
 
     #[test]

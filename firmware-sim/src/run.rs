@@ -181,27 +181,12 @@ impl RunStatus {
 
 /// Stable snake_case name of an estimator status.
 pub fn status_str(s: Status) -> &'static str {
-    match s {
-        Status::Measuring => "measuring",
-        Status::Ok => "ok",
-        Status::NoFaultFound => "no_fault_found",
-        Status::BelowDetectionLimit => "below_detection_limit",
-        Status::OutsideTable => "outside_table",
-        Status::InputProblem(_) => "input_problem",
-        Status::Inconsistent => "inconsistent",
-        Status::Unpaired => "unpaired",
-        Status::Ambiguous => "ambiguous",
-        Status::CaptureTooShort => "capture_too_short",
-    }
+    s.as_str()
 }
 
-/// Stable snake_case name of an input problem.
+/// Stable snake_case name of an input problem ([`InputProblem::as_str`]).
 pub fn input_problem_str(p: InputProblem) -> &'static str {
-    match p {
-        InputProblem::NonFinite => "non_finite",
-        InputProblem::Clipping => "clipping",
-        InputProblem::Silent => "silent",
-    }
+    p.as_str()
 }
 
 /// Where the load came from.
