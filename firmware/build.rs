@@ -1,0 +1,23 @@
+//! Puts `memory.x` where the linker finds it, and renders the ADC stand-in's recording
+//! (`signal::LEN` samples, f32 little-endian) into `$OUT_DIR/signal.f32`, which the image
+//! keeps in flash: generating it on the MCU (f64 `exp` and `sin` in software) would take
+//! longer than the samples last.
+
+#[path = "src/signal.rs"]
+#[allow(dead_code)]
+mod signal;
+
+fn main() {
+    let out = std::path::PathBuf::from(std::env::var_os("OUT_DIR").expect("OUT_DIR"));
+    std::fs::copy("memory.x", out.join("memory.x")).expect("memory.x");
+    println!("cargo:rustc-link-search={}", out.display());
+    println!("cargo:rerun-if-changed=memory.x");
+    println!("cargo:rerun-if-changed=src/signal.rs");
+
+    let bytes: Vec<u8> = signal::train()
+        .samples()
+        .take(signal::LEN)
+        .flat_map(f32::to_le_bytes)
+        .collect();
+    std::fs::write(out.join("signal.f32"), bytes).expect("signal.f32");
+}

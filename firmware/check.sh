@@ -1,0 +1,134 @@
+#!/usr/bin/env bash
+# The firmware check: build the application for thumbv7em-none-eabihf (Cortex-M4F), run it
+# under QEMU on the MPS2 boards (AN386: M4F; AN500: M7), run the same scenario on the host,
+# and print one line of figures; exit 1 when the estimates differ between the three or a
+# budget is missed. Needs scripts/setup-firmware.sh's packages (Debian's rustc-web,
+# cargo-web, rust-web-src, lld, qemu-system-arm, binutils-arm-none-eabi).
+#
+# Budgets (environment variables, the defaults are the ones the firmware ships with):
+#   MAX_M4_INSTR_FIXED  instructions per sample, fixed band          (default below)
+#   MAX_M4_INSTR_AUTO   instructions per sample, band learning
+#   MAX_ESTIMATE_INSTR  instructions of one estimate()
+#   MAX_RAM_BYTES       static RAM + peak stack (construction included)
+#   MAX_PROCESS_STACK   stack of the interrupt that calls process()
+#   MAX_FLASH_CODE      .text bytes of the image (the estimator, its maths, the app)
+#   MAX_PANIC_SITES     calls into core::panicking left in the image
+set -euo pipefail
+cd "$(dirname "$0")"
+root=$(cd .. && pwd)
+
+: "${MAX_M4_INSTR_FIXED:=240}"
+: "${MAX_M4_INSTR_AUTO:=265}"
+: "${MAX_ESTIMATE_INSTR:=560000}"
+: "${MAX_RAM_BYTES:=50000}"
+: "${MAX_PROCESS_STACK:=11000}"
+: "${MAX_FLASH_CODE:=120000}"
+: "${MAX_PANIC_SITES:=10}"
+
+# Debian's rustc 1.96 with the library sources (rust-web-src) builds core for the target
+# (-Zbuild-std, allowed on a stable compiler by RUSTC_BOOTSTRAP); rustup is not used here.
+deb_rustc=$(dpkg -L rustc-web 2>/dev/null | grep -m1 '/bin/rustc$' || true)
+deb_cargo=$(dpkg -L cargo-web 2>/dev/null | grep -m1 '/bin/cargo$' || true)
+[ -x "$deb_rustc" ] && [ -x "$deb_cargo" ] || {
+  echo "FAIL: Debian's rustc-web/cargo-web not found: run scripts/setup-firmware.sh" >&2
+  exit 1
+}
+for tool in qemu-system-arm arm-none-eabi-size arm-none-eabi-objdump; do
+  command -v "$tool" >/dev/null || { echo "FAIL: $tool not found: run scripts/setup-firmware.sh" >&2; exit 1; }
+done
+unset RUSTFLAGS CARGO_ENCODED_RUSTFLAGS
+export CARGO_TARGET_DIR=${FIRMWARE_TARGET_DIR:-$root/firmware/target}
+
+echo "building the image (thumbv7em-none-eabihf, opt-level 3, LTO)"
+RUSTC=$deb_rustc RUSTC_BOOTSTRAP=1 "$deb_cargo" build --release --locked -q \
+  -Zbuild-std=core,compiler_builtins -Zbuild-std-features=compiler-builtins-mem
+bin=$CARGO_TARGET_DIR/thumbv7em-none-eabihf/release/spallgauge-firmware
+
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+
+# -icount shift=0: 1 ns of virtual time per instruction (instr.rs counts with it);
+# sleep=off: an idle wfi jumps to the next interrupt instead of waiting in real time.
+emulate() {
+  timeout 600 qemu-system-arm -machine "$1" -cpu "$2" -nographic -monitor none \
+    -semihosting-config enable=on,target=native -icount shift=0,sleep=off \
+    -kernel "$bin" >"$tmp/$1.out" 2>&1 || {
+    echo "FAIL: the image failed on $1 ($2):" >&2
+    cat "$tmp/$1.out" >&2
+    exit 1
+  }
+}
+echo "running on mps2-an386 (Cortex-M4F) and mps2-an500 (Cortex-M7)"
+emulate mps2-an386 cortex-m4
+emulate mps2-an500 cortex-m7
+cat "$tmp/mps2-an386.out"
+
+echo "running the same scenario on the host"
+(cd host && cargo run --release --locked -q --target "$(rustc -vV | sed -n 's/^host: //p')") >"$tmp/host.out"
+
+status=0
+bit_identical=yes
+for board in mps2-an386 mps2-an500; do
+  if ! diff <(grep '^estimate ' "$tmp/host.out") <(grep '^estimate ' "$tmp/$board.out") >"$tmp/diff"; then
+    echo "FAIL: the estimate on $board differs from the host's:" >&2
+    cat "$tmp/diff" >&2
+    bit_identical=no
+    status=1
+  fi
+done
+
+# figure <mode> <key>: a value from the M4F's `figures <mode>:` line.
+figure() { sed -n "s/^figures $1:.* $2=\([0-9]*\).*/\1/p" "$tmp/mps2-an386.out"; }
+grep -q '^calibration: spin 200000 instructions counted as 200000$' "$tmp/mps2-an386.out" || {
+  echo "FAIL: the instruction counter is off (calibration line above)" >&2
+  status=1
+}
+per_sample() { awk -v i="$(figure "$1" process_instr)" -v n="$(figure "$1" samples)" 'BEGIN { printf "%.1f", i / n }'; }
+fixed=$(per_sample fixed)
+auto=$(per_sample auto)
+estimate_instr=$(figure fixed estimate_instr)
+max_of() { printf '%s\n' "$@" | sort -n | tail -1; }
+peak_stack=$(max_of "$(figure fixed process_stack)" "$(figure auto process_stack)" \
+  "$(figure fixed estimate_stack)" "$(figure fixed new_stack)" "$(figure auto new_stack)" \
+  "$(figure fixed table_stack)")
+process_stack=$(max_of "$(figure fixed process_stack)" "$(figure auto process_stack)")
+read -r data bss < <(arm-none-eabi-size -A "$bin" | awk '$1 == ".data" { d = $2 } $1 == ".bss" { b = $2 } END { print d + 0, b + 0 }')
+static_ram=$((data + bss))
+flash_code=$(arm-none-eabi-size -A "$bin" | awk '$1 == ".text" || $1 == ".vector_table" { s += $2 } END { print s }')
+# Calls into core::panicking, or into a function that only exists to call it (a
+# `*_fail`, `panic_*` wrapper such as `copy_from_slice`'s length check), from the rest of
+# the image: each is a check the compiler kept.
+arm-none-eabi-objdump -d --no-show-raw-insn -C "$bin" >"$tmp/dis"
+awk '/^[0-9a-f]+ <.*>:$/ { f = $0; sub(/^[0-9a-f]+ </, "", f); sub(/>:$/, "", f) }
+     /\tb(l|\.w)?\t.*<core::panicking::/ && f !~ /^core::panicking::/ { print f }' "$tmp/dis" |
+  sort -u >"$tmp/callers"
+awk -v callers="$tmp/callers" '
+  BEGIN { while ((getline l < callers) > 0) wrap[l] = (l ~ /(_fail|panic_[a-z_]*)$/) }
+  /^[0-9a-f]+ <.*>:$/ { f = $0; sub(/^[0-9a-f]+ </, "", f); sub(/>:$/, "", f) }
+  /\tb(l|\.w)?\t/ && f !~ /^core::panicking::/ && !wrap[f] {
+    t = $0; sub(/.*</, "", t); sub(/(\+0x[0-9a-f]+)?>.*/, "", t)
+    if (t ~ /^core::panicking::/ || wrap[t]) print f
+  }' "$tmp/dis" >"$tmp/panics"
+panic_sites=$(wc -l <"$tmp/panics")
+
+echo "firmware: m4_instr_per_sample_fixed=$fixed m4_instr_per_sample_auto=$auto" \
+  "estimate_instr=$estimate_instr peak_stack_bytes=$peak_stack process_stack_bytes=$process_stack" \
+  "static_ram_bytes=$static_ram flash_code_bytes=$flash_code panic_sites=$panic_sites" \
+  "bit_identical=$bit_identical"
+
+over() { awk -v v="$1" -v m="$2" 'BEGIN { exit !(v > m) }'; }
+budget() { # budget <name> <value> <max>
+  if over "$2" "$3"; then echo "FAIL: $1 = $2 exceeds $3" >&2; status=1; fi
+}
+budget m4_instr_per_sample_fixed "$fixed" "$MAX_M4_INSTR_FIXED"
+budget m4_instr_per_sample_auto "$auto" "$MAX_M4_INSTR_AUTO"
+budget estimate_instr "$estimate_instr" "$MAX_ESTIMATE_INSTR"
+budget static_ram+peak_stack "$((static_ram + peak_stack))" "$MAX_RAM_BYTES"
+budget process_stack_bytes "$process_stack" "$MAX_PROCESS_STACK"
+budget flash_code_bytes "$flash_code" "$MAX_FLASH_CODE"
+budget panic_sites "$panic_sites" "$MAX_PANIC_SITES"
+if [ "$panic_sites" -gt 0 ]; then
+  echo "panic call sites (function: count):"
+  sort "$tmp/panics" | uniq -c | sed 's/^/  /'
+fi
+exit $status

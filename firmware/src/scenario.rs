@@ -1,0 +1,161 @@
+//! The measured scenario, shared by the ARM image (`main.rs`) and its host twin
+//! (`host/main.rs`), so that both make exactly the same calls in the same order and their
+//! estimates can be compared bit for bit.
+//!
+//! The signal ([`crate::signal`]) is fed in 480-sample (10 ms) half buffers at 48 kHz, and
+//! the tachometer and load cell are read once a second.
+
+use core::fmt::{self, Write};
+use estimator_core::estimator::{BandSelect, Config, ConfigError, Estimate, Estimator};
+use estimator_core::{Table, TableError};
+
+/// The estimator as the firmware ships it: the default capacities (512-sample capture,
+/// 64 intervals per kind, 256-cell template).
+pub type FirmwareEstimator = Estimator<'static>;
+
+/// The calibration table, in flash.
+pub static TABLE: &[u8] = include_bytes!("../../tables/NU1007.tbl");
+
+pub use crate::signal::{FS_HZ, LEN};
+
+/// Samples per DMA half buffer (10 ms at 48 kHz).
+pub const HALF: usize = 480;
+/// Half buffers per second: the tachometer and load-cell update period.
+pub const HALVES_PER_UPDATE: u32 = 100;
+/// Shaft speed, Hz.
+pub const SHAFT_HZ: f32 = 4.0;
+/// Radial load, N.
+pub const LOAD_N: f32 = 1000.0;
+/// The two runs: a fixed demodulation band (steady state from the first sample) and
+/// automatic band selection (1 s of kurtogram learning, then steady state).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Mode {
+    /// Fixed 2–5 kHz band.
+    Fixed,
+    /// Band learnt from the signal.
+    Auto,
+}
+
+impl Mode {
+    /// Name in the report line.
+    pub fn name(self) -> &'static str {
+        match self {
+            Mode::Fixed => "fixed",
+            Mode::Auto => "auto",
+        }
+    }
+
+    /// The estimator's configuration in this mode.
+    pub fn config(self) -> Config {
+        let mut cfg = Config::new(FS_HZ, SHAFT_HZ, LOAD_N);
+        if self == Mode::Fixed {
+            cfg.band = BandSelect::Fixed {
+                low_hz: 2000.0,
+                high_hz: 5000.0,
+            };
+        }
+        cfg
+    }
+}
+
+/// Parse the table (CRC and header checked).
+pub fn table() -> Result<Table<'static>, TableError> {
+    Table::from_bytes(TABLE)
+}
+
+/// Whether thread mode applies sensor update number `applied + 1` after `done` of the
+/// run's `halves` half buffers: once every [`HALVES_PER_UPDATE`], not after the last.
+pub fn update_due(done: u32, applied: u32, halves: u32) -> bool {
+    done < halves && done / HALVES_PER_UPDATE > applied
+}
+
+/// The tachometer and load-cell readings at update `k` (once a second): the rig's speed
+/// and load, with a small deterministic wobble so that the updates do something.
+pub fn sensors(k: u32) -> (f32, f32) {
+    let wobble = (k % 3) as f32 - 1.0; // −1, 0, +1
+    (SHAFT_HZ + 0.002 * wobble, LOAD_N + 5.0 * wobble)
+}
+
+/// Apply the sensor readings of update `k`.
+pub fn update(est: &mut FirmwareEstimator, k: u32) -> Result<(), ConfigError> {
+    let (speed_hz, load_n) = sensors(k);
+    est.set_speed_hz(speed_hz)?;
+    est.set_load_n(load_n)
+}
+
+/// The estimate as one line of bit patterns (`f32::to_bits` in hex), which the ARM image
+/// and the host must print identically.
+pub struct Bits<'e>(pub Mode, pub &'e Estimate);
+
+impl fmt::Display for Bits<'_> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let e = self.1;
+        let opt = |f: &mut fmt::Formatter<'_>, name: &str, x: Option<f32>| match x {
+            Some(v) => write!(f, " {name}={:08x}", v.to_bits()),
+            None => write!(f, " {name}=-"),
+        };
+        write!(
+            f,
+            "estimate {}: status={}",
+            self.0.name(),
+            e.status.as_str()
+        )?;
+        match e.kind {
+            Some(k) => write!(f, " kind={k:?}")?,
+            None => f.write_str(" kind=-")?,
+        }
+        opt(f, "interval_s", e.interval_s)?;
+        opt(f, "spread_s", e.interval_spread_s)?;
+        opt(f, "size_m", e.size_m)?;
+        opt(f, "low_m", e.size_low_m)?;
+        opt(f, "high_m", e.size_high_m)?;
+        opt(f, "shaft_hz", Some(e.shaft_hz))?;
+        write!(
+            f,
+            " used={} pulses={} unpaired={} samples={}",
+            e.pulses_used, e.counters.pulses, e.counters.unpaired_pulses, e.counters.samples
+        )
+    }
+}
+
+/// A fixed-capacity line buffer for `write!` without allocation (what `Bits` is written to
+/// before it goes out over semihosting in one piece).
+pub struct Line {
+    buf: [u8; 256],
+    len: usize,
+}
+
+impl Line {
+    /// An empty line.
+    pub const fn new() -> Self {
+        Self {
+            buf: [0; 256],
+            len: 0,
+        }
+    }
+
+    /// The text written so far (truncated at 256 bytes).
+    pub fn as_str(&self) -> &str {
+        let bytes = self.buf.get(..self.len).unwrap_or(&[]);
+        core::str::from_utf8(bytes).unwrap_or("")
+    }
+}
+
+impl Write for Line {
+    fn write_str(&mut self, s: &str) -> fmt::Result {
+        let room = self.buf.len() - self.len;
+        let n = s.len().min(room);
+        if let (Some(dst), Some(src)) = (
+            self.buf.get_mut(self.len..self.len + n),
+            s.as_bytes().get(..n),
+        ) {
+            dst.iter_mut().zip(src).for_each(|(d, s)| *d = *s);
+            self.len += n;
+        }
+        if n < s.len() {
+            Err(fmt::Error)
+        } else {
+            Ok(())
+        }
+    }
+}
