@@ -5,25 +5,26 @@
 # budget is missed. Needs scripts/setup-firmware.sh's packages (Debian's rustc-web,
 # cargo-web, rust-web-src, lld, qemu-system-arm, binutils-arm-none-eabi).
 #
-# Budgets (environment variables, the defaults are the ones the firmware ships with):
-#   MAX_M4_INSTR_FIXED  instructions per sample, fixed band          (default below)
-#   MAX_M4_INSTR_AUTO   instructions per sample, band learning
-#   MAX_ESTIMATE_INSTR  instructions of one estimate()
-#   MAX_RAM_BYTES       static RAM + peak stack (construction included)
-#   MAX_PROCESS_STACK   stack of the interrupt that calls process()
-#   MAX_FLASH_CODE      .text bytes of the image (the estimator, its maths, the app)
-#   MAX_PANIC_SITES     calls into core::panicking left in the image
+# Budgets (environment variables; the defaults are the firmware's targets on the M4F at
+# 48 kHz, docs/firmware.md; .ci/run passes its regression guards where a target is not met yet):
+#   MAX_M4_INSTR_FIXED  instructions per sample, fixed band                    (150)
+#   MAX_M4_INSTR_AUTO   instructions per sample, band learning                 (180)
+#   MAX_ESTIMATE_INSTR  instructions of one estimate()                         (60 000)
+#   MAX_RAM_BYTES       static RAM + peak stack, construction included         (16 384)
+#   MAX_PROCESS_STACK   stack of the interrupt that calls process()            (2 048)
+#   MAX_FLASH_CODE      .text + vector table: the estimator, its maths, the app (49 152)
+#   MAX_PANIC_SITES     calls into core::panicking left in the image           (0)
 set -euo pipefail
 cd "$(dirname "$0")"
 root=$(cd .. && pwd)
 
-: "${MAX_M4_INSTR_FIXED:=240}"
-: "${MAX_M4_INSTR_AUTO:=265}"
-: "${MAX_ESTIMATE_INSTR:=560000}"
-: "${MAX_RAM_BYTES:=50000}"
-: "${MAX_PROCESS_STACK:=11000}"
-: "${MAX_FLASH_CODE:=120000}"
-: "${MAX_PANIC_SITES:=10}"
+: "${MAX_M4_INSTR_FIXED:=150}"
+: "${MAX_M4_INSTR_AUTO:=180}"
+: "${MAX_ESTIMATE_INSTR:=60000}"
+: "${MAX_RAM_BYTES:=16384}"
+: "${MAX_PROCESS_STACK:=2048}"
+: "${MAX_FLASH_CODE:=49152}"
+: "${MAX_PANIC_SITES:=0}"
 
 # Debian's rustc 1.96 with the library sources (rust-web-src) builds core for the target
 # (-Zbuild-std, allowed on a stable compiler by RUSTC_BOOTSTRAP); rustup is not used here.

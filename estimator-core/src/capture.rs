@@ -61,7 +61,7 @@ impl<const W: usize> SignalRing<W> {
             let room = len - head;
             let (now, later) = rest.split_at(room.min(rest.len()));
             if let Some(dst) = flat.get_mut(head..head + now.len()) {
-                dst.copy_from_slice(now);
+                crate::num::copy(dst, now);
             }
             head += now.len();
             if head >= len {
@@ -101,8 +101,8 @@ impl<const W: usize> SignalRing<W> {
         let (head_part, tail_len) = (flat.get(..=last)?, N - (last + 1));
         let tail = flat.get(Self::LEN - tail_len..)?;
         let (a, b) = tmp.split_at_mut(tail_len);
-        a.copy_from_slice(tail);
-        b.copy_from_slice(head_part);
+        crate::num::copy(a, tail);
+        crate::num::copy(b, head_part);
         Some(tmp)
     }
 

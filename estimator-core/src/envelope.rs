@@ -192,7 +192,7 @@ impl<const N: usize> HilbertEnvelope<N> {
         };
         let i = i_win.get(l - 1 - m / 2).copied().unwrap_or(0.0);
         let q = dot(q_win, self.taps.get(..l).unwrap_or(&[]));
-        let e = libm::sqrtf(i * i + q * q);
+        let e = crate::num::sqrtf(i * i + q * q);
         if e.is_finite() {
             e
         } else {
@@ -266,7 +266,7 @@ impl<const N: usize> HilbertTaps<N> {
     pub fn at(&self, w: &[f32; N]) -> f32 {
         let i = w.get(Self::delay_samples()).copied().unwrap_or(0.0);
         let q = dot(w, &self.q);
-        libm::sqrtf(i * i + q * q)
+        crate::num::sqrtf(i * i + q * q)
     }
 
     /// Envelope of every full window of `x` (oldest first): `out[i]` is the envelope at the
@@ -308,7 +308,7 @@ impl<const N: usize> HilbertTaps<N> {
             j += 1;
         }
         for (o, &i) in out.iter_mut().zip(x.get(m..m + n).unwrap_or_default()) {
-            let e = libm::sqrtf(i * i + *o * *o);
+            let e = crate::num::sqrtf(i * i + *o * *o);
             *o = if e.is_finite() { e } else { 0.0 };
         }
     }
@@ -382,7 +382,7 @@ impl SquareLawEnvelope {
     /// Push one sample; returns the envelope `√(2·LP(x²))`.
     #[inline]
     pub fn process(&mut self, x: f32) -> f32 {
-        libm::sqrtf(2.0 * self.power(x))
+        crate::num::sqrtf(2.0 * self.power(x))
     }
 }
 

@@ -668,7 +668,8 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
         } else {
             self.capture_room_s
         };
-        let gap = libm::ceilf(self.timing.max_gap_s * fs).clamp(1.0, room as f32) as usize;
+        let gap =
+            crate::num::clamp(libm::ceilf(self.timing.max_gap_s * fs), 1.0, room as f32) as usize;
         let pre = (gap + margin + d + 1).min(PULSE - 1 - post);
         if (pre, post) != (self.capture_pre, self.capture_post) || self.template.is_empty() {
             // The template is in samples before the impact: it stays valid across a speed
@@ -762,7 +763,7 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
         let finite = block.iter().fold(true, |ok, x| ok & x.is_finite());
         let n = if finite {
             if let Some(dst) = buf.get_mut(..block.len()) {
-                dst.copy_from_slice(block);
+                crate::num::copy(dst, block);
             }
             block.len()
         } else {
@@ -860,7 +861,7 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
         let fs = self.cfg.fs_hz;
         let d = libm::floorf(fs / (ENVELOPE_OVERSAMPLING * (high_hz - low_hz)));
         let d = if d.is_finite() {
-            d.clamp(1.0, self.cfg.max_decimation.clamp(1, 4096) as f32) as u32
+            crate::num::clamp(d, 1.0, self.cfg.max_decimation.clamp(1, 4096) as f32) as u32
         } else {
             1
         };
@@ -1381,7 +1382,7 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
     ) -> (Option<f32>, Option<f32>) {
         let c = &self.cfg;
         let n = used.max(1) as f32;
-        let u = f64::from(2.0 * 1.2533 * spread / libm::sqrtf(n) + c.timing_tolerance_s);
+        let u = f64::from(2.0 * 1.2533 * spread / crate::num::sqrtf(n) + c.timing_tolerance_s);
         let axis = clamp_to;
         let (q, f) = (f64::from(c.load_n), f64::from(c.shaft_hz));
         let (tq, tf) = (f64::from(c.load_tolerance), f64::from(c.speed_tolerance));
@@ -1464,7 +1465,7 @@ struct Pending {
 /// `x` clamped to the range of `axis`.
 fn clamp_to(axis: crate::table::Axis<'_>, x: f64) -> f64 {
     let (lo, hi) = (axis.first().unwrap_or(x), axis.last().unwrap_or(x));
-    x.clamp(lo.min(hi), hi.max(lo))
+    crate::num::clamp64(x, lo.min(hi), hi.max(lo))
 }
 
 /// The pulse trigger for an envelope at `fs_hz` (the detection rate).

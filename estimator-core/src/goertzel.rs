@@ -268,7 +268,7 @@ mod tests {
         let want = dft_power(&xw, fs, 27.711);
         assert!((f64::from(g.power()) - want).abs() < 2e-4 * want);
         // Amplitude recovered through the window gain: 0.8/2 at the line.
-        let amp = libm::sqrtf(g.power()) / win.gain();
+        let amp = crate::num::sqrtf(g.power()) / win.gain();
         assert!((amp - 0.4).abs() < 0.01, "{amp}");
     }
 

@@ -218,7 +218,7 @@ impl<const B: usize> BandBank<B> {
                 continue;
             };
             for b in self.bands.iter_mut() {
-                y.copy_from_slice(part);
+                crate::num::copy(y, part);
                 b.filter.process_block(y);
                 for &v in y.iter() {
                     b.moments.push_finite(b.env.power_finite(v));

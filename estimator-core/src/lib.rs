@@ -58,6 +58,7 @@ pub mod goertzel;
 pub mod impulse;
 pub mod kinematics;
 pub mod kurtosis;
+pub mod num;
 pub mod speed;
 pub mod stats;
 pub mod table;

@@ -357,7 +357,7 @@ impl<const C: usize> Line<C> {
     /// for `n` valid blocks (the mean of `n` noise blocks fluctuates by about `1/√n`): 7 dB
     /// for one block, 3.5 dB for 10.
     fn support_ratio(&self) -> f32 {
-        1.0 + SUPPORT_K / libm::sqrtf(f32::from(self.valid.max(1)))
+        1.0 + SUPPORT_K / crate::num::sqrtf(f32::from(self.valid.max(1)))
     }
 
     /// The mean curve divided by its median, if the line has a valid block.
@@ -469,7 +469,10 @@ impl<const C: usize> SpeedSearch<C> {
             if len >= f64::from(MIN_BLOCK) && len <= n_obs {
                 let len = len as u32;
                 line.window = Window::new(len, true)?;
-                line.target = (n_obs as u32 / len).min(u32::from(u16::MAX)) as u16;
+                line.target = (n_obs as u32)
+                    .checked_div(len)
+                    .unwrap_or(0)
+                    .min(u32::from(u16::MAX)) as u16;
                 if let Some(u) = usable.get_mut(family_index(plan.0)) {
                     *u += 1;
                 }

@@ -186,7 +186,7 @@ impl<const N: usize> ImpactTemplate<N> {
         } else {
             // seg[0..] is the oldest; cell j covers seg[j·st .. j·st + st] for j < len − 1.
             let scale = inv / st as f32;
-            for (s, chunk) in self.sum.iter_mut().zip(seg.chunks_exact(st)) {
+            for (s, chunk) in self.sum.iter_mut().zip(seg.chunks_exact(st.max(1))) {
                 *s += chunk.iter().sum::<f32>() * scale;
             }
             if let Some(last) = self.sum.get_mut(self.len - 1) {
@@ -216,7 +216,7 @@ impl<const N: usize> ImpactTemplate<N> {
         let st = self.stride as f32;
         let centre = 0.5 * (st - 1.0);
         let to_cells = |samples: f32| (samples - centre) / st;
-        let hi_gap = to_cells(cfg.max_gap).clamp(1.0, (self.len - 1) as f32) as usize;
+        let hi_gap = crate::num::clamp(to_cells(cfg.max_gap), 1.0, (self.len - 1) as f32) as usize;
         let lo_gap = (libm::ceilf(to_cells(cfg.min_gap)).max(1.0) as usize).min(hi_gap);
         // Window of candidate maxima: gaps lo_gap..=hi_gap, i.e. indices p−hi..=p−lo.
         let (w0, w1) = (p - hi_gap, p - lo_gap);
@@ -285,7 +285,13 @@ impl<const N: usize> ImpactTemplate<N> {
             let prom = (v - right.max(left).max(floor_mean)) / peak;
             if let Some(slot) = top.iter().position(|&(_, tp)| prom > tp) {
                 // Shift the weaker ones down one place (slot < TOP, so the range is valid).
-                top.copy_within(slot..TOP - 1, slot + 1);
+                for i in (slot + 1..TOP).rev() {
+                    if let Some(&prev) = top.get(i - 1) {
+                        if let Some(dst) = top.get_mut(i) {
+                            *dst = prev;
+                        }
+                    }
+                }
                 if let Some(dst) = top.get_mut(slot) {
                     *dst = (c, prom);
                 }

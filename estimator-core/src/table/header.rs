@@ -224,7 +224,7 @@ pub(crate) fn parse(bytes: &[u8]) -> Result<Table<'_>, TableError> {
 fn check_values(payload: &[u8], nz: usize) -> Result<(), TableError> {
     let mut prev: Option<u16> = None;
     for (index, pair) in payload.chunks_exact(2).enumerate() {
-        if index % nz == 0 {
+        if index.checked_rem(nz) == Some(0) {
             prev = None;
         }
         let q = u16::from_le_bytes([*pair.first().unwrap_or(&0), *pair.get(1).unwrap_or(&0)]);

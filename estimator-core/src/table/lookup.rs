@@ -108,7 +108,7 @@ impl<'t, 'a> Curve<'t, 'a> {
             Some(k) => sizes.at(k),
             None => (2.0 * l1 - sizes.at(1)).max(0.0),
         };
-        (l1 - e1 / slope).clamp(below, l1)
+        crate::num::clamp64(l1 - e1 / slope, below, l1)
     }
 
     fn new(
