@@ -257,6 +257,11 @@ pub struct Cascade<const N: usize> {
 }
 
 impl<const N: usize> Cascade<N> {
+    /// A cascade of identity sections (it passes its input through), zero state.
+    pub const IDENTITY: Self = Self {
+        stages: [Biquad::new(Coeffs::IDENTITY); N],
+    };
+
     /// A cascade of sections with the given coefficients, zero state.
     pub fn new(coeffs: [Coeffs; N]) -> Self {
         Self {

@@ -43,6 +43,13 @@ impl<const W: usize> SignalRing<W> {
         }
     }
 
+    /// Empty the ring, in place (as [`SignalRing::new`]).
+    pub fn clear(&mut self) {
+        self.buf.iter_mut().for_each(|half| half.fill(0.0));
+        self.head = 0;
+        self.count = 0;
+    }
+
     /// Samples stored so far; the next one gets this index.
     pub fn count(&self) -> u64 {
         self.count

@@ -234,6 +234,10 @@ pub struct HilbertTaps<const N: usize> {
 }
 
 impl<const N: usize> HilbertTaps<N> {
+    /// All taps zero (a `const` for estimators built in place; the envelope is the
+    /// in-phase magnitude only). [`HilbertTaps::new`] designs the transformer.
+    pub const ZERO: Self = Self { q: [0.0; N] };
+
     /// Design the Hamming-windowed Hilbert transformer.
     pub fn new() -> Result<Self, EnvelopeError> {
         if N < 7 || N % 2 == 0 {

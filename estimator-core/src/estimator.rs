@@ -211,7 +211,7 @@ pub struct Config {
 
 impl Config {
     /// Defaults for sample rate `fs_hz`, shaft speed `shaft_hz` and radial load `load_n`.
-    pub fn new(fs_hz: f32, shaft_hz: f32, load_n: f32) -> Self {
+    pub const fn new(fs_hz: f32, shaft_hz: f32, load_n: f32) -> Self {
         Self {
             fs_hz,
             shaft_hz,
@@ -397,6 +397,19 @@ pub struct Counters {
     pub flat_run: u64,
 }
 
+impl Counters {
+    /// All zero (what [`Default`] gives, as a `const`).
+    pub const ZERO: Self = Self {
+        samples: 0,
+        nonfinite_samples: 0,
+        clipped_samples: 0,
+        flat_samples: 0,
+        pulses: 0,
+        unpaired_pulses: 0,
+        flat_run: 0,
+    };
+}
+
 /// The estimator's output.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Estimate {
@@ -526,8 +539,74 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
         Self::new(cfg, table)
     }
 
-    /// Build an estimator for `table`.
+    /// An estimator with no table and no configuration: it ignores samples and estimates
+    /// `Measuring` until [`Estimator::configure`] sets it up. A `const`, so firmware can
+    /// place the estimator in a `static` and configure it there, in place: no stack frame
+    /// the size of the estimator (10.4 KB at the default capacities) is ever needed.
+    ///
+    /// ```
+    /// use estimator_core::estimator::{Config, Estimator};
+    /// use estimator_core::Table;
+    ///
+    /// static TABLE: &[u8] = include_bytes!("../../tables/NU1007.tbl");
+    /// // In firmware: `static EST: Mutex<RefCell<Estimator<'static>>> = ...(Estimator::EMPTY)`.
+    /// let mut est: Estimator<'static> = Estimator::EMPTY;
+    /// est.configure(Config::new(20_000.0, 4.0, 1000.0), Table::from_bytes(TABLE).unwrap())
+    ///     .unwrap();
+    /// assert!(est.is_configured());
+    /// ```
+    pub const EMPTY: Self = Self {
+        cfg: Config::new(0.0, 0.0, 0.0),
+        table: Table::EMPTY,
+        bank: None,
+        band_hz: None,
+        bandpass: Cascade::IDENTITY,
+        hilbert: HilbertTaps::ZERO,
+        ring: SignalRing::new(),
+        decimation: 1,
+        dec_left: 0,
+        trigger: Trigger::IDLE,
+        pending: None,
+        work: Work::Capture([0.0; PULSE]),
+        capture_len: 0,
+        template: ImpactTemplate::new(),
+        entry: Entry::NotReady,
+        hist_gap: 0.0,
+        impact_level: 0.0,
+        speed_fix: None,
+        armed_samples: 0,
+        capture_pre: PULSE / 2,
+        capture_post: PULSE / 4,
+        capture_room_s: 0.0,
+        timing: TimingConfig::new(0.0),
+        spectrum: FaultAnalyzer::IDLE,
+        outer: History::new(),
+        inner: History::new(),
+        phase: 0.0,
+        revolution: 0,
+        rev_best: None,
+        counters: Counters::ZERO,
+        last_bits: f32::NAN.to_bits(),
+    };
+
+    /// Build an estimator for `table` ([`Estimator::EMPTY`], then
+    /// [`Estimator::configure`]).
     pub fn new(cfg: Config, table: Table<'a>) -> Result<Self, ConfigError> {
+        let mut est = Self::EMPTY;
+        est.configure(cfg, table)?;
+        Ok(est)
+    }
+
+    /// Whether [`Estimator::configure`] has succeeded (always, for one from
+    /// [`Estimator::new`]).
+    pub fn is_configured(&self) -> bool {
+        self.cfg.fs_hz > 0.0
+    }
+
+    /// Set the estimator up for `cfg` and `table`, in place: everything is checked first,
+    /// then every part is reset (the state starts over as in a new estimator). On error the
+    /// estimator is left as it was.
+    pub fn configure(&mut self, cfg: Config, table: Table<'a>) -> Result<(), ConfigError> {
         if PULSE < 64 || HIST < 4 || TEMPLATE < 16 {
             return Err(ConfigError::BadCapacity);
         }
@@ -600,46 +679,44 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
         let spectrum = FaultAnalyzer::new(fs, &freqs, cfg.snr_threshold_db)?;
         let trigger = detection_trigger(&cfg, fs, &freqs)?;
         let hilbert = HilbertTaps::new().map_err(|_| ConfigError::BadParameter)?;
-        let mut est = Self {
-            cfg,
-            table,
-            bank,
-            band_hz,
-            bandpass,
-            hilbert,
-            ring: SignalRing::new(),
-            decimation: 1,
-            dec_left: 0,
-            trigger,
-            pending: None,
-            work: Work::Capture([0.0; PULSE]),
-            capture_len: 0,
-            template: ImpactTemplate::new(),
-            entry: Entry::NotReady,
-            hist_gap: 0.0,
-            impact_level: 0.0,
-            speed_fix: None,
-            armed_samples: 0,
-            capture_pre: PULSE / 2,
-            capture_post: PULSE / 4,
-            capture_room_s: 0.0,
-            timing: TimingConfig::new(fs),
-            spectrum,
-            outer: History::new(),
-            inner: History::new(),
-            phase: 0.0,
-            revolution: 0,
-            rev_best: None,
-            counters: Counters::default(),
-            last_bits: f32::NAN.to_bits(),
-        };
+        self.cfg = cfg;
+        self.table = table;
+        self.bank = bank;
+        self.band_hz = band_hz;
+        self.bandpass = bandpass;
+        self.hilbert = hilbert;
+        self.ring.clear();
+        self.decimation = 1;
+        self.dec_left = 0;
+        self.trigger = trigger;
+        self.pending = None;
+        self.work.clear_capture();
+        self.capture_len = 0;
+        self.template.clear();
+        self.entry = Entry::NotReady;
+        self.hist_gap = 0.0;
+        self.impact_level = 0.0;
+        self.speed_fix = None;
+        self.armed_samples = 0;
+        self.capture_pre = PULSE / 2;
+        self.capture_post = PULSE / 4;
+        self.capture_room_s = 0.0;
+        self.timing = TimingConfig::new(fs);
+        self.spectrum = spectrum;
+        self.outer.clear();
+        self.inner.clear();
+        self.phase = 0.0;
+        self.revolution = 0;
+        self.rev_best = None;
+        self.counters = Counters::ZERO;
+        self.last_bits = f32::NAN.to_bits();
         if let Some((low_hz, high_hz)) = band_hz {
-            est.set_detection_rate(low_hz, high_hz);
+            self.set_detection_rate(low_hz, high_hz);
         }
-        est.timing.min_gap_s = cfg.min_gap_s;
-        est.timing.locate = cfg.locate;
-        est.update_max_gap();
-        Ok(est)
+        self.timing.min_gap_s = cfg.min_gap_s;
+        self.timing.locate = cfg.locate;
+        self.update_max_gap();
+        Ok(())
     }
 
     /// Largest admissible gap: the largest tabulated size crossed at the surface speed
@@ -736,12 +813,16 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
     }
 
     /// Process a block of samples (any length; the result does not depend on the split).
+    /// An estimator not yet configured ([`Estimator::EMPTY`]) ignores them.
     ///
     /// Per sample: counters and checks, then (once the band is chosen) the band-pass, a
     /// block at a time, into the signal history. Every `D`-th sample (see
     /// [`ENVELOPE_OVERSAMPLING`]): one envelope value for the pulse trigger and the envelope
     /// spectrum. Per captured pulse: the full-rate envelope of the capture and its timing.
     pub fn process(&mut self, samples: &[f32]) {
+        if !self.is_configured() {
+            return;
+        }
         let mut buf = [0.0f32; CHUNK];
         for block in samples.chunks(Self::CHUNK_LEN) {
             let n = self.admit(block, &mut buf);
@@ -881,15 +962,24 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
         }
         // The speed search runs on the same detection-rate envelope (once per estimator).
         if let (Some(span), None) = (self.cfg.speed_span, self.speed_fix) {
-            let mut sc = SpeedConfig::new(self.cfg.shaft_hz);
-            sc.span = span;
-            let ratios = FaultRatios::from_frequencies(&freqs);
-            if let Ok(search) = SpeedSearch::new(sc, fs / self.decimation as f32, ratios) {
-                self.work = Work::Speed(search);
-                self.pending = None;
-            }
+            self.start_speed_search(span, &freqs);
         }
         self.update_max_gap();
+    }
+
+    /// Start the speed search in the capture memory. Apart (and never inlined) because the
+    /// search is built on the stack and moved in: only an estimator that searches pays for
+    /// that frame (≈ 5 KB), once.
+    #[inline(never)]
+    fn start_speed_search(&mut self, span: f32, freqs: &Frequencies) {
+        let mut sc = SpeedConfig::new(self.cfg.shaft_hz);
+        sc.span = span;
+        let ratios = FaultRatios::from_frequencies(freqs);
+        let fs = self.cfg.fs_hz / self.decimation as f32;
+        if let Ok(search) = SpeedSearch::new(sc, fs, ratios) {
+            self.work = Work::Speed(search);
+            self.pending = None;
+        }
     }
 
     /// Samples per chunk: a capture completes at most a chunk late, and its `PULSE +
@@ -1131,7 +1221,7 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
             Work::Speed(search) => search.fix(),
             Work::Capture(_) => return,
         };
-        self.work = Work::Capture([0.0; PULSE]);
+        self.work.clear_capture();
         let Some(fix) = fix else {
             return;
         };
@@ -1219,6 +1309,9 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
             speed_fix: self.speed_fix,
             size_range_m: None,
         };
+        if !self.is_configured() {
+            return est;
+        }
         let n = self.counters.samples.max(1) as f32;
         if self.counters.nonfinite_samples as f32 > INPUT_PROBLEM_FRACTION * n {
             est.status = Status::InputProblem(InputProblem::NonFinite);
@@ -1447,6 +1540,25 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
 enum Work<const PULSE: usize> {
     Speed(SpeedSearch),
     Capture([f32; PULSE]),
+}
+
+impl<const PULSE: usize> Work<PULSE> {
+    /// Become an all-zero capture buffer, in place where it is one already.
+    fn clear_capture(&mut self) {
+        match self {
+            Work::Capture(c) => c.fill(0.0),
+            Work::Speed(_) => self.end_speed_search(),
+        }
+    }
+
+    /// The end of a speed search: the memory becomes the capture buffer. Apart (and never
+    /// inlined): the new variant is built on the stack (≈ 2 KB at `PULSE` 512), a frame only
+    /// an estimator that searched pays, once.
+    #[cold]
+    #[inline(never)]
+    fn end_speed_search(&mut self) {
+        *self = Work::Capture([0.0; PULSE]);
+    }
 }
 
 /// A triggered capture: while `end` is `None` it watches the envelope until `watch_end`

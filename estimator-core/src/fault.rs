@@ -112,26 +112,34 @@ pub struct FaultAnalyzer {
 }
 
 impl FaultAnalyzer {
+    /// An analyser not yet tuned to any bearing (a `const` for estimators built in place);
+    /// [`FaultAnalyzer::new`] gives a working one.
+    pub const IDLE: Self = Self {
+        fs_hz: 0.0,
+        decimation: 1,
+        threshold_db: DEFAULT_SNR_THRESHOLD_DB,
+        dec_sum: 0.0,
+        dec_n: 0,
+        mean: 0.0,
+        mean_alpha: 0.0,
+        window: Window::IDLE,
+        outer: [Goertzel::IDLE; OUTER_BINS],
+        inner: [Goertzel::IDLE; INNER_BINS],
+        noise: [Goertzel::IDLE; NOISE_BINS],
+        outer_acc: 0.0,
+        inner_acc: 0.0,
+        noise_acc: 0.0,
+        blocks: 0,
+        tuned_hz: [0.0; 3],
+    };
+
     /// Analyser for a full-rate envelope at `fs_hz` and the bearing's frequencies.
     pub fn new(fs_hz: f32, freqs: &Frequencies, threshold_db: f32) -> Result<Self, FaultError> {
-        let idle = Goertzel::new(2.0, 0.0)?;
         let mut a = Self {
             fs_hz,
-            decimation: 1,
             threshold_db,
-            dec_sum: 0.0,
-            dec_n: 0,
-            mean: 0.0,
-            mean_alpha: 0.0,
             window: Window::new(2, true)?,
-            outer: [idle; OUTER_BINS],
-            inner: [idle; INNER_BINS],
-            noise: [idle; NOISE_BINS],
-            outer_acc: 0.0,
-            inner_acc: 0.0,
-            noise_acc: 0.0,
-            blocks: 0,
-            tuned_hz: [0.0; 3],
+            ..Self::IDLE
         };
         a.set_frequencies(freqs)?;
         Ok(a)

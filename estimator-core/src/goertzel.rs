@@ -47,6 +47,13 @@ pub struct Goertzel {
 }
 
 impl Goertzel {
+    /// A bin at 0 Hz with zero state, for analysers not yet tuned.
+    pub const IDLE: Self = Self {
+        coeff: 2.0,
+        s1: 0.0,
+        s2: 0.0,
+    };
+
     /// Bin at `freq_hz` for sample rate `fs_hz` (`0 ≤ freq < fs/2`).
     pub fn new(fs_hz: f32, freq_hz: f32) -> Result<Self, GoertzelError> {
         Ok(Self {
@@ -133,6 +140,17 @@ pub struct Window {
 }
 
 impl Window {
+    /// A 2-sample Hann block, for analysers not yet tuned.
+    pub const IDLE: Self = Self {
+        len: 2,
+        index: 0,
+        hann: true,
+        re: 1.0,
+        im: 0.0,
+        rot_re: -1.0,
+        rot_im: 0.0,
+    };
+
     /// A block of `len` samples, Hann-weighted if `hann`.
     pub fn new(len: u32, hann: bool) -> Result<Self, GoertzelError> {
         if len < 2 {

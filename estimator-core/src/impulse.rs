@@ -137,6 +137,26 @@ pub struct Trigger {
 }
 
 impl Trigger {
+    /// A trigger not yet configured (a `const` for estimators built in place): it waits in
+    /// its warm-up forever. [`Trigger::new`] gives a working one.
+    pub const IDLE: Self = Self {
+        cfg: DetectorConfig {
+            fs_hz: 0.0,
+            threshold_k: 8.0,
+            refractory_s: 0.0,
+            adapt_s: 0.0,
+        },
+        warmup: u32::MAX,
+        refractory: 1,
+        quartile: 0.0,
+        up: 1.0,
+        down: 1.0,
+        thr_scale: 1.0,
+        floor: 0.0,
+        hold: 0,
+        seen: 0,
+    };
+
     /// A trigger with the given settings.
     pub fn new(cfg: DetectorConfig) -> Result<Self, DetectorError> {
         let ok = |x: f32| x.is_finite() && x > 0.0;
@@ -412,7 +432,7 @@ pub enum Locate {
 impl TimingConfig {
     /// Defaults at `fs_hz`: gap in `(0.15 ms, 2.5 ms]`, [`Refine::LogParabolic`] (as accurate
     /// as [`Refine::Sinc`] in the tests, and cheaper).
-    pub fn new(fs_hz: f32) -> Self {
+    pub const fn new(fs_hz: f32) -> Self {
         Self {
             fs_hz,
             min_gap_s: 0.15e-3,

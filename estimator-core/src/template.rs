@@ -107,6 +107,14 @@ impl<const N: usize> ImpactTemplate<N> {
         }
     }
 
+    /// Empty the template, in place (as [`ImpactTemplate::new`]).
+    pub fn clear(&mut self) {
+        self.sum.fill(0.0);
+        self.len = N;
+        self.stride = 1;
+        self.count = 0;
+    }
+
     /// Empty the template and cover `samples` capture samples up to the impact: in cells of
     /// `stride = ⌈samples / N⌉` samples (their mean; the impact's cell is the impact sample
     /// alone), so a template of `N` cells serves any capture length. The entry is only
@@ -115,7 +123,7 @@ impl<const N: usize> ImpactTemplate<N> {
     pub fn reset(&mut self, samples: usize) {
         let samples = samples.max(1);
         let stride = samples.div_ceil(N.max(1)).max(1);
-        self.sum = [0.0; N];
+        self.sum.fill(0.0);
         self.stride = stride;
         self.len = (samples / stride).clamp(1, N);
         self.count = 0;

@@ -32,8 +32,8 @@ use cortex_m_rt::{entry, exception};
 use cortex_m_semihosting::{debug, hprintln};
 use scenario::{FirmwareEstimator, Line, Mode, HALF};
 
-/// The estimator, built in place by [`build`].
-static EST: Mutex<RefCell<Option<FirmwareEstimator>>> = Mutex::new(RefCell::new(None));
+/// The estimator: empty until [`build`] configures it, in place.
+static EST: Mutex<RefCell<FirmwareEstimator>> = Mutex::new(RefCell::new(FirmwareEstimator::EMPTY));
 
 /// The DMA double buffer and the bookkeeping of the interrupt.
 struct Dma {
@@ -126,7 +126,7 @@ fn run() -> Result<(), &'static str> {
         let (estimate, estimate_instr) = instr::measure(syst, || {
             free(|cs| {
                 let est = EST.borrow(cs).try_borrow().ok()?;
-                est.as_ref().map(|e| e.estimate())
+                est.is_configured().then(|| est.estimate())
             })
         });
         let estimate = estimate.ok_or("no estimator")?;
@@ -153,18 +153,16 @@ fn run() -> Result<(), &'static str> {
     Ok(())
 }
 
-/// Build the estimator of `mode` in [`EST`] (in place: the old one is reconfigured).
+/// Configure the estimator in [`EST`] for `mode`, in place.
 #[inline(never)]
 fn build(mode: Mode, table: estimator_core::Table<'static>) -> Result<(), &'static str> {
     free(|cs| {
-        let mut slot = EST
+        let mut est = EST
             .borrow(cs)
             .try_borrow_mut()
             .map_err(|_| "estimator busy")?;
-        *slot = FirmwareEstimator::new(mode.config(), table).ok();
-        slot.as_ref()
-            .map(|_| ())
-            .ok_or("the configuration is rejected")
+        est.configure(mode.config(), table)
+            .map_err(|_| "the configuration is rejected")
     })
 }
 
@@ -205,7 +203,7 @@ fn stream(syst: &mut SYST) -> Result<u64, &'static str> {
             updates += 1;
             let applied = free(|cs| {
                 let mut est = EST.borrow(cs).try_borrow_mut().ok()?;
-                est.as_mut().map(|e| scenario::update(e, updates).is_ok())
+                Some(scenario::update(&mut est, updates).is_ok())
             });
             if applied != Some(true) {
                 return Err("a sensor update was rejected");
@@ -229,9 +227,9 @@ fn SysTick() {
         ) else {
             return;
         };
-        let (Some(est), Some(_)) = (est.as_mut(), dma.source.as_ref()) else {
+        if dma.source.is_none() {
             return;
-        };
+        }
         let Dma {
             halves,
             next,

@@ -341,3 +341,41 @@ fn decimated_detection_matches_full_rate() {
     let refused: Result<Estimator<'_>, _> = Estimator::new(bad, table);
     assert_eq!(refused.err(), Some(ConfigError::BadParameter));
 }
+
+/// The firmware's way to build an estimator: [`Estimator::EMPTY`] in place, then
+/// [`Estimator::configure`]. An empty estimator ignores samples; a configuration that is
+/// refused leaves the estimator as it was; configuring again starts over exactly as a new
+/// estimator would.
+#[test]
+fn configure_in_place_equals_new() {
+    let bytes = table_bytes();
+    let table = Table::from_bytes(&bytes).unwrap();
+    let bpfo = geometry().frequencies(4.0).bpfo_hz;
+    let x = train(2.5, bpfo, 1.5e-3, Modulation::Constant, 0.03);
+    let cfg = Config::new(FS, 4.0, 1000.0);
+
+    let mut est: Estimator<'_> = Estimator::EMPTY;
+    assert!(!est.is_configured());
+    est.process(&x);
+    let e = est.estimate();
+    assert_eq!((e.status, e.counters.samples), (Status::Measuring, 0));
+
+    let mut bad = cfg;
+    bad.fs_hz = f32::NAN;
+    assert_eq!(est.configure(bad, table), Err(ConfigError::BadSampleRate));
+    assert!(!est.is_configured());
+
+    est.configure(cfg, table).unwrap();
+    est.process(&x);
+    let mut fresh: Estimator<'_> = Estimator::new(cfg, table).unwrap();
+    fresh.process(&x);
+    assert_eq!(est.estimate(), fresh.estimate());
+    assert_eq!(est.estimate().status, Status::Ok);
+
+    // Reconfigured after a run, and refused: the running estimator is untouched.
+    assert_eq!(est.configure(bad, table), Err(ConfigError::BadSampleRate));
+    assert_eq!(est.estimate(), fresh.estimate());
+    est.configure(cfg, table).unwrap();
+    est.process(&x);
+    assert_eq!(est.estimate(), fresh.estimate());
+}

@@ -13,7 +13,7 @@ pub struct Axis<'a> {
 
 impl<'a> Axis<'a> {
     /// Wrap `bytes`; the caller guarantees `bytes.len() % 8 == 0`.
-    pub(crate) fn new(bytes: &'a [u8]) -> Self {
+    pub(crate) const fn new(bytes: &'a [u8]) -> Self {
         Self { bytes }
     }
 

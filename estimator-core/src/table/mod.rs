@@ -135,6 +135,30 @@ pub struct Table<'a> {
 }
 
 impl<'a> Table<'a> {
+    /// No bearing, axes or values: what an estimator holds before it is configured
+    /// ([`crate::estimator::Estimator::EMPTY`]). Every lookup fails.
+    pub(crate) const EMPTY: Self = Self {
+        bytes: &[],
+        format_version: 0,
+        crc32: 0,
+        bearing_name: "",
+        definition_hash: 0,
+        model_version: 0,
+        geometry: Geometry {
+            elements: 0,
+            element_diameter_m: 0.0,
+            pitch_diameter_m: 0.0,
+            contact_angle_rad: 0.0,
+        },
+        kinds_mask: 0,
+        rig_load_n: None,
+        resolution_m: 0.0,
+        load_axis_n: Axis::new(&[]),
+        speed_axis_hz: Axis::new(&[]),
+        size_axis_m: Axis::new(&[]),
+        payload: &[],
+    };
+
     /// Parse and fully validate a table: length, magic, format version, CRC-32, header
     /// (geometry, finite strictly increasing axes, kinds, value encoding), payload length and
     /// the payload's sentinel/monotonicity rules. Bytes after the table's stated length are
