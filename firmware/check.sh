@@ -89,9 +89,7 @@ fixed=$(per_sample fixed)
 auto=$(per_sample auto)
 estimate_instr=$(figure fixed estimate_instr)
 max_of() { printf '%s\n' "$@" | sort -n | tail -1; }
-peak_stack=$(max_of "$(figure fixed process_stack)" "$(figure auto process_stack)" \
-  "$(figure fixed estimate_stack)" "$(figure fixed new_stack)" "$(figure auto new_stack)" \
-  "$(figure fixed table_stack)")
+peak_stack=$(figure peak peak_stack)
 process_stack=$(max_of "$(figure fixed process_stack)" "$(figure auto process_stack)")
 read -r data bss < <(arm-none-eabi-size -A "$bin" | awk '$1 == ".data" { d = $2 } $1 == ".bss" { b = $2 } END { print d + 0, b + 0 }')
 static_ram=$((data + bss))

@@ -98,11 +98,13 @@ fn run() -> Result<(), &'static str> {
     let ((), spin) = instr::measure(syst, || instr::spin(100_000));
     hprintln!("calibration: spin 200000 instructions counted as {}", spin);
 
+    // The lowest address the stack reached in any phase (the peak, from the top of RAM).
+    let mut lowest = stack::top();
     stack::repaint();
     let sp = stack::pointer();
     let (table, table_instr) = instr::measure(syst, scenario::table);
     let table = table.map_err(|_| "the table does not parse")?;
-    let table_stack = sp - stack::deepest();
+    let table_stack = depth(sp, &mut lowest);
 
     for mode in [Mode::Fixed, Mode::Auto] {
         // Construction, in place.
@@ -110,13 +112,13 @@ fn run() -> Result<(), &'static str> {
         let sp = stack::pointer();
         let (built, new_instr) = instr::measure(syst, || build(mode, table));
         built?;
-        let new_stack = sp - stack::deepest();
+        let new_stack = depth(sp, &mut lowest);
 
         // The stream: SysTick interrupts every half buffer until the source is done.
         stack::repaint();
         let sp = stack::pointer();
         let samples = stream(syst)?;
-        let process_stack = sp - stack::deepest();
+        let process_stack = depth(sp, &mut lowest);
         let process_ticks = free(|cs| DMA.borrow(cs).try_borrow().map(|d| d.process_ticks));
         let process_instr = process_ticks.map_err(|_| "buffer busy")? * instr::PER_TICK;
 
@@ -130,7 +132,7 @@ fn run() -> Result<(), &'static str> {
             })
         });
         let estimate = estimate.ok_or("no estimator")?;
-        let estimate_stack = sp - stack::deepest();
+        let estimate_stack = depth(sp, &mut lowest);
 
         let mut line = Line::new();
         let _ = write!(line, "{}", scenario::Bits(mode, &estimate));
@@ -150,7 +152,15 @@ fn run() -> Result<(), &'static str> {
             table_stack
         );
     }
+    hprintln!("figures peak: peak_stack={}", stack::top() - lowest);
     Ok(())
+}
+
+/// Stack used below `sp` since the last repaint; records the deepest point in `lowest`.
+fn depth(sp: usize, lowest: &mut usize) -> usize {
+    let deepest = stack::deepest();
+    *lowest = (*lowest).min(deepest);
+    sp - deepest
 }
 
 /// Configure the estimator in [`EST`] for `mode`, in place.

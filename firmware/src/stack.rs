@@ -24,7 +24,6 @@ fn region_bottom() -> usize {
 }
 
 /// The stack's top (its initial pointer).
-#[allow(dead_code)]
 pub fn top() -> usize {
     core::ptr::addr_of!(_stack_start) as usize
 }
