@@ -1,5 +1,5 @@
 //! Puts `memory.x` where the linker finds it, and renders the ADC stand-in's recording
-//! (`signal::LEN` samples, f32 little-endian) into `$OUT_DIR/signal.f32`, which the image
+//! (`signal::LEN` 16-bit codes, little-endian) into `$OUT_DIR/signal.i16`, which the image
 //! keeps in flash: generating it on the MCU (f64 `exp` and `sin` in software) would take
 //! longer than the samples last.
 
@@ -17,7 +17,7 @@ fn main() {
     let bytes: Vec<u8> = signal::train()
         .samples()
         .take(signal::LEN)
-        .flat_map(f32::to_le_bytes)
+        .flat_map(|x| signal::to_code(x).to_le_bytes())
         .collect();
-    std::fs::write(out.join("signal.f32"), bytes).expect("signal.f32");
+    std::fs::write(out.join("signal.i16"), bytes).expect("signal.i16");
 }

@@ -665,10 +665,8 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
                     return Err(ConfigError::SampleRateTooLow);
                 }
                 let n = (cfg.learning_s * fs).clamp(1.0, u32::MAX as f32) as u32;
-                let bank = BandBank::new(fs, BANK_LOW_HZ, 0.45 * fs, n)
-                    .map_err(|_| ConfigError::SampleRateTooLow)?;
                 (
-                    Some(bank),
+                    Some((BANK_LOW_HZ, 0.45 * fs, n)),
                     None,
                     Cascade::new([crate::biquad::Coeffs::IDENTITY; 4]),
                 )
@@ -676,12 +674,16 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
         };
         let freqs = table.geometry().frequencies(f64::from(cfg.shaft_hz));
         // Validated at the full rate; rebuilt at the detection rate once the band is known.
-        let spectrum = FaultAnalyzer::new(fs, &freqs, cfg.snr_threshold_db)?;
+        let spectrum = FaultAnalyzer::plan(fs, &freqs)?;
         let trigger = detection_trigger(&cfg, fs, &freqs)?;
         let hilbert = HilbertTaps::new().map_err(|_| ConfigError::BadParameter)?;
+        // The bank first, in place: the one step that can still fail leaves the rest as it was.
+        match bank {
+            Some((low_hz, high_hz, n)) => self.configure_bank(fs, low_hz, high_hz, n)?,
+            None => self.bank = None,
+        }
         self.cfg = cfg;
         self.table = table;
-        self.bank = bank;
         self.band_hz = band_hz;
         self.bandpass = bandpass;
         self.hilbert = hilbert;
@@ -702,7 +704,7 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
         self.capture_post = PULSE / 4;
         self.capture_room_s = 0.0;
         self.timing = TimingConfig::new(fs);
-        self.spectrum = spectrum;
+        self.spectrum.configure(&spectrum, cfg.snr_threshold_db);
         self.outer.clear();
         self.inner.clear();
         self.phase = 0.0;
@@ -717,6 +719,24 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
         self.timing.locate = cfg.locate;
         self.update_max_gap();
         Ok(())
+    }
+
+    /// Set the band bank up in place for learning over `[low_hz, high_hz]` for `n` samples
+    /// (on error the estimator is left as it was).
+    fn configure_bank(
+        &mut self,
+        fs: f32,
+        low_hz: f32,
+        high_hz: f32,
+        n: u32,
+    ) -> Result<(), ConfigError> {
+        let had_bank = self.bank.is_some();
+        let bank = self.bank.get_or_insert(BandBank::IDLE);
+        let configured = bank.configure(fs, low_hz, high_hz, n);
+        if configured.is_err() && !had_bank {
+            self.bank = None;
+        }
+        configured.map_err(|_| ConfigError::SampleRateTooLow)
     }
 
     /// Largest admissible gap: the largest tabulated size crossed at the surface speed
@@ -952,10 +972,11 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
             .geometry()
             .frequencies(f64::from(self.cfg.shaft_hz));
         if let (Ok(spectrum), Ok(trigger)) = (
-            FaultAnalyzer::new(fs_d, &freqs, self.cfg.snr_threshold_db),
+            FaultAnalyzer::plan(fs_d, &freqs),
             detection_trigger(&self.cfg, fs_d, &freqs),
         ) {
-            self.spectrum = spectrum;
+            self.spectrum
+                .configure(&spectrum, self.cfg.snr_threshold_db);
             self.trigger = trigger;
             self.decimation = d;
             self.dec_left = 0;

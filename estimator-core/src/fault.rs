@@ -89,6 +89,19 @@ pub struct Evidence {
     pub blocks: u32,
 }
 
+/// A checked tuning of a [`FaultAnalyzer`] ([`FaultAnalyzer::plan`]): what it takes to
+/// (re)configure one in place.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Tuning {
+    fs_hz: f32,
+    decimation: u32,
+    window: Window,
+    outer: [f32; OUTER_BINS],
+    inner: [f32; INNER_BINS],
+    noise: [f32; NOISE_BINS],
+    tuned_hz: [f32; 3],
+}
+
 /// Streaming envelope-spectrum analyser.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FaultAnalyzer {
@@ -135,55 +148,46 @@ impl FaultAnalyzer {
 
     /// Analyser for a full-rate envelope at `fs_hz` and the bearing's frequencies.
     pub fn new(fs_hz: f32, freqs: &Frequencies, threshold_db: f32) -> Result<Self, FaultError> {
-        let mut a = Self {
-            fs_hz,
-            threshold_db,
-            window: Window::new(2, true)?,
-            ..Self::IDLE
-        };
-        a.set_frequencies(freqs)?;
+        let mut a = Self::IDLE;
+        a.configure(&Self::plan(fs_hz, freqs)?, threshold_db);
         Ok(a)
     }
 
-    /// Retune to new frequencies (e.g. after a speed change); clears the accumulated
-    /// evidence. A change within [`RETUNE_DRIFT_BINS`] of the tuned frequencies is ignored
-    /// (the bins stay where they are and the evidence is kept). On error the analyser is
-    /// left unchanged.
-    pub fn set_frequencies(&mut self, freqs: &Frequencies) -> Result<(), FaultError> {
+    /// Check `fs_hz` and `freqs` and work out the tuning [`FaultAnalyzer::configure`]
+    /// applies: the decimation, block and every bin's coefficient (≈ 180 bytes, where a whole
+    /// analyser is 516).
+    pub fn plan(fs_hz: f32, freqs: &Frequencies) -> Result<Tuning, FaultError> {
         let fr = freqs.shaft_hz as f32;
         let (bpfo, bpfi) = (freqs.bpfo_hz as f32, freqs.bpfi_hz as f32);
         let ok = |x: f32| x.is_finite() && x > 0.0;
-        if !(ok(self.fs_hz) && ok(fr) && ok(bpfo) && ok(bpfi)) {
+        if !(ok(fs_hz) && ok(fr) && ok(bpfo) && ok(bpfi)) {
             return Err(FaultError::BadFrequency);
         }
         let f_max = HARMONICS as f32 * bpfo.max(bpfi) + 1.5 * fr;
-        if f_max >= 0.5 * self.fs_hz {
+        if f_max >= 0.5 * fs_hz {
             return Err(FaultError::SampleRateTooLow);
         }
-        // Largest line shift, Hz, times the block's duration: the shift in bins.
-        let [fr0, bpfo0, bpfi0] = self.tuned_hz;
-        let shift_hz = HARMONICS as f32 * (bpfo - bpfo0).abs().max((bpfi - bpfi0).abs())
-            + 1.5 * (fr - fr0).abs();
-        let block_s = self.window.len() as f32 * self.decimation as f32 / self.fs_hz;
-        if fr0 > 0.0 && shift_hz * block_s <= RETUNE_DRIFT_BINS {
-            return Ok(());
-        }
-        let decimation = libm::floorf(self.fs_hz / (4.0 * f_max)).clamp(1.0, 4096.0) as u32;
-        let fs_dec = self.fs_hz / decimation as f32;
+        let decimation = libm::floorf(fs_hz / (4.0 * f_max)).clamp(1.0, 4096.0) as u32;
+        let fs_dec = fs_hz / decimation as f32;
         let block = libm::ceilf(4.0 * fs_dec / fr).clamp(16.0, MAX_BLOCK as f32) as u32;
-        let mut next = *self;
-        next.decimation = decimation;
-        next.window = Window::new(block, true)?;
-        next.mean_alpha = 1.0 / block as f32;
-        for (h, g) in next.outer.iter_mut().enumerate() {
-            g.retune(fs_dec, (h + 1) as f32 * bpfo)?;
+        let mut t = Tuning {
+            fs_hz,
+            decimation,
+            window: Window::new(block, true)?,
+            outer: [0.0; OUTER_BINS],
+            inner: [0.0; INNER_BINS],
+            noise: [0.0; NOISE_BINS],
+            tuned_hz: [fr, bpfo, bpfi],
+        };
+        for (h, c) in t.outer.iter_mut().enumerate() {
+            *c = Goertzel::coefficient(fs_dec, (h + 1) as f32 * bpfo)?;
         }
-        for (i, g) in next.inner.iter_mut().enumerate() {
+        for (i, c) in t.inner.iter_mut().enumerate() {
             let (h, s) = (i / 3 + 1, i % 3);
-            g.retune(fs_dec, h as f32 * bpfi + (s as f32 - 1.0) * fr)?;
+            *c = Goertzel::coefficient(fs_dec, h as f32 * bpfi + (s as f32 - 1.0) * fr)?;
         }
         let n_off = NOISE_OFFSETS.len();
-        for (i, g) in next.noise.iter_mut().enumerate() {
+        for (i, c) in t.noise.iter_mut().enumerate() {
             let line = i / n_off;
             let off = NOISE_OFFSETS.get(i % n_off).copied().unwrap_or(0.5);
             let (h, base) = if line < HARMONICS {
@@ -191,11 +195,53 @@ impl FaultAnalyzer {
             } else {
                 (line - HARMONICS + 1, bpfi)
             };
-            g.retune(fs_dec, h as f32 * base + off * fr)?;
+            *c = Goertzel::coefficient(fs_dec, h as f32 * base + off * fr)?;
         }
-        next.tuned_hz = [fr, bpfo, bpfi];
-        next.clear();
-        *self = next;
+        Ok(t)
+    }
+
+    /// Become, in place, the analyser [`FaultAnalyzer::new`] would build from the same
+    /// inputs (`plan` from [`FaultAnalyzer::plan`]).
+    pub fn configure(&mut self, plan: &Tuning, threshold_db: f32) {
+        self.threshold_db = threshold_db;
+        self.mean = 0.0;
+        self.retune(plan);
+    }
+
+    /// Apply a tuning; the accumulated evidence and the current block are cleared.
+    fn retune(&mut self, t: &Tuning) {
+        self.fs_hz = t.fs_hz;
+        self.decimation = t.decimation;
+        self.window = t.window;
+        self.mean_alpha = 1.0 / t.window.len() as f32;
+        for (g, &c) in self.outer.iter_mut().zip(&t.outer) {
+            g.set_coefficient(c);
+        }
+        for (g, &c) in self.inner.iter_mut().zip(&t.inner) {
+            g.set_coefficient(c);
+        }
+        for (g, &c) in self.noise.iter_mut().zip(&t.noise) {
+            g.set_coefficient(c);
+        }
+        self.tuned_hz = t.tuned_hz;
+        self.clear();
+    }
+
+    /// Retune to new frequencies (e.g. after a speed change); clears the accumulated
+    /// evidence. A change within [`RETUNE_DRIFT_BINS`] of the tuned frequencies is ignored
+    /// (the bins stay where they are and the evidence is kept). On error the analyser is
+    /// left unchanged.
+    pub fn set_frequencies(&mut self, freqs: &Frequencies) -> Result<(), FaultError> {
+        let plan = Self::plan(self.fs_hz, freqs)?;
+        // Largest line shift, Hz, times the block's duration: the shift in bins.
+        let ([fr, bpfo, bpfi], [fr0, bpfo0, bpfi0]) = (plan.tuned_hz, self.tuned_hz);
+        let shift_hz = HARMONICS as f32 * (bpfo - bpfo0).abs().max((bpfi - bpfi0).abs())
+            + 1.5 * (fr - fr0).abs();
+        let block_s = self.window.len() as f32 * self.decimation as f32 / self.fs_hz;
+        if fr0 > 0.0 && shift_hz * block_s <= RETUNE_DRIFT_BINS {
+            return Ok(());
+        }
+        self.retune(&plan);
         Ok(())
     }
 

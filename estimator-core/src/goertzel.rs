@@ -63,7 +63,7 @@ impl Goertzel {
         })
     }
 
-    fn coefficient(fs_hz: f32, freq_hz: f32) -> Result<f32, GoertzelError> {
+    pub(crate) fn coefficient(fs_hz: f32, freq_hz: f32) -> Result<f32, GoertzelError> {
         if !fs_hz.is_finite() || !freq_hz.is_finite() {
             return Err(GoertzelError::NonFinite);
         }
@@ -82,6 +82,12 @@ impl Goertzel {
         self.coeff = Self::coefficient(fs_hz, freq_hz)?;
         self.reset();
         Ok(())
+    }
+
+    /// Use the coefficient `coeff` (from [`Goertzel::coefficient`]) and clear the state.
+    pub(crate) fn set_coefficient(&mut self, coeff: f32) {
+        self.coeff = coeff;
+        self.reset();
     }
 
     /// Clear the state (start a new block).

@@ -69,6 +69,16 @@ pub struct Moments {
 }
 
 impl Moments {
+    /// No values yet (what [`Default`] gives, as a `const`).
+    pub const ZERO: Self = Self {
+        block_p: 0.0,
+        block_p2: 0.0,
+        block_n: 0,
+        mean_p: 0.0,
+        mean_p2: 0.0,
+        blocks: 0,
+    };
+
     /// Add one value (non-finite values are ignored).
     #[inline]
     pub fn push(&mut self, p: f32) {
@@ -140,6 +150,21 @@ pub struct Selection {
 }
 
 impl<const B: usize> BandBank<B> {
+    /// A bank with identity bands that is not learning (a `const`, for estimators built in
+    /// place; [`BandBank::configure`] sets it up).
+    pub const IDLE: Self = Self {
+        bands: [Band {
+            filter: Cascade::IDENTITY,
+            env: SquareLawEnvelope::with_lowpass(Coeffs::IDENTITY),
+            low_hz: 0.0,
+            high_hz: 0.0,
+            moments: Moments::ZERO,
+        }; B],
+        remaining: 0,
+        learning: 0,
+        selected: None,
+    };
+
     /// A bank spanning `[low_hz, high_hz]` at `fs_hz` that learns for `learning_samples`.
     pub fn new(
         fs_hz: f32,
@@ -147,6 +172,20 @@ impl<const B: usize> BandBank<B> {
         high_hz: f32,
         learning_samples: u32,
     ) -> Result<Self, BankError> {
+        let mut bank = Self::IDLE;
+        bank.configure(fs_hz, low_hz, high_hz, learning_samples)?;
+        Ok(bank)
+    }
+
+    /// Become, in place, the bank [`BandBank::new`] would build from the same inputs (on
+    /// error the bank is left as it was).
+    pub fn configure(
+        &mut self,
+        fs_hz: f32,
+        low_hz: f32,
+        high_hz: f32,
+        learning_samples: u32,
+    ) -> Result<(), BankError> {
         if B == 0 {
             return Err(BankError::NoBands);
         }
@@ -156,28 +195,28 @@ impl<const B: usize> BandBank<B> {
         // Validates finiteness, ordering and Nyquist for the whole span.
         butterworth_bandpass4(fs_hz, low_hz, high_hz)?;
         let r = libm::powf(high_hz / low_hz, 1.0 / (B as f32 + 1.0));
-        let placeholder = Band {
-            filter: Cascade::new([Coeffs::IDENTITY; 4]),
-            env: SquareLawEnvelope::with_lowpass(Coeffs::IDENTITY),
-            low_hz,
-            high_hz,
-            moments: Moments::default(),
-        };
-        let mut bands = [placeholder; B];
-        for (i, b) in bands.iter_mut().enumerate() {
+        let band = |i: usize| {
             let lo = low_hz * libm::powf(r, i as f32);
             let hi = (lo * r * r).min(high_hz);
-            b.filter = Cascade::new(butterworth_bandpass4(fs_hz, lo, hi)?);
-            b.env = SquareLawEnvelope::new(fs_hz, 0.5 * lo)?;
-            b.low_hz = lo;
-            b.high_hz = hi;
+            Ok::<_, BankError>(Band {
+                filter: Cascade::new(butterworth_bandpass4(fs_hz, lo, hi)?),
+                env: SquareLawEnvelope::new(fs_hz, 0.5 * lo)?,
+                low_hz: lo,
+                high_hz: hi,
+                moments: Moments::ZERO,
+            })
+        };
+        // Every band is designed once to check it, then again into its place.
+        for i in 0..B {
+            band(i)?;
         }
-        Ok(Self {
-            bands,
-            remaining: learning_samples,
-            learning: learning_samples,
-            selected: None,
-        })
+        for (i, b) in self.bands.iter_mut().enumerate() {
+            *b = band(i)?;
+        }
+        self.remaining = learning_samples;
+        self.learning = learning_samples;
+        self.selected = None;
+        Ok(())
     }
 
     /// Feed one sample. Returns the selection once, on the sample that closes the learning

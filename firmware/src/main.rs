@@ -5,9 +5,10 @@
 //! * The estimator lives in a `static` ([`EST`]), shared by thread mode and the interrupt
 //!   through a critical-section mutex; it is built in place, so construction needs no stack
 //!   frame the size of the estimator.
-//! * Samples arrive as DMA half buffers: SysTick stands in for the ADC's half-transfer
-//!   interrupt, every 10 ms (480 samples at 48 kHz), and its handler hands the completed half
-//!   to `Estimator::process` while the "DMA" (the synthetic signal generator) refills it.
+//! * Samples arrive as DMA half buffers of 16-bit ADC codes: SysTick stands in for the ADC's
+//!   half-transfer interrupt, every 10 ms (480 samples at 48 kHz), and its handler converts
+//!   the completed half, 32 samples at a time, and hands them to `Estimator::process` while
+//!   the "DMA" (reading a recording in flash) refills it.
 //! * Thread mode applies the tachometer and load-cell readings once a second
 //!   (`set_speed_hz`, `set_load_n`) and, at the end, prints the estimate over semihosting.
 //!
@@ -37,8 +38,8 @@ static EST: Mutex<RefCell<FirmwareEstimator>> = Mutex::new(RefCell::new(Firmware
 
 /// The DMA double buffer and the bookkeeping of the interrupt.
 struct Dma {
-    /// Two half buffers: while one is processed, the other is being filled.
-    halves: [[f32; HALF]; 2],
+    /// Two half buffers of ADC codes: while one is processed, the other is being filled.
+    halves: [[i16; HALF]; 2],
     /// The half that completes next.
     next: usize,
     /// The ADC stand-in: the next sample of [`SIGNAL`] (`None` stops the stream).
@@ -48,22 +49,23 @@ struct Dma {
 }
 
 static DMA: Mutex<RefCell<Dma>> = Mutex::new(RefCell::new(Dma {
-    halves: [[0.0; HALF]; 2],
+    halves: [[0; HALF]; 2],
     next: 0,
     source: None,
     process_ticks: 0,
 }));
 
-/// The recording the "DMA" reads, f32 little-endian, in flash (rendered by `build.rs`).
-static SIGNAL: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/signal.f32"));
+/// The recording the "DMA" reads: 16-bit ADC codes, little-endian, in flash (rendered by
+/// `build.rs`).
+static SIGNAL: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/signal.i16"));
 
 /// Fill `half` from [`SIGNAL`] at sample `*at` (zeros past its end), advancing `*at`.
-fn dma_fill(half: &mut [f32], at: &mut usize) {
+fn dma_fill(half: &mut [i16], at: &mut usize) {
     for x in half.iter_mut() {
         let bytes = SIGNAL
-            .get(4 * *at..4 * *at + 4)
+            .get(2 * *at..2 * *at + 2)
             .and_then(|b| b.try_into().ok());
-        *x = bytes.map_or(0.0, f32::from_le_bytes);
+        *x = bytes.map_or(0, i16::from_le_bytes);
         *at += 1;
     }
 }
@@ -249,14 +251,16 @@ fn SysTick() {
         let (Some(half), Some(source)) = (halves.get_mut(*next & 1), source.as_mut()) else {
             return;
         };
-        let before = SYST::get_current();
-        compiler_fence(Ordering::SeqCst);
-        est.process(half);
-        compiler_fence(Ordering::SeqCst);
-        let after = SYST::get_current();
-        // The counter runs down from HALF_TICKS − 1 and reloads after 0 (it may still read 0
-        // on entry): the elapsed ticks are the difference modulo the period.
-        *process_ticks += u64::from((before + HALF_TICKS - after) % HALF_TICKS);
+        scenario::feed(&mut est, half, |est, samples| {
+            let before = SYST::get_current();
+            compiler_fence(Ordering::SeqCst);
+            est.process(samples);
+            compiler_fence(Ordering::SeqCst);
+            let after = SYST::get_current();
+            // The counter runs down from HALF_TICKS − 1 and reloads after 0 (it may still
+            // read 0 on entry): the elapsed ticks are the difference modulo the period.
+            *process_ticks += u64::from((before + HALF_TICKS - after) % HALF_TICKS);
+        });
         dma_fill(half, source);
         *next = next.wrapping_add(1);
         HALVES_DONE.fetch_add(1, Ordering::SeqCst);

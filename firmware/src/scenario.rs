@@ -2,8 +2,9 @@
 //! (`host/main.rs`), so that both make exactly the same calls in the same order and their
 //! estimates can be compared bit for bit.
 //!
-//! The signal ([`crate::signal`]) is fed in 480-sample (10 ms) half buffers at 48 kHz, and
-//! the tachometer and load cell are read once a second.
+//! The signal ([`crate::signal`]) arrives as 16-bit ADC codes in 480-sample (10 ms) half
+//! buffers at 48 kHz, converted 32 at a time, and the tachometer and load cell are read
+//! once a second.
 
 use core::fmt::{self, Write};
 use estimator_core::estimator::{BandSelect, Config, ConfigError, Estimate, Estimator};
@@ -61,6 +62,26 @@ impl Mode {
 /// Parse the table (CRC and header checked).
 pub fn table() -> Result<Table<'static>, TableError> {
     Table::from_bytes(TABLE)
+}
+
+/// ADC codes converted and passed to `process` at a time (a 128-byte buffer on the stack).
+pub const CONVERT: usize = 32;
+
+/// Convert a half buffer of ADC `codes` and feed it to `est`, [`CONVERT`] samples at a
+/// time; `call(est, samples)` makes each `process` call (the ARM image counts its
+/// instructions).
+pub fn feed(
+    est: &mut FirmwareEstimator,
+    codes: &[i16],
+    mut call: impl FnMut(&mut FirmwareEstimator, &[f32]),
+) {
+    let mut buf = [0.0f32; CONVERT];
+    for chunk in codes.chunks(CONVERT) {
+        for (b, &c) in buf.iter_mut().zip(chunk) {
+            *b = crate::signal::from_code(c);
+        }
+        call(est, buf.get(..chunk.len()).unwrap_or(&[]));
+    }
 }
 
 /// Whether thread mode applies sensor update number `applied + 1` after `done` of the

@@ -12,14 +12,18 @@ use scenario::{FirmwareEstimator, Mode, HALF};
 
 fn main() -> Result<(), String> {
     let table = scenario::table().map_err(|e| format!("table: {e}"))?;
-    let x: Vec<f32> = signal::train().samples().take(signal::LEN).collect();
+    let x: Vec<i16> = signal::train()
+        .samples()
+        .take(signal::LEN)
+        .map(signal::to_code)
+        .collect();
     let halves = (scenario::LEN / HALF) as u32;
     for mode in [Mode::Fixed, Mode::Auto] {
         let mut est =
             FirmwareEstimator::new(mode.config(), table).map_err(|e| format!("estimator: {e}"))?;
         let mut updates = 0;
         for (done, half) in (1..).zip(x.chunks(HALF)) {
-            est.process(half);
+            scenario::feed(&mut est, half, |e, x| e.process(x));
             if scenario::update_due(done, updates, halves) {
                 updates += 1;
                 scenario::update(&mut est, updates).map_err(|e| format!("update: {e}"))?;
