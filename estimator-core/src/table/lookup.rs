@@ -184,9 +184,35 @@ impl<'t, 'a> Curve<'t, 'a> {
         (self.table.size_axis_m.at(k), self.e_node(k))
     }
 
+    /// The size of point `i`, m (without blending its `e`).
+    fn size_at(&self, i: usize) -> f64 {
+        match (self.head, i) {
+            (Some(l), 0) => l,
+            (Some(_), i) => self.table.size_axis_m.at(self.kstar + i - 1),
+            (None, i) => self.table.size_axis_m.at(self.kstar + i),
+        }
+    }
+
+    /// The first `i` in `0..n` for which `pred(i)` holds, for a `pred` that is false and
+    /// then true over the range (the curve's sizes and `e` are non-decreasing): what
+    /// `(0..n).find(pred)` gives, with `⌈log₂ n⌉` evaluations instead of up to `n`. Each
+    /// evaluation of `e` blends up to four grid columns, in `f64` (software on an M4F).
+    fn first(n: usize, pred: impl Fn(usize) -> bool) -> Option<usize> {
+        let (mut lo, mut hi) = (0, n);
+        while lo < hi {
+            let mid = lo + (hi - lo) / 2;
+            if pred(mid) {
+                hi = mid;
+            } else {
+                lo = mid + 1;
+            }
+        }
+        (lo < n).then_some(lo)
+    }
+
     /// Detection limit as the table can measure it: max(first point, smallest size), m.
     fn limit(&self) -> f64 {
-        self.point(0).0.max(self.table.size_axis_m.at(0))
+        self.size_at(0).max(self.table.size_axis_m.at(0))
     }
 
     /// `e` at size `x` (x ≥ first point and within the size axis).
@@ -195,7 +221,7 @@ impl<'t, 'a> Curve<'t, 'a> {
         if n == 1 {
             return Some(self.point(0).1);
         }
-        let i = (0..n - 1).find(|&i| x <= self.point(i + 1).0)?;
+        let i = Self::first(n - 1, |i| x <= self.size_at(i + 1))?;
         let ((la, ea), (lb, eb)) = (self.point(i), self.point(i + 1));
         Some(ea + (eb - ea) * ((x - la) / (lb - la)))
     }
@@ -214,13 +240,16 @@ impl<'t, 'a> Curve<'t, 'a> {
                 la
             }
         };
-        let lo = (0..n.saturating_sub(1))
-            .find(|&i| self.point(i + 1).1 >= e)
-            .map_or(self.point(0).0, |i| cross(i, false));
-        let hi = (0..n.saturating_sub(1))
-            .rev()
-            .find(|&i| self.point(i).1 <= e)
-            .map_or(self.point(0).0, |i| cross(i, true));
+        let m = n.saturating_sub(1);
+        let lo = Self::first(m, |i| self.point(i + 1).1 >= e)
+            .map_or(self.size_at(0), |i| cross(i, false));
+        // The last `i` with `e_i ≤ e`: one before the first with `e_i > e`.
+        let hi = match Self::first(m, |i| self.point(i).1 > e) {
+            Some(0) => None,
+            Some(j) => Some(j - 1),
+            None => m.checked_sub(1),
+        }
+        .map_or(self.size_at(0), |i| cross(i, true));
         0.5 * (lo + hi)
     }
 }
@@ -259,7 +288,7 @@ impl Table<'_> {
         let below = LookupError::BelowDetectionLimit {
             min_size_m: curve.limit(),
         };
-        if size_m < curve.point(0).0 {
+        if size_m < curve.size_at(0) {
             return Err(below);
         }
         let e = curve.e_at(size_m).ok_or(below)?;
