@@ -268,8 +268,28 @@ impl<const N: usize> HilbertTaps<N> {
     /// so large that `I² + Q²` overflows.
     #[inline]
     pub fn at(&self, w: &[f32; N]) -> f32 {
-        let i = w.get(Self::delay_samples()).copied().unwrap_or(0.0);
-        let q = dot(w, &self.q);
+        let m = Self::delay_samples();
+        let i = w.get(m).copied().unwrap_or(0.0);
+        // The non-zero taps only, `c_j·(w[m−k] − w[m+k])`, in the order and grouping of
+        // [`HilbertTaps::block`] (so both give the same bits at the same sample): half the
+        // multiply-adds of the dense product, and no zeros to load on an FPU without SIMD.
+        let taps = (N + 1) / 4;
+        let term = |j: usize| {
+            let k = 2 * j + 1;
+            let c = self.q.get(m - k).copied().unwrap_or(0.0);
+            let (u, v) = (w.get(m - k), w.get(m + k));
+            c * (u.copied().unwrap_or(0.0) - v.copied().unwrap_or(0.0))
+        };
+        let mut q = 0.0f32;
+        let mut j = 0;
+        while j + 3 < taps {
+            q += (term(j) + term(j + 1)) + (term(j + 2) + term(j + 3));
+            j += 4;
+        }
+        while j < taps {
+            q += term(j);
+            j += 1;
+        }
         crate::num::sqrtf(i * i + q * q)
     }
 
@@ -394,6 +414,21 @@ impl SquareLawEnvelope {
 #[allow(clippy::unwrap_used, clippy::indexing_slicing)]
 mod tests {
     use super::*;
+
+    /// The decimated detection envelope (`at`) and the full-rate capture envelope (`block`)
+    /// agree to the bit at every sample, so a pulse reads the same in both.
+    #[test]
+    fn at_and_block_give_the_same_bits() {
+        let taps = HilbertTaps::<63>::new().unwrap();
+        let mut rng = crate::testing::Lcg(5);
+        let x: [f32; 400] = core::array::from_fn(|_| rng.gauss() as f32);
+        let mut out = [0.0f32; 400 - 62];
+        taps.block(&x, &mut out);
+        for (i, &b) in out.iter().enumerate() {
+            let w: &[f32; 63] = x[i..i + 63].try_into().unwrap();
+            assert_eq!(taps.at(w).to_bits(), b.to_bits(), "sample {i}");
+        }
+    }
 
     #[test]
     fn passband_is_flat() {
