@@ -5,7 +5,7 @@ use criterion::{criterion_group, criterion_main, Criterion};
 use estimator_core::table::FaultKind;
 use std::hint::black_box;
 use table_gen::bearing::Bearing;
-use table_gen::model::{Excitation, FaultSpec, Model, Scenario};
+use table_gen::model::{Excitation, FaultSpec, Integrator, Model, Scenario};
 
 fn scenario() -> Scenario {
     Scenario {
@@ -18,6 +18,7 @@ fn scenario() -> Scenario {
         speed_hz: 4.0,
         impact: false,
         dt_s: 1e-5,
+        integrator: Integrator::default(),
     }
 }
 

@@ -7,6 +7,7 @@
 use std::fmt;
 use std::path::Path;
 
+use crate::model::{Integrator, Tolerances};
 use estimator_core::kinematics::Geometry;
 use estimator_core::table::FaultKind;
 use serde::Deserialize;
@@ -144,13 +145,50 @@ pub struct GridFile {
     pub speed_hz: Vec<f64>,
     /// Fault size axis, mm.
     pub size_mm: Vec<f64>,
-    /// RK4 step used for the table, s.
+    /// RK4 step used for the table (`integrator = "rk4"`), s.
     #[serde(default = "default_table_dt")]
     pub dt_s: f64,
+    /// `"dopri5"` (default: error-controlled Dormand–Prince 5(4) with exact events) or `"rk4"`
+    /// (fixed step `dt_s`).
+    #[serde(default = "default_integrator")]
+    pub integrator: String,
+    /// dopri5: relative tolerance of the local error per step.
+    #[serde(default = "default_rtol")]
+    pub rtol: f64,
+    /// dopri5: absolute tolerance of the local error of a displacement, m.
+    #[serde(default = "default_atol_m")]
+    pub atol_m: f64,
+    /// dopri5: absolute tolerance of the local error of a velocity, m/s.
+    #[serde(default = "default_atol_m_s")]
+    pub atol_m_s: f64,
+    /// dopri5: width of the bracket that locates loss and regain of compression, s.
+    #[serde(default = "default_event_s")]
+    pub event_tol_s: f64,
+    /// dopri5: largest step, s.
+    #[serde(default = "default_max_step_s")]
+    pub max_step_s: f64,
 }
 
 fn default_table_dt() -> f64 {
     2e-6
+}
+fn default_integrator() -> String {
+    "dopri5".into()
+}
+fn default_rtol() -> f64 {
+    Tolerances::DEFAULT.rtol
+}
+fn default_atol_m() -> f64 {
+    Tolerances::DEFAULT.atol_m
+}
+fn default_atol_m_s() -> f64 {
+    Tolerances::DEFAULT.atol_m_s
+}
+fn default_event_s() -> f64 {
+    Tolerances::DEFAULT.event_s
+}
+fn default_max_step_s() -> f64 {
+    Tolerances::DEFAULT.max_step_s
 }
 
 /// A fault kind as written in TOML.
@@ -252,8 +290,10 @@ pub struct Bearing {
     pub grid_speed_hz: Vec<f64>,
     /// Grid: sizes, m.
     pub grid_size_m: Vec<f64>,
-    /// RK4 step for tables, s.
+    /// RK4 step for tables, s (used when `table_integrator` is `Integrator::Rk4`).
     pub table_dt_s: f64,
+    /// The integrator (and its tolerances) the table is built with.
+    pub table_integrator: Integrator,
 }
 
 impl Bearing {
@@ -378,6 +418,29 @@ impl Bearing {
                 "table.dt_s = {dt} s is too coarse for the model (at most 1e-4 s)"
             ));
         }
+        let table_integrator = match t.integrator.as_str() {
+            "rk4" => Integrator::Rk4,
+            "dopri5" => {
+                let tol = Tolerances {
+                    rtol: t.rtol,
+                    atol_m: t.atol_m,
+                    atol_m_s: t.atol_m_s,
+                    event_s: t.event_tol_s,
+                    max_step_s: t.max_step_s,
+                };
+                if !tol.is_valid() {
+                    return bad(format!(
+                        "table tolerances must be positive and max_step_s at most 1e-3 s, got {tol:?}"
+                    ));
+                }
+                Integrator::Adaptive(tol)
+            }
+            other => {
+                return bad(format!(
+                    "table.integrator = {other:?}: expected \"dopri5\" or \"rk4\""
+                ))
+            }
+        };
         Ok(Self {
             name: f.name.trim().to_string(),
             geometry,
@@ -418,6 +481,7 @@ impl Bearing {
             grid_speed_hz: t.speed_hz.clone(),
             grid_size_m: t.size_mm.iter().map(|s| s * 1e-3).collect(),
             table_dt_s: dt,
+            table_integrator,
         })
     }
 
@@ -449,6 +513,22 @@ impl Bearing {
             h.u64(v.to_bits());
         }
         h.u64(u64::from(self.gravity));
+        // The integrator is part of the table's definition: its tolerances set the values.
+        match self.table_integrator {
+            Integrator::Rk4 => h.u64(0),
+            Integrator::Adaptive(tol) => {
+                h.u64(1);
+                for v in [
+                    tol.rtol,
+                    tol.atol_m,
+                    tol.atol_m_s,
+                    tol.event_s,
+                    tol.max_step_s,
+                ] {
+                    h.u64(v.to_bits());
+                }
+            }
+        }
         h.finish()
     }
 }
@@ -596,6 +676,16 @@ mod tests {
         let t = NU1007.replace("clearance_um = 0.0", "clearance_um = 0.5");
         let b = Bearing::from_toml(&t).unwrap();
         assert_ne!(a.definition_hash(), b.definition_hash());
+        let t = NU1007.replace("rtol = 1.0e-4", "rtol = 1.0e-7");
+        assert_ne!(t, NU1007);
+        let c = Bearing::from_toml(&t).unwrap();
+        assert_ne!(a.definition_hash(), c.definition_hash());
+        let t = NU1007.replace("integrator = \"dopri5\"", "integrator = \"rk4\"");
+        let d = Bearing::from_toml(&t).unwrap();
+        assert_eq!(d.table_integrator, Integrator::Rk4);
+        assert_ne!(a.definition_hash(), d.definition_hash());
+        let t = NU1007.replace("integrator = \"dopri5\"", "integrator = \"euler\"");
+        assert!(Bearing::from_toml(&t).is_err());
         assert_eq!(
             a.definition_hash(),
             Bearing::from_toml(NU1007).unwrap().definition_hash()

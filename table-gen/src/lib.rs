@@ -5,7 +5,7 @@
 //!
 //! ```
 //! use table_gen::bearing::Bearing;
-//! use table_gen::model::{Excitation, FaultSpec, Model, Scenario};
+//! use table_gen::model::{Excitation, FaultSpec, Integrator, Model, Scenario};
 //! use estimator_core::table::FaultKind;
 //!
 //! let bearing = Bearing::load("../tables/NU1007.toml".as_ref()).unwrap();
@@ -16,6 +16,7 @@
 //!     speed_hz: 4.0,
 //!     impact: false,
 //!     dt_s: 1e-5,
+//!     integrator: Integrator::default(),
 //! };
 //! let out = model.passage(&sc, false).unwrap();
 //! let t = out.events.interval_s().unwrap();

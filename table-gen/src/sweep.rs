@@ -10,7 +10,7 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::bearing::Bearing;
-use crate::model::{Excitation, FaultSpec, Model, ModelError, Scenario, MODEL_VERSION};
+use crate::model::{Excitation, FaultSpec, Integrator, Model, ModelError, Scenario, MODEL_VERSION};
 
 /// One grid point of a table.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -53,8 +53,21 @@ pub fn ordered_kinds(b: &Bearing) -> Vec<FaultKind> {
         .collect()
 }
 
-/// The dual-impulse interval at one grid point, s (`None`: the element never unloads).
-pub fn interval_at(model: &Model, p: &GridPoint, dt_s: f64) -> Result<Option<f64>, ModelError> {
+/// The dual-impulse interval at one grid point as the table defines it (the bearing's
+/// `table_integrator` and `table_dt_s`), s (`None`: the element never unloads).
+pub fn table_interval(model: &Model, p: &GridPoint) -> Result<Option<f64>, ModelError> {
+    let b = model.bearing();
+    interval_at(model, p, b.table_dt_s, b.table_integrator)
+}
+
+/// The dual-impulse interval at one grid point with a given integrator (and RK4 step
+/// `dt_s`), s (`None`: the element never unloads).
+pub fn interval_at(
+    model: &Model,
+    p: &GridPoint,
+    dt_s: f64,
+    integrator: Integrator,
+) -> Result<Option<f64>, ModelError> {
     let sc = Scenario {
         fault: Some(FaultSpec {
             kind: p.kind,
@@ -65,6 +78,7 @@ pub fn interval_at(model: &Model, p: &GridPoint, dt_s: f64) -> Result<Option<f64
         speed_hz: p.speed_hz,
         impact: false,
         dt_s,
+        integrator,
     };
     Ok(model.passage_events(&sc)?.interval_s())
 }
@@ -104,19 +118,18 @@ impl fmt::Display for SweepError {
 
 impl std::error::Error for SweepError {}
 
-/// Simulate `points` on the current rayon pool, calling `tick` after each point. Output order
-/// is the input order.
+/// Simulate `points` on the current rayon pool as the table defines them
+/// (`table_interval`), calling `tick` after each point. Output order is the input order.
 pub fn sweep(
     model: &Model,
     points: &[GridPoint],
-    dt_s: f64,
     tick: &(dyn Fn() + Sync),
 ) -> Result<Vec<Option<f64>>, SweepError> {
     points
         .par_iter()
         .map(|p| {
             let r =
-                interval_at(model, p, dt_s).map_err(|error| SweepError::Model { point: *p, error });
+                table_interval(model, p).map_err(|error| SweepError::Model { point: *p, error });
             tick();
             r
         })

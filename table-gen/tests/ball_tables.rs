@@ -10,7 +10,7 @@
 use estimator_core::table::{FaultKind, Table};
 use table_gen::bearing::Bearing;
 use table_gen::model::Model;
-use table_gen::sweep::{interval_at, GridPoint};
+use table_gen::sweep::{table_interval, GridPoint};
 
 fn root(p: &str) -> std::path::PathBuf {
     std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -71,7 +71,7 @@ fn check(
     let (mut worst_rel, mut worst_rig) = (0.0f64, 0.0f64);
     let mut bad = Vec::new();
     for p in points {
-        let Some(sim) = interval_at(&model, p, b.table_dt_s).unwrap() else {
+        let Some(sim) = table_interval(&model, p).unwrap() else {
             continue;
         };
         let limit = table

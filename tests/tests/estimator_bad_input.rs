@@ -8,7 +8,7 @@ use estimator_core::estimator::{
 };
 use estimator_core::table::{FaultKind, LookupError, Table, TableError};
 use table_gen::bearing::Bearing;
-use table_gen::model::{Excitation, FaultSpec, Model, Scenario};
+use table_gen::model::{Excitation, FaultSpec, Integrator, Model, Scenario};
 use table_gen::signal;
 
 const FS: f32 = 20_000.0;
@@ -38,6 +38,7 @@ fn recording() -> Vec<f32> {
         speed_hz: 3.0,
         impact: false,
         dt_s: 1e-5,
+        integrator: Integrator::default(),
     };
     let (lead, _, _) = model.window(&sc);
     let tr = model.simulate(&sc, lead, 3.5, true).unwrap().trace.unwrap();

@@ -12,7 +12,7 @@ use estimator_core::estimator::{BandSelect, Config, Estimate, Estimator, FaultSe
 use estimator_core::impulse::Locate;
 use estimator_core::table::{FaultKind, Table};
 use table_gen::bearing::Bearing;
-use table_gen::model::{Excitation, FaultSpec, Model, Scenario};
+use table_gen::model::{Excitation, FaultSpec, Integrator, Model, Scenario};
 use table_gen::signal;
 
 fn nu1007() -> Bearing {
@@ -68,6 +68,7 @@ fn record(c: &Case) -> Vec<f64> {
         speed_hz: c.speed_hz,
         impact: false,
         dt_s: 1e-5,
+        integrator: Integrator::default(),
     };
     let (lead, _, _) = model.window(&sc);
     let out = model.simulate(&sc, lead, c.duration_s, true).unwrap();

@@ -3,7 +3,9 @@
 
 use estimator_core::table::FaultKind;
 use table_gen::bearing::Bearing;
-use table_gen::model::{quasistatic, Excitation, FaultPath, FaultSpec, Model, Scenario};
+use table_gen::model::{
+    quasistatic, Excitation, FaultPath, FaultSpec, Integrator, Model, Scenario,
+};
 use table_gen::signal;
 
 fn nu1007() -> Bearing {
@@ -27,6 +29,7 @@ fn scenario(
         speed_hz,
         impact: false,
         dt_s: 1e-5,
+        integrator: Integrator::default(),
     }
 }
 

@@ -5,7 +5,7 @@
 use estimator_core::table::{FaultKind, Table};
 use table_gen::bearing::Bearing;
 use table_gen::model::Model;
-use table_gen::sweep::{interval_at, GridPoint};
+use table_gen::sweep::{table_interval, GridPoint};
 
 fn root(p: &str) -> std::path::PathBuf {
     std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -42,7 +42,7 @@ fn nu1007_table_interpolates_within_half_a_percent() {
     let model = Model::new(&b);
     let (mut checked, mut worst_fwd, mut worst_inv, mut worst_short) = (0, 0.0f64, 0.0f64, 0.0f64);
     for p in off_grid() {
-        let Some(sim) = interval_at(&model, &p, b.table_dt_s).unwrap() else {
+        let Some(sim) = table_interval(&model, &p).unwrap() else {
             continue;
         };
         // Within 0.05 mm of the detection limit the interval tends to zero and a relative

@@ -99,7 +99,7 @@ fn build_one(args: &BuildArgs, path: &Path, shard: Option<(usize, usize)>) -> Re
     );
     bar.set_message(b.name.clone());
     let started = Instant::now();
-    let values = sweep::sweep(&model, points, b.table_dt_s, &|| bar.inc(1))?;
+    let values = sweep::sweep(&model, points, &|| bar.inc(1))?;
     bar.finish_and_clear();
     let secs = started.elapsed().as_secs_f64();
     let dir = out_dir(path, args.out_dir.as_deref());

@@ -7,7 +7,9 @@ use clap::ValueEnum;
 use estimator_core::table::FaultKind;
 use serde_json::json;
 use table_gen::bearing::Bearing;
-use table_gen::model::{quasistatic, Excitation, FaultPath, FaultSpec, Model, Outcome, Scenario};
+use table_gen::model::{
+    quasistatic, Excitation, FaultPath, FaultSpec, Integrator, Model, Outcome, Scenario,
+};
 use table_gen::{plot, signal, signal_out};
 
 /// Which ring carries the fault.
@@ -30,6 +32,15 @@ pub enum ExcitationArg {
     Step,
     /// Half sine (traditional).
     HalfSine,
+}
+
+/// The time integrator.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum IntegratorArg {
+    /// Error-controlled Dormand–Prince 5(4) with exact events (the bearing's table tolerances).
+    Dopri5,
+    /// The paper's fixed-step RK4 at --dt-s.
+    Rk4,
 }
 
 /// Arguments of `table-gen simulate`.
@@ -72,9 +83,13 @@ pub struct Args {
     /// Sample rate of the written signal, Hz.
     #[arg(long, default_value_t = 20_000.0)]
     pub fs_hz: f64,
-    /// RK4 step, s (the paper's is 1e-5).
-    #[arg(long, default_value_t = 1e-5)]
-    pub dt_s: f64,
+    /// Time integrator.
+    #[arg(long, value_enum, default_value_t = IntegratorArg::Dopri5)]
+    pub integrator: IntegratorArg,
+    /// RK4: the step, s (default 1e-5, the paper's). dopri5: the step of the recorded trace
+    /// (default 1/--fs-hz, or 1e-5 for --plot).
+    #[arg(long)]
+    pub dt_s: Option<f64>,
     /// Add white noise at this SNR (signal power over noise power in the written signal), dB.
     #[arg(long)]
     pub noise_snr_db: Option<f64>,
@@ -136,12 +151,27 @@ fn scenario(args: &Args, bearing: &Bearing, load_n: f64) -> Result<Scenario> {
             },
         }),
     };
+    let (integrator, default_dt) = match args.integrator {
+        IntegratorArg::Rk4 => (Integrator::Rk4, 1e-5),
+        IntegratorArg::Dopri5 => (
+            match bearing.table_integrator {
+                Integrator::Adaptive(tol) => Integrator::Adaptive(tol),
+                Integrator::Rk4 => Integrator::default(),
+            },
+            if args.plot.is_some() {
+                (1.0 / args.fs_hz).min(1e-5)
+            } else {
+                1.0 / args.fs_hz
+            },
+        ),
+    };
     Ok(Scenario {
         fault,
         load_n,
         speed_hz: args.speed_hz,
         impact: args.impact,
-        dt_s: args.dt_s,
+        dt_s: args.dt_s.unwrap_or(default_dt),
+        integrator,
     })
 }
 
@@ -276,6 +306,15 @@ fn report(args: &Args, b: &Bearing, sc: &Scenario, out: &Outcome, dominant: Opti
             "passages": out.passages.len(),
             "duration_s": out.duration_s,
             "dt_s": sc.dt_s,
+            "integrator": match sc.integrator {
+                Integrator::Rk4 => "rk4",
+                Integrator::Adaptive(_) => "dopri5",
+            },
+            "steps": {
+                "accepted": out.steps.accepted,
+                "rejected": out.steps.rejected,
+                "rhs_evals": out.steps.rhs_evals,
+            },
         });
         if let Some(d) = dominant {
             obj["dominant_frequency_hz"] = json!(d);
@@ -331,6 +370,17 @@ fn report(args: &Args, b: &Bearing, sc: &Scenario, out: &Outcome, dominant: Opti
     if let Some(d) = dominant {
         println!("  dominant frequency of the seat acceleration: {d:.1} Hz");
     }
+    println!(
+        "  {}: {} steps ({} rejected), {} right-hand-side evaluations over {:.4} s",
+        match sc.integrator {
+            Integrator::Rk4 => "rk4",
+            Integrator::Adaptive(_) => "dopri5",
+        },
+        out.steps.accepted,
+        out.steps.rejected,
+        out.steps.rhs_evals,
+        out.duration_s
+    );
 }
 
 fn sweep(args: &Args, model: &Model, loads: &[f64]) -> Result<()> {

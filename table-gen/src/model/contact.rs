@@ -32,19 +32,20 @@ impl Contact {
         self.stiffness * p
     }
 
-    /// `dF/dδ`, N/m.
+    /// `dF/dδ = n F / δ`, N/m.
     #[inline]
     pub fn slope_n_per_m(&self, delta_m: f64) -> f64 {
         if delta_m > 0.0 {
-            self.exponent * self.stiffness * delta_m.powf(self.exponent - 1.0)
+            self.exponent * self.force_n(delta_m) / delta_m
         } else {
             0.0
         }
     }
 }
 
-/// `x^(1/9)` for finite `x > 0`, to about 1e-11 relative: split off the binary exponent,
-/// a quadratic first guess on the mantissa, two Newton steps on `y⁹ = x`.
+/// `x^(1/9)` for finite `x > 0`, to about 1e-14 relative: split off the binary exponent, a
+/// quartic first guess on the mantissa (6e-6 relative), one Halley step on `y⁹ = x` (cubic
+/// convergence; one division).
 #[inline]
 pub fn ninth_root(x: f64) -> f64 {
     const TWO_POW_R_9: [f64; 9] = [
@@ -64,21 +65,19 @@ pub fn ninth_root(x: f64) -> f64 {
         return x.powf(1.0 / 9.0); // subnormal, infinite or NaN
     }
     let e = biased - 1023;
-    let m = f64::from_bits((bits & 0x000f_ffff_ffff_ffff) | 0x3ff0_0000_0000_0000);
+    let m = f64::from_bits((bits & 0x000f_ffff_ffff_ffff) | 0x3ff0_0000_0000_0000) - 1.0;
     // Floor division by 9 on a non-negative shift of the exponent (compiles to a multiply).
     let k = (e + 1800) as u64;
     let (q, r) = ((k / 9) as i64 - 200, (k % 9) as usize);
     let scale = f64::from_bits(((q + 1023) as u64) << 52) * TWO_POW_R_9[r];
-    let mut y = (1.0 + 0.0921638372864293 * (m - 1.0)
-        - 0.024208196788246372 * (m - 1.0) * (m - 1.5))
+    let y = (1.000006058988743
+        + m * (0.11078044703862973
+            + m * (-0.04639465268369232 + m * (0.020870691487691127 + m * -0.005207742943197687))))
         * scale;
-    for _ in 0..2 {
-        let y2 = y * y;
-        let y4 = y2 * y2;
-        let y8 = y4 * y4;
-        y = (8.0 * y + x / y8) * (1.0 / 9.0);
-    }
-    y
+    let y2 = y * y;
+    let y4 = y2 * y2;
+    let y9 = y4 * y4 * y;
+    y * (8.0 * y9 + 10.0 * x) / (10.0 * y9 + 8.0 * x)
 }
 
 /// Element directions: unit vectors `(cos θ_i, sin θ_i)` for `θ_i = θ₀ + 2πi/Z`, computed by
@@ -118,6 +117,12 @@ impl Pitch {
         self.offset_angles[i]
     }
 
+    /// `(cos, sin)` of every element's offset from element 0.
+    #[inline]
+    pub fn offset_dirs(&self) -> &[(f64, f64)] {
+        &self.offsets
+    }
+
     /// Iterate `(i, cos θ_i, sin θ_i, offset_i)` given `cos θ₀`, `sin θ₀`.
     #[inline]
     pub fn directions(
@@ -145,7 +150,7 @@ mod tests {
             let rel = (ninth_root(x) / x.powf(1.0 / 9.0) - 1.0).abs();
             worst = worst.max(rel);
         }
-        assert!(worst < 1e-10, "worst relative error {worst:e}");
+        assert!(worst < 1e-13, "worst relative error {worst:e}");
         assert!(ninth_root(f64::MIN_POSITIVE / 4.0) > 0.0);
     }
 }

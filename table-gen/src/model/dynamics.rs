@@ -1,11 +1,15 @@
-//! The 4-DOF equations of motion of rotor and seat (MODEL.md §5), integrated by fixed-step
-//! RK4 (§6) with sub-step location of the four events of a passage over the fault (§3.1).
+//! The 4-DOF equations of motion of rotor and seat (MODEL.md §5) and their integration: by
+//! default error-controlled Dormand–Prince 5(4) with exact events (`adaptive.rs`), or the
+//! paper's fixed-step RK4 (§6) with sub-step location of the four events of a passage over the
+//! fault (§3.1), kept as the reference.
 
 use std::f64::consts::PI;
 
 use estimator_core::table::FaultKind;
 
+use super::adaptive;
 use super::contact::{Contact, Pitch};
+use super::dopri::Tolerances;
 use super::equilibrium::{self, EquilibriumError};
 use super::fault::{wrap_angle, Excitation, FaultPath};
 use crate::bearing::Bearing;
@@ -14,6 +18,9 @@ use crate::bearing::Bearing;
 const G_M_S2: f64 = 9.80665;
 /// Duration of the back-edge impact force pulse, s (MODEL.md §4.1).
 pub const IMPACT_DURATION_S: f64 = 2e-5;
+/// Lead-in and tail of `Model::passage_events` with the adaptive integrator, s: the run starts
+/// from static equilibrium this long before the element enters the fault.
+pub const PASSAGE_LEAD_S: f64 = 2e-5;
 
 /// The fault of a scenario.
 #[derive(Debug, Clone, Copy)]
@@ -37,8 +44,39 @@ pub struct Scenario {
     pub speed_hz: f64,
     /// Add the back-edge impact force (MODEL.md §4.1).
     pub impact: bool,
-    /// RK4 step, s.
+    /// `Integrator::Rk4`: the step, s. `Integrator::Adaptive`: the step of a recorded trace
+    /// (the integrator chooses its own steps), s.
     pub dt_s: f64,
+    /// How the equations of motion are integrated.
+    pub integrator: Integrator,
+}
+
+/// The time integrator of a scenario.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Integrator {
+    /// Classical RK4 at the fixed step `Scenario::dt_s` (the paper's method; the reference the
+    /// adaptive integrator is checked against).
+    Rk4,
+    /// Dormand–Prince 5(4) with error control, steps landing on the kinematic events and the
+    /// compression events located by root finding (`adaptive.rs`).
+    Adaptive(Tolerances),
+}
+
+impl Default for Integrator {
+    fn default() -> Self {
+        Self::Adaptive(Tolerances::DEFAULT)
+    }
+}
+
+/// Work done by a run's integrator.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct StepCount {
+    /// Accepted steps.
+    pub accepted: u64,
+    /// Rejected trial steps (adaptive only).
+    pub rejected: u64,
+    /// Evaluations of the right-hand side (not counting those for a recorded trace).
+    pub rhs_evals: u64,
 }
 
 /// Times of the four events of one passage, s (`None` where the event does not occur).
@@ -64,7 +102,7 @@ impl Events {
     }
 }
 
-/// Time histories recorded at every RK4 step.
+/// Time histories recorded at every RK4 step, or at the output step of the adaptive integrator.
 #[derive(Debug, Clone, Default)]
 pub struct Trace {
     /// Step, s.
@@ -94,6 +132,8 @@ pub struct Outcome {
     pub duration_s: f64,
     /// Recorded histories, if asked for.
     pub trace: Option<Trace>,
+    /// Steps the integrator took.
+    pub steps: StepCount,
 }
 
 /// Why a simulation could not run.
@@ -129,21 +169,21 @@ impl std::error::Error for ModelError {}
 pub struct Model {
     bearing: Bearing,
     contact: Contact,
-    pitch: Pitch,
+    pub(super) pitch: Pitch,
 }
 
-type State = [f64; 8];
+use super::dopri::State;
 
 /// Everything the right-hand side needs for one run (fixed for the run).
-struct Run<'m> {
-    model: &'m Model,
-    fault: Option<FaultPath>,
-    impact_force_n: f64,
-    theta0: f64,
+pub(super) struct Run<'m> {
+    pub(super) model: &'m Model,
+    pub(super) fault: Option<FaultPath>,
+    pub(super) impact_force_n: f64,
+    pub(super) theta0: f64,
     fault_phase0: f64,
-    cage_rad_s: f64,
+    pub(super) cage_rad_s: f64,
     shaft_rad_s: f64,
-    rel_rad_s: f64,
+    pub(super) rel_rad_s: f64,
     load: [f64; 2],
 }
 
@@ -224,14 +264,30 @@ impl Model {
     }
 
     /// The events of one passage only, as cheaply as possible (for table sweeps): the run
-    /// starts from equilibrium just before the element enters and stops as it leaves.
+    /// starts from equilibrium just before the element enters (10 steps with RK4,
+    /// `PASSAGE_LEAD_S` with the adaptive integrator) and stops as it leaves (RK4) or as it
+    /// regains compression (adaptive; enter and leave are then the kinematic instants).
     pub fn passage_events(&self, sc: &Scenario) -> Result<Events, ModelError> {
+        Ok(self.passage_events_counted(sc)?.0)
+    }
+
+    /// `passage_events`, and the steps it took.
+    pub fn passage_events_counted(&self, sc: &Scenario) -> Result<(Events, StepCount), ModelError> {
         self.check(sc)?;
         let (_, _, span) = self.window(sc);
-        let lead = 10.0 * sc.dt_s;
-        Ok(self
-            .simulate(sc, lead, lead + span + 10.0 * sc.dt_s, false)?
-            .events)
+        let (lead, tail) = match sc.integrator {
+            Integrator::Rk4 => (10.0 * sc.dt_s, 10.0 * sc.dt_s),
+            Integrator::Adaptive(_) => (PASSAGE_LEAD_S, PASSAGE_LEAD_S),
+        };
+        let out = self.simulate_with(sc, lead, lead + span + tail, false, true)?;
+        let mut events = out.events;
+        if let Integrator::Adaptive(_) = sc.integrator {
+            if sc.fault.is_some() {
+                events.enter = Some(lead);
+                events.leave = Some(lead + span);
+            }
+        }
+        Ok((events, out.steps))
     }
 
     /// Lead-in, tail and fault-crossing time of the passage window, s.
@@ -269,6 +325,19 @@ impl Model {
         lead_s: f64,
         duration_s: f64,
         record: bool,
+    ) -> Result<Outcome, ModelError> {
+        self.simulate_with(sc, lead_s, duration_s, record, false)
+    }
+
+    /// `simulate`; with `events_only` the static compression at the fault is not computed and
+    /// the adaptive integrator stops at the first regain.
+    fn simulate_with(
+        &self,
+        sc: &Scenario,
+        lead_s: f64,
+        duration_s: f64,
+        record: bool,
+        events_only: bool,
     ) -> Result<Outcome, ModelError> {
         self.check(sc)?;
         if !(duration_s.is_finite() && duration_s > 0.0 && duration_s <= 600.0) {
@@ -326,20 +395,23 @@ impl Model {
         )
         .map_err(ModelError::Equilibrium)?;
         // Static compression of the element at the fault position (no fault acting).
-        let at_fault = equilibrium::solve(
-            &self.contact,
-            &self.pitch,
-            theta_f,
-            b.rotor_stiffness_n_per_m,
-            b.seat_stiffness_n_per_m,
-            load,
-        )
-        .map_err(ModelError::Equilibrium)?;
-        let static_compression_m = at_fault.relative_m[0] * theta_f.cos()
-            + at_fault.relative_m[1] * theta_f.sin()
-            - self.contact.clearance_m;
+        let static_compression_m = if events_only {
+            f64::NAN
+        } else {
+            let at_fault = equilibrium::solve(
+                &self.contact,
+                &self.pitch,
+                theta_f,
+                b.rotor_stiffness_n_per_m,
+                b.seat_stiffness_n_per_m,
+                load,
+            )
+            .map_err(ModelError::Equilibrium)?;
+            at_fault.relative_m[0] * theta_f.cos() + at_fault.relative_m[1] * theta_f.sin()
+                - self.contact.clearance_m
+        };
 
-        let mut y: State = [
+        let y0: State = [
             eq.rotor_m[0],
             eq.rotor_m[1],
             eq.seat_m[0],
@@ -349,6 +421,26 @@ impl Model {
             0.0,
             0.0,
         ];
+        if let Integrator::Adaptive(tol) = sc.integrator {
+            let out =
+                adaptive::integrate(&run, &tol, y0, duration_s, sc.dt_s, record, events_only)?;
+            let events = out
+                .passages
+                .iter()
+                .copied()
+                .find(|e| e.enter.is_some_and(|t| (t - lead_s).abs() < 1e-9))
+                .or(out.open)
+                .unwrap_or_default();
+            return Ok(Outcome {
+                events,
+                passages: out.passages,
+                static_compression_m,
+                duration_s,
+                trace: out.trace,
+                steps: out.steps,
+            });
+        }
+        let mut y = y0;
         let dt = sc.dt_s;
         let steps = (duration_s / dt).round().max(1.0) as usize;
         let mut trace = record.then(|| Trace {
@@ -424,7 +516,27 @@ impl Model {
             static_compression_m,
             duration_s: steps as f64 * dt,
             trace,
+            steps: StepCount {
+                accepted: steps as u64,
+                rejected: 0,
+                rhs_evals: 4 * steps as u64 + 1,
+            },
         })
+    }
+}
+
+/// `x.round()` (half away from zero) without a library call (baseline x86_64 has no rounding
+/// instruction), for |x| < 2⁵².
+#[inline]
+pub(super) fn round_half_away(x: f64) -> f64 {
+    let t = x as i64 as f64;
+    let r = x - t;
+    if r >= 0.5 {
+        t + 1.0
+    } else if r <= -0.5 {
+        t - 1.0
+    } else {
+        t
     }
 }
 
@@ -438,21 +550,21 @@ fn axpy(y: &State, h: f64, k: &State) -> State {
 
 /// The state of one element at one instant, for event location.
 #[derive(Debug, Clone, Copy, Default)]
-struct Probe {
+pub(super) struct Probe {
     /// Element over the fault (or nearest to entering), if any.
     element: Option<usize>,
     /// Its angle relative to the fault centre, rad.
     delta_rad: f64,
     /// Its geometric approach `e · u`, m.
-    approach_m: f64,
+    pub(super) approach_m: f64,
     /// Its additional displacement, m.
-    h_m: f64,
+    pub(super) h_m: f64,
 }
 
 impl Run<'_> {
     /// Angle of element 0 relative to the fault centre at time t, rad.
     #[inline]
-    fn delta0(&self, t: f64) -> f64 {
+    pub(super) fn delta0(&self, t: f64) -> f64 {
         let theta = self.theta0 + self.cage_rad_s * t;
         let phi = match self.fault.map(|f| f.kind) {
             Some(FaultKind::Inner) => self.fault_phase0 + self.shaft_rad_s * t,
@@ -460,11 +572,20 @@ impl Run<'_> {
         };
         let d = theta - phi;
         // Cheaper than a floating remainder; lands in [−π, π].
-        d - 2.0 * PI * (d * (0.5 / PI)).round()
+        d - 2.0 * PI * round_half_away(d * (0.5 / PI))
+    }
+
+    /// Index of the element nearest the fault centre, given element 0's relative angle `d0`.
+    #[inline]
+    pub(super) fn nearest_element(&self, d0: f64) -> usize {
+        let z = self.model.pitch.len();
+        let step = 2.0 * PI / z as f64;
+        // Element i has relative angle d0 + i·step; the nearest to zero:
+        (round_half_away(-d0 / step) as i64).rem_euclid(z as i64) as usize
     }
 
     /// The state of element `i` at time t.
-    fn element_probe(&self, i: usize, t: f64, y: &State) -> Probe {
+    pub(super) fn element_probe(&self, i: usize, t: f64, y: &State) -> Probe {
         let theta = self.theta0 + self.cage_rad_s * t + self.model.pitch.offset_rad(i);
         let delta = wrap_angle(self.delta0(t) + self.model.pitch.offset_rad(i));
         let (sin, cos) = theta.sin_cos();
@@ -480,80 +601,78 @@ impl Run<'_> {
 
     /// The element nearest the fault centre (the only one that can be over it).
     fn probe(&self, t: f64, y: &State) -> Probe {
-        let d0 = self.delta0(t);
-        let z = self.model.pitch.len();
-        let step = 2.0 * PI / z as f64;
-        // Element i has relative angle d0 + i·step; the nearest to zero:
-        let i = ((-d0 / step).round() as i64).rem_euclid(z as i64) as usize;
+        let i = self.nearest_element(self.delta0(t));
         self.element_probe(i, t, y)
     }
 
-    /// `dy/dt` at time t.
+    /// `dy/dt` at time t; `(c0, s0)` is the direction of element 0 at t.
     #[inline]
-    fn rhs(&self, t: f64, y: &State, c0: f64, s0: f64) -> State {
+    pub(super) fn rhs(&self, t: f64, y: &State, c0: f64, s0: f64) -> State {
         let m = self.model;
         let b = &m.bearing;
         let c = &m.contact;
         let ex = y[0] - y[2];
         let ey = y[1] - y[3];
-        let mut fx = 0.0;
-        let mut fy = 0.0;
         let mut imp = [0.0f64; 4];
-        match &self.fault {
-            None => {
-                for (_, ci, si, _) in m.pitch.directions(c0, s0) {
-                    let d = ex * ci + ey * si - c.clearance_m;
-                    if d > 0.0 {
-                        let q = c.force_n(d);
-                        fx += q * ci;
-                        fy += q * si;
-                    }
-                }
-            }
+        // Only the element nearest the fault centre can be over it (a local fault is shorter
+        // than the element pitch): its index and additional displacement.
+        let (faulted, h) = match &self.fault {
+            None => (usize::MAX, 0.0),
             Some(f) => {
                 let d0 = self.delta0(t);
-                let beta = f.half_angle_rad;
-                for (_, ci, si, off) in m.pitch.directions(c0, s0) {
-                    let mut delta = d0 + off;
-                    if delta > PI {
-                        delta -= 2.0 * PI;
-                    }
-                    let mut h = 0.0;
-                    if delta.abs() < beta {
-                        h = f.displacement_m(delta);
-                        if self.impact_force_n != 0.0 {
-                            // Time since the element crossed the fault centre.
-                            let since = match f.kind {
-                                FaultKind::Outer => delta / self.rel_rad_s,
-                                FaultKind::Inner => -delta / self.rel_rad_s,
-                            };
-                            if (0.0..IMPACT_DURATION_S).contains(&since) {
-                                let p = self.impact_force_n;
-                                match f.kind {
-                                    FaultKind::Outer => {
-                                        let (s, co) = b.fault_position_rad.sin_cos();
-                                        imp[2] += p * co;
-                                        imp[3] += p * s;
-                                    }
-                                    FaultKind::Inner => {
-                                        let phi = self.fault_phase0 + self.shaft_rad_s * t;
-                                        let (s, co) = phi.sin_cos();
-                                        imp[0] -= p * co;
-                                        imp[1] -= p * s;
-                                    }
+                let i = self.nearest_element(d0);
+                let mut delta = d0 + m.pitch.offset_rad(i);
+                if delta > PI {
+                    delta -= 2.0 * PI;
+                }
+                if delta.abs() < f.half_angle_rad {
+                    if self.impact_force_n != 0.0 {
+                        // Time since the element crossed the fault centre.
+                        let since = match f.kind {
+                            FaultKind::Outer => delta / self.rel_rad_s,
+                            FaultKind::Inner => -delta / self.rel_rad_s,
+                        };
+                        if (0.0..IMPACT_DURATION_S).contains(&since) {
+                            let p = self.impact_force_n;
+                            match f.kind {
+                                FaultKind::Outer => {
+                                    let (s, co) = b.fault_position_rad.sin_cos();
+                                    imp[2] += p * co;
+                                    imp[3] += p * s;
+                                }
+                                FaultKind::Inner => {
+                                    let phi = self.fault_phase0 + self.shaft_rad_s * t;
+                                    let (s, co) = phi.sin_cos();
+                                    imp[0] -= p * co;
+                                    imp[1] -= p * s;
                                 }
                             }
                         }
                     }
-                    let d = ex * ci + ey * si - c.clearance_m - h;
-                    if d > 0.0 {
-                        let q = c.force_n(d);
-                        fx += q * ci;
-                        fy += q * si;
-                    }
+                    (i, f.displacement_m(delta))
+                } else {
+                    (usize::MAX, 0.0)
                 }
             }
+        };
+        // In the frame of element 0: element i at offset α_i has approach
+        // e·u_i = cos α_i (e·u₀) + sin α_i (u₀ × e), and its force is summed in that frame.
+        let along = ex * c0 + ey * s0;
+        let across = ey * c0 - ex * s0;
+        let (mut fa, mut fb) = (0.0, 0.0);
+        for (i, &(co, so)) in m.pitch.offset_dirs().iter().enumerate() {
+            let mut d = co * along + so * across - c.clearance_m;
+            if i == faulted {
+                d -= h;
+            }
+            if d > 0.0 {
+                let q = c.force_n(d);
+                fa += q * co;
+                fb += q * so;
+            }
         }
+        let fx = c0 * fa - s0 * fb;
+        let fy = s0 * fa + c0 * fb;
         let (ms, mh) = (b.rotor_mass_kg, b.seat_mass_kg);
         let (ks, kh) = (b.rotor_stiffness_n_per_m, b.seat_stiffness_n_per_m);
         let (cs, ch, cb) = (

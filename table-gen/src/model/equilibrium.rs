@@ -74,9 +74,13 @@ pub fn solve(
         pitch
             .directions(c0, s0)
             .map(|(_, c, s, _)| {
-                (c * dir.x + s * dir.y)
-                    .max(0.0)
-                    .powf(contact.exponent + 1.0)
+                // x^(n+1) = x · F(x)/K, without `powf`.
+                let x = c * dir.x + s * dir.y;
+                if x > 0.0 {
+                    x * contact.force_n(x) / contact.stiffness
+                } else {
+                    0.0
+                }
             })
             .sum::<f64>()
             .max(1.0)

@@ -74,13 +74,15 @@ impl FaultPath {
 
     /// Radial position of the element centre while pivoting on an edge, as a function of the
     /// angle `γ` between the element centre and the edge (MODEL.md §3), m.
+    #[inline]
     fn pivot_rho(&self, gamma: f64) -> f64 {
         let (r, rr) = (self.element_radius_m, self.race_radius_m);
-        let s = rr * gamma.sin();
+        let (sin, cos) = small_sin_cos(gamma);
+        let s = rr * sin;
         let root = (r * r - s * s).max(0.0).sqrt();
         match self.kind {
-            FaultKind::Outer => rr * gamma.cos() - root,
-            FaultKind::Inner => rr * gamma.cos() + root,
+            FaultKind::Outer => rr * cos - root,
+            FaultKind::Inner => rr * cos + root,
         }
     }
 
@@ -147,6 +149,39 @@ impl FaultPath {
     }
 }
 
+/// `(sin γ, cos γ)`; for the small pivot angles of a local fault (|γ| ≤ 0.5 rad) by their
+/// Taylor series to γ¹⁵ (exact to rounding, and cheaper than the library calls that
+/// evaluating the path at every right-hand side would otherwise cost).
+#[inline]
+pub fn small_sin_cos(g: f64) -> (f64, f64) {
+    if g.abs() > 0.5 {
+        return g.sin_cos();
+    }
+    let x = g * g;
+    let sin = g
+        * (1.0
+            - x / 6.0
+                * (1.0
+                    - x / 20.0
+                        * (1.0
+                            - x / 42.0
+                                * (1.0
+                                    - x / 72.0
+                                        * (1.0
+                                            - x / 110.0
+                                                * (1.0 - x / 156.0 * (1.0 - x / 210.0)))))));
+    let cos = 1.0
+        - x / 2.0
+            * (1.0
+                - x / 12.0
+                    * (1.0
+                        - x / 30.0
+                            * (1.0
+                                - x / 56.0
+                                    * (1.0 - x / 90.0 * (1.0 - x / 132.0 * (1.0 - x / 182.0))))));
+    (sin, cos)
+}
+
 /// Wrap an angle to (−π, π].
 #[inline]
 pub fn wrap_angle(a: f64) -> f64 {
@@ -209,6 +244,16 @@ mod tests {
         let dv = 2.0 * g.cage_rad_s(1.0) * f.edge_slope_m_per_rad();
         assert!((dv - 9.8e-3).abs() < 0.2e-3, "dv = {dv}");
         assert!((2.605e-3 * dv - 2.55e-5).abs() < 0.06e-5);
+    }
+
+    #[test]
+    fn small_sin_cos_matches_libm() {
+        for k in -1000..=1000 {
+            let g = k as f64 * 6e-4;
+            let (s, c) = small_sin_cos(g);
+            assert!((s - g.sin()).abs() <= 1e-15 * g.abs(), "sin {g}");
+            assert!((c - g.cos()).abs() <= 1e-15, "cos {g}");
+        }
     }
 
     #[test]

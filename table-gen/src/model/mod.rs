@@ -1,15 +1,21 @@
 //! The bearing local-fault dynamic model of MODEL.md: fault path (`fault`), Hertz contact
 //! (`contact`), static equilibrium (`equilibrium`), the equations of motion and their
-//! integration with event location (`dynamics`), and the quasi-static closed form
-//! (`quasistatic`).
+//! integration with event location (`dynamics`: fixed-step RK4; `dopri` and `adaptive`:
+//! error-controlled Dormand–Prince 5(4) landing on the kinematic events), and the
+//! quasi-static closed form (`quasistatic`).
 
+mod adaptive;
 pub mod contact;
+pub mod dopri;
 pub mod dynamics;
 pub mod equilibrium;
 pub mod fault;
 pub mod quasistatic;
 
-pub use dynamics::{Events, FaultSpec, Model, ModelError, Outcome, Scenario, Trace};
+pub use dopri::Tolerances;
+pub use dynamics::{
+    Events, FaultSpec, Integrator, Model, ModelError, Outcome, Scenario, StepCount, Trace,
+};
 pub use fault::{Excitation, FaultPath};
 
 /// Version of the model's physics; stored in every table so that a table built by an older
