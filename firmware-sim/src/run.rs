@@ -269,7 +269,15 @@ pub fn run(opts: &RunOptions) -> Result<RunOutcome, RunError> {
     if opts.block == 0 {
         return Err(RunError::BadBlock);
     }
-    let table_bytes = read_table(&opts.table)?;
+    run_with_table(opts, read_table(&opts.table)?)
+}
+
+/// As [`run`], with the table's bytes already in memory (`opts.table` only names them in the
+/// report and in errors).
+pub fn run_with_table(opts: &RunOptions, table_bytes: Vec<u8>) -> Result<RunOutcome, RunError> {
+    if opts.block == 0 {
+        return Err(RunError::BadBlock);
+    }
     let table = Table::from_bytes(&table_bytes).map_err(|source| RunError::Table {
         path: opts.table.clone(),
         source,

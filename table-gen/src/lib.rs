@@ -27,6 +27,7 @@ pub use estimator_core::kinematics;
 pub mod bearing;
 pub mod model;
 pub mod plot;
+pub mod record;
 pub mod signal;
 pub mod signal_out;
 pub mod sweep;

@@ -143,6 +143,14 @@ pub fn encode_table(b: &Bearing, intervals_s: &[Option<f64>]) -> Result<Vec<u8>,
     Ok(out)
 }
 
+/// Sweep the whole grid of `b` on the current rayon pool, calling `tick` after each point,
+/// and encode the table: the bytes `table-gen build` writes for `b`.
+pub fn build_table(b: &Bearing, tick: &(dyn Fn() + Sync)) -> Result<Vec<u8>, SweepError> {
+    let model = Model::new(b);
+    let values = sweep(&model, &grid(b), b.table_dt_s, tick)?;
+    encode_table(b, &values)
+}
+
 /// A slice of a sweep, for sharing a build between CI jobs (`--shard K/N`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Shard {

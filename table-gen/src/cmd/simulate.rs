@@ -7,8 +7,9 @@ use clap::ValueEnum;
 use estimator_core::table::FaultKind;
 use serde_json::json;
 use table_gen::bearing::Bearing;
-use table_gen::model::{quasistatic, Excitation, FaultPath, FaultSpec, Model, Outcome, Scenario};
-use table_gen::{plot, signal, signal_out};
+use table_gen::model::{quasistatic, Model, Scenario};
+use table_gen::record::{self, ExcitationLaw, Record, SimulateSpec};
+use table_gen::{plot, signal_out};
 
 /// Which ring carries the fault.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -96,106 +97,56 @@ pub struct Args {
     pub json: bool,
 }
 
-fn scenario(args: &Args, bearing: &Bearing, load_n: f64) -> Result<Scenario> {
-    let kind = match args.fault {
-        FaultArg::Outer => Some(FaultKind::Outer),
-        FaultArg::Inner => Some(FaultKind::Inner),
-        FaultArg::None => None,
-    };
-    if !(args.size_mm.is_finite() && args.size_mm > 0.0) {
-        bail!("--size-mm must be a positive number, got {}", args.size_mm);
-    }
-    let size_m = args.size_mm * 1e-3;
-    let amplitude = |given_um: Option<f64>, kind: FaultKind| -> Result<f64> {
-        match given_um {
-            Some(a) if a.is_finite() && a > 0.0 => Ok(a * 1e-6),
-            Some(a) => bail!("excitation amplitude must be positive, got {a} µm"),
-            None => Ok(FaultPath::new(
-                &bearing.geometry,
-                kind,
-                size_m,
-                bearing.fault_depth_m,
-                Excitation::Paper,
-            )
-            .max_drop_m()),
-        }
-    };
-    let fault = match kind {
-        None => None,
-        Some(kind) => Some(FaultSpec {
-            kind,
-            size_m,
-            excitation: match args.excitation {
-                ExcitationArg::Paper => Excitation::Paper,
-                ExcitationArg::Step => Excitation::Step {
-                    amplitude_m: amplitude(args.step_amplitude_um, kind)?,
-                },
-                ExcitationArg::HalfSine => Excitation::HalfSine {
-                    amplitude_m: amplitude(args.half_sine_amplitude_um, kind)?,
-                },
+impl Args {
+    /// The library's spec of these options (SI units).
+    fn spec(&self) -> SimulateSpec {
+        let um = |a: Option<f64>| a.map(|a| a * 1e-6);
+        SimulateSpec {
+            fault: match self.fault {
+                FaultArg::Outer => Some(FaultKind::Outer),
+                FaultArg::Inner => Some(FaultKind::Inner),
+                FaultArg::None => None,
             },
-        }),
-    };
-    Ok(Scenario {
-        fault,
-        load_n,
-        speed_hz: args.speed_hz,
-        impact: args.impact,
-        dt_s: args.dt_s,
-    })
+            size_m: self.size_mm * 1e-3,
+            load_n: self.load_n,
+            speed_hz: self.speed_hz,
+            fault_depth_m: self.fault_depth_mm.map(|h| h * 1e-3),
+            excitation: match self.excitation {
+                ExcitationArg::Paper => ExcitationLaw::Paper,
+                ExcitationArg::Step => ExcitationLaw::Step(um(self.step_amplitude_um)),
+                ExcitationArg::HalfSine => ExcitationLaw::HalfSine(um(self.half_sine_amplitude_um)),
+            },
+            impact: self.impact,
+            duration_s: self.duration_s,
+            fs_hz: self.fs_hz,
+            dt_s: self.dt_s,
+            noise_snr_db: self.noise_snr_db,
+            seed: self.seed,
+        }
+    }
 }
 
 /// Run `table-gen simulate`.
 pub fn run(args: &Args) -> Result<()> {
-    let mut bearing = Bearing::load(&args.bearing)
+    let bearing = Bearing::load(&args.bearing)
         .with_context(|| format!("reading bearing definition {}", args.bearing.display()))?;
-    if let Some(h) = args.fault_depth_mm {
-        if !(h.is_finite() && h > 0.0) {
-            bail!("--fault-depth-mm must be a positive number, got {h}");
-        }
-        bearing.fault_depth_m = h * 1e-3;
-    }
-    if !(args.fs_hz.is_finite() && args.fs_hz >= 100.0 && args.fs_hz <= 10e6) {
-        bail!(
-            "--fs-hz must be between 100 Hz and 10 MHz, got {}",
-            args.fs_hz
-        );
-    }
-    let model = Model::new(&bearing);
+    let spec = args.spec();
     if let Some(loads) = &args.sweep_load_n {
-        return sweep(args, &model, loads);
+        let bearing = record::prepare(bearing, &spec)?;
+        return sweep(args, &spec, &Model::new(&bearing), loads);
     }
-    let load_n = args.load_n.or(bearing.rig_load_n).unwrap_or(1000.0);
-    let sc = scenario(args, &bearing, load_n)?;
-    let want_trace =
-        args.out.is_some() || args.plot.is_some() || args.duration_s.is_some_and(|d| d >= 0.1);
-    let out = match args.duration_s {
-        None => model.passage(&sc, want_trace)?,
-        Some(d) => {
-            let (lead, _, _) = model.window(&sc);
-            model.simulate(&sc, lead, d, want_trace)?
-        }
-    };
-    let trace = out.trace.as_ref();
-    let mut written = trace.map(|t| signal::resample(&t.seat_accel_y_m_s2, t.dt_s, args.fs_hz));
-    let dominant = match (&written, out.duration_s >= 0.1) {
-        (Some(x), true) => signal::dominant_frequency_hz(x, args.fs_hz, 200.0),
-        _ => None,
-    };
-    if let (Some(x), Some(snr)) = (written.as_mut(), args.noise_snr_db) {
-        if !snr.is_finite() {
-            bail!("--noise-snr-db must be finite");
-        }
-        signal::add_noise(x, snr, args.seed);
-    }
-    if let (Some(path), Some(x)) = (&args.out, &written) {
+    let want_trace = args.out.is_some() || args.plot.is_some();
+    let rec = record::simulate(bearing, &spec, want_trace)?;
+    let (bearing, sc, out) = (&rec.bearing, &rec.scenario, &rec.outcome);
+    let model = Model::new(bearing);
+    if let (Some(path), Some(x)) = (&args.out, &rec.signal) {
         signal_out::write_signal(path, args.fs_hz, x)
             .with_context(|| format!("writing {}", path.display()))?;
     }
-    if let (Some(path), Some(t)) = (&args.plot, trace) {
-        let title = title(&bearing, &sc);
+    if let (Some(path), Some(t)) = (&args.plot, out.trace.as_ref()) {
+        let title = title(bearing, sc);
         // A long record is plotted over its first passage window only.
-        let (lead, tail, span) = model.window(&sc);
+        let (lead, tail, span) = model.window(sc);
         let n = ((lead + span + tail) / t.dt_s).ceil() as usize + 1;
         let n = n.min(t.t_s.len());
         plot::plot_pulse(
@@ -216,7 +167,7 @@ pub fn run(args: &Args) -> Result<()> {
         )
         .with_context(|| format!("plotting {}", path.display()))?;
     }
-    report(args, &bearing, &sc, &out, dominant);
+    report(args, &rec);
     Ok(())
 }
 
@@ -234,53 +185,17 @@ fn title(b: &Bearing, sc: &Scenario) -> String {
     }
 }
 
-fn report(args: &Args, b: &Bearing, sc: &Scenario, out: &Outcome, dominant: Option<f64>) {
+fn report(args: &Args, rec: &Record) {
+    let (b, sc, out, dominant) = (&rec.bearing, &rec.scenario, &rec.outcome, rec.dominant_hz);
     let f = b.geometry.frequencies(sc.speed_hz);
     let v = b.geometry.surface_speed_m_s(sc.speed_hz);
     let qs = sc
         .fault
         .and_then(|fs| quasistatic::interval_s(b, fs.kind, fs.size_m, sc.load_n, sc.speed_hz));
-    // Geometric depth of the pivot path at the fault centre, before the depth limit: the
-    // element bottoms out where this exceeds the fault depth.
-    let pivot_depth = sc.fault.map(|fs| {
-        let path = FaultPath::new(
-            &b.geometry,
-            fs.kind,
-            fs.size_m,
-            b.fault_depth_m,
-            fs.excitation,
-        );
-        path.pivot_drop_m(path.half_angle_rad)
-    });
+    let pivot_depth = record::pivot_depth_m(b, sc);
     let e = out.events;
     if args.json {
-        let mut obj = json!({
-            "bearing": b.name,
-            "fault": sc.fault.map(|f| f.kind.to_string()),
-            "size_mm": sc.fault.map(|f| f.size_m * 1e3),
-            "load_n": sc.load_n,
-            "speed_hz": sc.speed_hz,
-            "bpfo_hz": f.bpfo_hz,
-            "bpfi_hz": f.bpfi_hz,
-            "ftf_hz": f.ftf_hz,
-            "bsf_hz": f.bsf_hz,
-            "surface_speed_m_s": v,
-            "events_s": { "enter": e.enter, "lose": e.lose, "regain": e.regain, "leave": e.leave },
-            "interval_s": e.interval_s(),
-            "quasi_static_interval_s": qs,
-            "arc_length_of_interval_mm": e.interval_s().map(|t| t * v * 1e3),
-            "fault_depth_m": b.fault_depth_m,
-            "pivot_path_depth_m": pivot_depth,
-            "bottoms_out": pivot_depth.map(|p| p > b.fault_depth_m),
-            "static_compression_m": out.static_compression_m,
-            "passages": out.passages.len(),
-            "duration_s": out.duration_s,
-            "dt_s": sc.dt_s,
-        });
-        if let Some(d) = dominant {
-            obj["dominant_frequency_hz"] = json!(d);
-        }
-        println!("{obj}");
+        println!("{}", record::summary_json(rec));
         return;
     }
     println!("{}", title(b, sc));
@@ -333,7 +248,7 @@ fn report(args: &Args, b: &Bearing, sc: &Scenario, out: &Outcome, dominant: Opti
     }
 }
 
-fn sweep(args: &Args, model: &Model, loads: &[f64]) -> Result<()> {
+fn sweep(args: &Args, spec: &SimulateSpec, model: &Model, loads: &[f64]) -> Result<()> {
     if loads.is_empty() {
         bail!("--sweep-load-n needs at least one load");
     }
@@ -341,7 +256,7 @@ fn sweep(args: &Args, model: &Model, loads: &[f64]) -> Result<()> {
     let mut points = Vec::new();
     let mut rows = Vec::new();
     for &q in loads {
-        let sc = scenario(args, b, q)?;
+        let sc = record::scenario(b, spec, q)?;
         let out = model
             .passage(&sc, false)
             .with_context(|| format!("at {q} N"))?;
