@@ -1,0 +1,39 @@
+//! # spallgauge (Python)
+//!
+//! The Python package `spallgauge`: thin PyO3 bindings over the workspace's crates, on NumPy
+//! arrays. [`table`] and [`estimator`] wrap `estimator-core` (the table reader and the
+//! streaming estimator the firmware runs), [`recording`] wraps `firmware-sim`'s harness
+//! (`run_recording` gives what `firmware-sim run --json` prints), [`model`] wraps
+//! `table-gen` (`simulate`, `build_table`). Errors are [`errors`]' Python exceptions, never
+//! panics. Units at the edges as on the command line: `fs_hz`, `speed_hz`, `load_n`,
+//! `size_mm`; the results carry their unit in their names.
+
+use pyo3::prelude::*;
+
+mod args;
+mod errors;
+mod estimate;
+mod estimator;
+mod model;
+mod recording;
+mod table;
+
+/// Size rolling-bearing spalls from vibration, correctly under low speed and heavy load.
+#[pymodule]
+fn spallgauge(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    let py = m.py();
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add("Error", py.get_type::<errors::Error>())?;
+    m.add("TableError", py.get_type::<errors::TableError>())?;
+    m.add("ConfigError", py.get_type::<errors::ConfigError>())?;
+    m.add("RecordingError", py.get_type::<errors::RecordingError>())?;
+    m.add("ModelError", py.get_type::<errors::ModelError>())?;
+    m.add_class::<table::Table>()?;
+    m.add_class::<estimator::Estimator>()?;
+    m.add_class::<estimate::Estimate>()?;
+    m.add_function(wrap_pyfunction!(recording::run_recording, m)?)?;
+    m.add_function(wrap_pyfunction!(recording::read_recording, m)?)?;
+    m.add_function(wrap_pyfunction!(model::simulate, m)?)?;
+    m.add_function(wrap_pyfunction!(model::build_table, m)?)?;
+    Ok(())
+}

@@ -1,0 +1,144 @@
+//! The model (`table-gen`): `simulate` (what `table-gen simulate` computes) and `build_table`
+//! (what `table-gen build` writes). Both release the GIL while they run.
+
+use estimator_core::table::FaultKind;
+use numpy::{IntoPyArray, PyArray1};
+use pyo3::prelude::*;
+use pyo3::types::PyBytes;
+use table_gen::bearing::Bearing;
+use table_gen::record::{self, ExcitationLaw, SimulateSpec};
+use table_gen::sweep;
+
+use crate::recording::json_to_py;
+use crate::{args, errors};
+
+fn load_bearing(obj: &Bound<'_, PyAny>) -> PyResult<Bearing> {
+    let path = args::path(obj)?;
+    Bearing::load(&path).map_err(|e| {
+        errors::ModelError::new_err(format!(
+            "reading bearing definition {}: {}",
+            path.display(),
+            errors::chain(&e)
+        ))
+    })
+}
+
+/// Simulate the dynamic model at one operating point: ``(t_s, accel_m_s2, info)``.
+///
+/// - ``bearing``: the bearing definition (``.toml``).
+/// - ``fault``: ``"outer"``, ``"inner"`` or ``"none"`` (healthy); ``size_mm``: fault length
+///   along the raceway, mm; ``fault_depth_mm``: fault depth, mm (default: the definition's).
+/// - ``load_n``: radial load, N (default: the definition's rig load, else 1000 N);
+///   ``speed_hz``: shaft speed, Hz.
+/// - ``duration_s``: simulated time, s (default: one passage window).
+/// - ``fs_hz``: sampling rate of the returned signal, Hz; ``dt_s``: RK4 step, s.
+/// - ``excitation``: ``"paper"`` (the pivot path), ``"step"`` or ``"half_sine"``, with
+///   ``amplitude_um`` (µm; default: the pivot path's geometric depth); ``impact``: add the
+///   back-edge impact force.
+/// - ``noise_snr_db``: add white noise at this SNR, dB, from generator ``seed``.
+///
+/// ``t_s`` (s) and ``accel_m_s2`` (the seat acceleration, m/s²) are ``float64`` arrays,
+/// identical to what ``table-gen simulate --out x.npy`` writes; ``info`` is the dict
+/// ``table-gen simulate --json`` prints (events, interval, frequencies...).
+#[pyfunction]
+#[pyo3(signature = (bearing, *, fault="outer", size_mm=0.48, load_n=None, speed_hz=4.0, duration_s=None, fs_hz=20_000.0, dt_s=1e-5, fault_depth_mm=None, excitation="paper", amplitude_um=None, impact=false, noise_snr_db=None, seed=1))]
+#[allow(clippy::too_many_arguments)]
+#[allow(clippy::type_complexity)]
+pub fn simulate<'py>(
+    py: Python<'py>,
+    bearing: &Bound<'py, PyAny>,
+    fault: &str,
+    size_mm: f64,
+    load_n: Option<f64>,
+    speed_hz: f64,
+    duration_s: Option<f64>,
+    fs_hz: f64,
+    dt_s: f64,
+    fault_depth_mm: Option<f64>,
+    excitation: &str,
+    amplitude_um: Option<f64>,
+    impact: bool,
+    noise_snr_db: Option<f64>,
+    seed: u64,
+) -> PyResult<(
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyAny>,
+)> {
+    let b = load_bearing(bearing)?;
+    let fault: Option<FaultKind> = match fault {
+        "none" => None,
+        k => Some(args::kind(k).map_err(|_| {
+            errors::config(format!(
+                "fault must be 'outer', 'inner' or 'none', got {k:?}"
+            ))
+        })?),
+    };
+    let amp = amplitude_um.map(|a| a * 1e-6);
+    let excitation = match excitation {
+        "paper" => ExcitationLaw::Paper,
+        "step" => ExcitationLaw::Step(amp),
+        "half_sine" => ExcitationLaw::HalfSine(amp),
+        e => {
+            return Err(errors::config(format!(
+                "excitation must be 'paper', 'step' or 'half_sine', got {e:?}"
+            )))
+        }
+    };
+    let spec = SimulateSpec {
+        fault,
+        size_m: size_mm * 1e-3,
+        load_n,
+        speed_hz,
+        fault_depth_m: fault_depth_mm.map(|h| h * 1e-3),
+        excitation,
+        impact,
+        duration_s,
+        fs_hz,
+        dt_s,
+        noise_snr_db,
+        seed,
+    };
+    let rec = py
+        .detach(|| record::simulate(b, &spec, true))
+        .map_err(|e| errors::model(&e))?;
+    let info = json_to_py(py, &record::summary_json(&rec).to_string())?;
+    let x = rec.signal.unwrap_or_default();
+    let t: Vec<f64> = (0..x.len()).map(|k| k as f64 / fs_hz).collect();
+    Ok((t.into_pyarray(py), x.into_pyarray(py), info))
+}
+
+/// Sweep a bearing's calibration grid with the model and return the table's bytes: the
+/// bytes ``table-gen build`` writes (identical whatever the thread count).
+///
+/// - ``bearing``: the bearing definition (``.toml``).
+/// - ``threads``: worker threads (default: all cores).
+///
+/// Releases the GIL while it runs (seconds to minutes). Raises ``ModelError``.
+#[pyfunction]
+#[pyo3(signature = (bearing, *, threads=None))]
+pub fn build_table<'py>(
+    py: Python<'py>,
+    bearing: &Bound<'py, PyAny>,
+    threads: Option<usize>,
+) -> PyResult<Bound<'py, PyBytes>> {
+    let b = load_bearing(bearing)?;
+    if threads == Some(0) {
+        return Err(errors::config("threads must be at least 1"));
+    }
+    let mut pool = rayon::ThreadPoolBuilder::new();
+    if let Some(t) = threads {
+        pool = pool.num_threads(t);
+    }
+    let pool = pool.build().map_err(|e| errors::model(&e))?;
+    let bytes = py
+        .detach(|| pool.install(|| sweep::build_table(&b, &|| ())))
+        .map_err(|e| {
+            errors::ModelError::new_err(format!(
+                "building the table for {}: {}",
+                b.name,
+                errors::chain(&e)
+            ))
+        })?;
+    Ok(PyBytes::new(py, &bytes))
+}
