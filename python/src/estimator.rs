@@ -16,6 +16,9 @@ use crate::{args, errors};
 
 type Est<'a> = FirmwareEstimator<'a>;
 
+// The default `silent_s` the signature and the stubs show.
+const _: () = assert!(DEFAULT_SILENT_S == 0.5);
+
 self_cell::self_cell!(
     /// The table's bytes and the estimator that reads them in place.
     struct Cell {
@@ -60,6 +63,9 @@ fn core_err(e: impl std::fmt::Display) -> PyErr {
 impl Estimator {
     #[new]
     #[pyo3(signature = (table, fs_hz, speed_hz, load_n, *, load_range_n=None, refine_speed=false, fault="auto", clip_level=None, silent_s=Some(DEFAULT_SILENT_S)))]
+    #[pyo3(
+        text_signature = "(table, fs_hz, speed_hz, load_n, *, load_range_n=None, refine_speed=False, fault='auto', clip_level=None, silent_s=0.5)"
+    )]
     #[allow(clippy::too_many_arguments)]
     fn new(
         table: &Bound<'_, PyAny>,

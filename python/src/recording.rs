@@ -10,6 +10,9 @@ use pyo3::types::PyDict;
 use crate::table::Table;
 use crate::{args, errors};
 
+// The default `block` the signature and the stubs show.
+const _: () = assert!(DEFAULT_BLOCK == 512);
+
 /// ``json.loads(text)``.
 pub fn json_to_py<'py>(py: Python<'py>, text: &str) -> PyResult<Bound<'py, PyAny>> {
     py.import("json")?.call_method1("loads", (text,))
@@ -34,6 +37,9 @@ pub fn json_to_py<'py>(py: Python<'py>, text: &str) -> PyResult<Bound<'py, PyAny
 /// ``TableError`` or ``ConfigError`` with the harness's message.
 #[pyfunction]
 #[pyo3(signature = (recording, table, *, signal=None, fs_hz=None, speed_hz=None, speed_rpm=None, load_n=None, load_range_n=None, refine_speed=false, fault="auto", block=DEFAULT_BLOCK, clip_level=None))]
+#[pyo3(
+    text_signature = "(recording, table, *, signal=None, fs_hz=None, speed_hz=None, speed_rpm=None, load_n=None, load_range_n=None, refine_speed=False, fault='auto', block=512, clip_level=None)"
+)]
 #[allow(clippy::too_many_arguments)]
 pub fn run_recording<'py>(
     py: Python<'py>,
