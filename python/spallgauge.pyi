@@ -3,7 +3,7 @@ NumPy arrays. Units as on the command line: fs_hz, speed_hz, load_n, size_mm; re
 their unit in their names (interval_s, size_mm, band_hz, snr_bpfo_db)."""
 
 import os
-from typing import Any, Literal, Optional, Tuple, Union
+from typing import Any, Callable, Literal, Optional, Tuple, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -185,5 +185,11 @@ def simulate(
     """(t_s, accel_m_s2, info): the seat acceleration as `table-gen simulate --out` writes
     it and the summary `--json` prints. Releases the GIL."""
 
-def build_table(bearing: PathLike, *, threads: Optional[int] = None) -> bytes:
-    """The table bytes `table-gen build` writes for the definition. Releases the GIL."""
+def build_table(
+    bearing: PathLike,
+    *,
+    threads: Optional[int] = None,
+    progress: Optional[Callable[[int, int], Any]] = None,
+) -> bytes:
+    """The table bytes `table-gen build` writes for the definition; progress(done, total)
+    about every 0.2 s and at the end. Releases the GIL."""

@@ -1,6 +1,9 @@
 //! The model (`table-gen`): `simulate` (what `table-gen simulate` computes) and `build_table`
 //! (what `table-gen build` writes). Both release the GIL while they run.
 
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::time::Duration;
+
 use estimator_core::table::FaultKind;
 use numpy::{IntoPyArray, PyArray1};
 use pyo3::prelude::*;
@@ -11,6 +14,9 @@ use table_gen::sweep;
 
 use crate::recording::json_to_py;
 use crate::{args, errors};
+
+/// How often `build_table` reports progress.
+const PROGRESS_PERIOD: Duration = Duration::from_millis(200);
 
 fn load_bearing(obj: &Bound<'_, PyAny>) -> PyResult<Bearing> {
     let path = args::path(obj)?;
@@ -113,14 +119,18 @@ pub fn simulate<'py>(
 ///
 /// - ``bearing``: the bearing definition (``.toml``).
 /// - ``threads``: worker threads (default: all cores).
+/// - ``progress``: called as ``progress(done, total)`` (grid points) about every 0.2 s and
+///   once at the end, e.g. ``tqdm``'s ``lambda d, n: bar.update(d - bar.n)``; an exception it
+///   raises is raised once the build has finished.
 ///
 /// Releases the GIL while it runs (seconds to minutes). Raises ``ModelError``.
 #[pyfunction]
-#[pyo3(signature = (bearing, *, threads=None))]
+#[pyo3(signature = (bearing, *, threads=None, progress=None))]
 pub fn build_table<'py>(
     py: Python<'py>,
     bearing: &Bound<'py, PyAny>,
     threads: Option<usize>,
+    progress: Option<Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyBytes>> {
     let b = load_bearing(bearing)?;
     if threads == Some(0) {
@@ -131,14 +141,39 @@ pub fn build_table<'py>(
         pool = pool.num_threads(t);
     }
     let pool = pool.build().map_err(|e| errors::model(&e))?;
-    let bytes = py
-        .detach(|| pool.install(|| sweep::build_table(&b, &|| ())))
-        .map_err(|e| {
-            errors::ModelError::new_err(format!(
-                "building the table for {}: {}",
-                b.name,
-                errors::chain(&e)
-            ))
-        })?;
+    let total = sweep::grid(&b).len();
+    let done = AtomicUsize::new(0);
+    let tick = || {
+        done.fetch_add(1, Ordering::Relaxed);
+    };
+    // The error as text: a panic of the build thread is one too (none is known).
+    let build = || pool.install(|| sweep::build_table(&b, &tick).map_err(|e| errors::chain(&e)));
+    let (built, callback) = match &progress {
+        None => (py.detach(build), Ok(())),
+        Some(cb) => std::thread::scope(|s| {
+            let h = s.spawn(build);
+            let mut callback = Ok(());
+            loop {
+                let finished = py.detach(|| {
+                    std::thread::sleep(PROGRESS_PERIOD);
+                    h.is_finished()
+                });
+                if callback.is_ok() {
+                    callback = cb.call1((done.load(Ordering::Relaxed), total)).map(drop);
+                }
+                if finished {
+                    break;
+                }
+            }
+            let built = h
+                .join()
+                .unwrap_or_else(|_| Err("the table build panicked".into()));
+            (built, callback)
+        }),
+    };
+    let bytes = built.map_err(|e| {
+        errors::ModelError::new_err(format!("building the table for {}: {e}", b.name))
+    })?;
+    callback?;
     Ok(PyBytes::new(py, &bytes))
 }

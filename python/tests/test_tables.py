@@ -1,5 +1,7 @@
 """`build_table` gives the bytes `table-gen build` writes and the committed tables hold."""
 
+import pytest
+
 import spallgauge as sg
 from conftest import TABLES, cargo_run
 
@@ -12,9 +14,23 @@ def test_build_table_equals_the_committed_nu1007():
     assert t.bearing_name == "NU1007" and t.path is None and len(t) == len(built)
 
 
-def test_build_table_equals_table_gen_build(tmp_path):
+def test_build_table_equals_table_gen_build_and_reports_progress(tmp_path):
     cargo_run("table-gen", "build", "tables/MFPT.toml", "--out-dir", tmp_path, "--quiet")
-    assert sg.build_table("tables/MFPT.toml", threads=1) == (tmp_path / "MFPT.tbl").read_bytes()
+    calls = []
+    built = sg.build_table("tables/MFPT.toml", threads=1, progress=lambda d, n: calls.append((d, n)))
+    assert built == (tmp_path / "MFPT.tbl").read_bytes()
+    total = calls[-1][1]
+    assert calls[-1] == (total, total) and total > 0
+    assert all(n == total for _, n in calls)
+    assert [d for d, _ in calls] == sorted(d for d, _ in calls)
+
+
+def test_a_raising_progress_callback_raises_after_the_build():
+    def stop(done, total):
+        raise KeyboardInterrupt("stop")
+
+    with pytest.raises(KeyboardInterrupt, match="stop"):
+        sg.build_table("tables/MFPT.toml", threads=2, progress=stop)
 
 
 def test_table_lookups_round_trip():
