@@ -682,6 +682,8 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
             Some((low_hz, high_hz, n)) => self.configure_bank(fs, low_hz, high_hz, n)?,
             None => self.bank = None,
         }
+        // Field by field, not `*self = Self::EMPTY`: a whole-estimator temporary is the stack
+        // frame building in place avoids (`EMPTY` lists the same start values).
         self.cfg = cfg;
         self.table = table;
         self.band_hz = band_hz;

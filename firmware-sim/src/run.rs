@@ -14,7 +14,7 @@ use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 
 use estimator_core::estimator::{
-    Config, ConfigError, Estimate, Estimator, FaultSelect, InputProblem, Status, DEFAULT_SILENT_S,
+    Config, ConfigError, Estimate, Estimator, FaultSelect, Status, DEFAULT_SILENT_S,
 };
 use estimator_core::speed::{KeptBecause, SpeedFix, SpeedSource};
 use estimator_core::table::{FaultKind, Table, TableError};
@@ -173,20 +173,10 @@ impl RunStatus {
     /// Stable snake_case name.
     pub fn as_str(&self) -> &'static str {
         match self {
-            RunStatus::Estimator(s) => status_str(*s),
+            RunStatus::Estimator(s) => s.as_str(),
             RunStatus::IntervalUnresolved => "interval_unresolved",
         }
     }
-}
-
-/// Stable snake_case name of an estimator status.
-pub fn status_str(s: Status) -> &'static str {
-    s.as_str()
-}
-
-/// Stable snake_case name of an input problem ([`InputProblem::as_str`]).
-pub fn input_problem_str(p: InputProblem) -> &'static str {
-    p.as_str()
 }
 
 /// Where the load came from.
@@ -456,9 +446,9 @@ pub fn run_with_table(opts: &RunOptions, table_bytes: Vec<u8>) -> Result<RunOutc
         .to_string(),
         fault_kind: fault_kind_str(&e).to_string(),
         status: status.as_str().to_string(),
-        estimator_status: status_str(e.status).to_string(),
+        estimator_status: e.status.as_str().to_string(),
         input_problem: match e.status {
-            Status::InputProblem(p) => Some(input_problem_str(p).to_string()),
+            Status::InputProblem(p) => Some(p.as_str().to_string()),
             _ => None,
         },
         interval_s: e.interval_s.map(f64::from),

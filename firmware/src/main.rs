@@ -20,6 +20,8 @@
 
 mod instr;
 mod scenario;
+// `train` and `to_code` serve build.rs and the host twin; the image reads the rendered codes.
+#[allow(dead_code)]
 mod signal;
 mod stack;
 
@@ -31,7 +33,7 @@ use cortex_m::peripheral::syst::SystClkSource;
 use cortex_m::peripheral::SYST;
 use cortex_m_rt::{entry, exception};
 use cortex_m_semihosting::{debug, hprintln};
-use scenario::{FirmwareEstimator, Line, Mode, HALF};
+use scenario::{FirmwareEstimator, Mode, HALF};
 
 /// The estimator: empty until [`build`] configures it, in place.
 static EST: Mutex<RefCell<FirmwareEstimator>> = Mutex::new(RefCell::new(FirmwareEstimator::EMPTY));
@@ -136,7 +138,8 @@ fn run() -> Result<(), &'static str> {
         let estimate = estimate.ok_or("no estimator")?;
         let estimate_stack = depth(sp, &mut lowest);
 
-        let mut line = Line::new();
+        // Formatted first, then written over semihosting in one piece.
+        let mut line = heapless::String::<256>::new();
         let _ = write!(line, "{}", scenario::Bits(mode, &estimate));
         hprintln!("{}", line.as_str());
         hprintln!(

@@ -6,7 +6,7 @@
 //! buffers at 48 kHz, converted 32 at a time, and the tachometer and load cell are read
 //! once a second.
 
-use core::fmt::{self, Write};
+use core::fmt;
 use estimator_core::estimator::{BandSelect, Config, ConfigError, Estimate, Estimator};
 use estimator_core::{Table, TableError};
 
@@ -136,47 +136,5 @@ impl fmt::Display for Bits<'_> {
             " used={} pulses={} unpaired={} samples={}",
             e.pulses_used, e.counters.pulses, e.counters.unpaired_pulses, e.counters.samples
         )
-    }
-}
-
-/// A fixed-capacity line buffer for `write!` without allocation (what `Bits` is written to
-/// before it goes out over semihosting in one piece).
-pub struct Line {
-    buf: [u8; 256],
-    len: usize,
-}
-
-impl Line {
-    /// An empty line.
-    pub const fn new() -> Self {
-        Self {
-            buf: [0; 256],
-            len: 0,
-        }
-    }
-
-    /// The text written so far (truncated at 256 bytes).
-    pub fn as_str(&self) -> &str {
-        let bytes = self.buf.get(..self.len).unwrap_or(&[]);
-        core::str::from_utf8(bytes).unwrap_or("")
-    }
-}
-
-impl Write for Line {
-    fn write_str(&mut self, s: &str) -> fmt::Result {
-        let room = self.buf.len() - self.len;
-        let n = s.len().min(room);
-        if let (Some(dst), Some(src)) = (
-            self.buf.get_mut(self.len..self.len + n),
-            s.as_bytes().get(..n),
-        ) {
-            dst.iter_mut().zip(src).for_each(|(d, s)| *d = *s);
-            self.len += n;
-        }
-        if n < s.len() {
-            Err(fmt::Error)
-        } else {
-            Ok(())
-        }
     }
 }

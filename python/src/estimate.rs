@@ -2,7 +2,7 @@
 //! (`firmware-sim run --json`): sizes in mm, intervals in s, frequencies in Hz.
 
 use estimator_core::estimator::{Estimate as CoreEstimate, Status};
-use firmware_sim::run::{fault_kind_str, input_problem_str, status_str};
+use firmware_sim::run::fault_kind_str;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
@@ -70,9 +70,9 @@ impl From<&CoreEstimate> for Estimate {
         Self {
             kind: e.kind.map(args::kind_str),
             fault_kind: fault_kind_str(e),
-            status: status_str(e.status),
+            status: e.status.as_str(),
             input_problem: match e.status {
-                Status::InputProblem(p) => Some(input_problem_str(p)),
+                Status::InputProblem(p) => Some(p.as_str()),
                 _ => None,
             },
             interval_s: e.interval_s.map(f64::from),

@@ -68,7 +68,15 @@ pub fn interval_at(
     dt_s: f64,
     integrator: Integrator,
 ) -> Result<Option<f64>, ModelError> {
-    let sc = Scenario {
+    Ok(model
+        .passage_events(&grid_scenario(p, dt_s, integrator))?
+        .interval_s())
+}
+
+/// The scenario of a grid point as the table defines it: the paper's pivot path, no impact
+/// force, with the given integrator (and RK4 step `dt_s`).
+pub fn grid_scenario(p: &GridPoint, dt_s: f64, integrator: Integrator) -> Scenario {
+    Scenario {
         fault: Some(FaultSpec {
             kind: p.kind,
             size_m: p.size_m,
@@ -79,8 +87,7 @@ pub fn interval_at(
         impact: false,
         dt_s,
         integrator,
-    };
-    Ok(model.passage_events(&sc)?.interval_s())
+    }
 }
 
 /// Why a sweep or its table failed.

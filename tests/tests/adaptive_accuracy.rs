@@ -5,8 +5,8 @@
 
 use estimator_core::table::FaultKind;
 use table_gen::bearing::Bearing;
-use table_gen::model::{Excitation, FaultSpec, Integrator, Model, Scenario, StepCount};
-use table_gen::sweep::{grid, GridPoint};
+use table_gen::model::{Integrator, Model, StepCount};
+use table_gen::sweep::{grid, grid_scenario, GridPoint};
 
 /// Reference RK4 step, s.
 const REFERENCE_DT_S: f64 = 0.2e-6;
@@ -18,18 +18,7 @@ fn interval(
     dt_s: f64,
     integrator: Integrator,
 ) -> (Option<f64>, StepCount) {
-    let sc = Scenario {
-        fault: Some(FaultSpec {
-            kind: p.kind,
-            size_m: p.size_m,
-            excitation: Excitation::Paper,
-        }),
-        load_n: p.load_n,
-        speed_hz: p.speed_hz,
-        impact: false,
-        dt_s,
-        integrator,
-    };
+    let sc = grid_scenario(p, dt_s, integrator);
     let (events, steps) = model.passage_events_counted(&sc).unwrap();
     (events.interval_s(), steps)
 }

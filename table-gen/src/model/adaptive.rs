@@ -166,22 +166,8 @@ pub(super) fn integrate(
     let marks = breakpoints(run, duration_s);
     let clearance = run.model.contact().clearance_m;
     let mut steps = StepCount::default();
-    let mut trace = record.then(|| Trace {
-        dt_s: out_dt_s,
-        ..Trace::default()
-    });
     let n_out = (duration_s / out_dt_s).round() as usize;
-    if let Some(tr) = trace.as_mut() {
-        for v in [
-            &mut tr.t_s,
-            &mut tr.seat_accel_y_m_s2,
-            &mut tr.seat_accel_x_m_s2,
-            &mut tr.additional_displacement_m,
-            &mut tr.compression_m,
-        ] {
-            v.reserve(n_out + 1);
-        }
-    }
+    let mut trace = record.then(|| Trace::with_capacity(out_dt_s, n_out + 1));
     let mut next_out = 0usize;
     let mut passages = Vec::new();
     let mut open: Option<Open> = None;

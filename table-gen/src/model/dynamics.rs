@@ -119,6 +119,20 @@ pub struct Trace {
     pub compression_m: Vec<f64>,
 }
 
+impl Trace {
+    /// An empty trace at step `dt_s` with room for `samples` samples in every history.
+    pub fn with_capacity(dt_s: f64, samples: usize) -> Self {
+        Self {
+            dt_s,
+            t_s: Vec::with_capacity(samples),
+            seat_accel_y_m_s2: Vec::with_capacity(samples),
+            seat_accel_x_m_s2: Vec::with_capacity(samples),
+            additional_displacement_m: Vec::with_capacity(samples),
+            compression_m: Vec::with_capacity(samples),
+        }
+    }
+}
+
 /// What a simulation produced.
 #[derive(Debug, Clone)]
 pub struct Outcome {
@@ -443,21 +457,7 @@ impl Model {
         let mut y = y0;
         let dt = sc.dt_s;
         let steps = (duration_s / dt).round().max(1.0) as usize;
-        let mut trace = record.then(|| Trace {
-            dt_s: dt,
-            ..Trace::default()
-        });
-        if let Some(tr) = trace.as_mut() {
-            for v in [
-                &mut tr.t_s,
-                &mut tr.seat_accel_y_m_s2,
-                &mut tr.seat_accel_x_m_s2,
-                &mut tr.additional_displacement_m,
-                &mut tr.compression_m,
-            ] {
-                v.reserve(steps + 1);
-            }
-        }
+        let mut trace = record.then(|| Trace::with_capacity(dt, steps + 1));
         let mut tracker = PassageTracker::default();
         // Rotations of the element directions by half and one step: (cos, sin).
         let half_rot = ((0.5 * cage * dt).cos(), (0.5 * cage * dt).sin());
