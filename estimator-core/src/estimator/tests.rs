@@ -8,6 +8,7 @@
 
 extern crate std;
 use super::*;
+use crate::biquad::DesignError;
 use crate::kinematics::Geometry;
 use crate::table::{encode, encoded_len, TableSpec};
 use crate::testing::{DualImpulseTrain, Lcg, Modulation, Noise};

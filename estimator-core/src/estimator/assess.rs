@@ -1,0 +1,306 @@
+//! [`Estimator::estimate`]: the fault kind, the median interval and its spread, the table
+//! inversion and the size bounds (docs/model.md §7).
+
+use super::*;
+
+impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
+    Estimator<'a, PULSE, HIST, TEMPLATE>
+{
+    /// What the impact-aligned template says about the entry so far.
+    pub fn entry(&self) -> Entry {
+        self.entry
+    }
+
+    /// The impact-aligned average envelope so far (impact last, normalised to 1), written
+    /// into `out`; returns the filled part (see [`crate::template`]).
+    pub fn template<'o>(&self, out: &'o mut [f32]) -> &'o [f32] {
+        self.template.average(out)
+    }
+
+    /// The fault kind in use (selected, or decided so far).
+    fn kind(&self) -> Result<FaultKind, Status> {
+        match self.cfg.fault {
+            FaultSelect::Outer => Ok(FaultKind::Outer),
+            FaultSelect::Inner => Ok(FaultKind::Inner),
+            FaultSelect::Auto => match self.spectrum.verdict() {
+                None => Err(Status::Measuring),
+                Some(Verdict::NoFault) => Err(Status::NoFaultFound),
+                Some(Verdict::Outer) => Ok(FaultKind::Outer),
+                Some(Verdict::Inner) => Ok(FaultKind::Inner),
+            },
+        }
+    }
+
+    /// The current estimate (median interval, its table inversion and the size bounds).
+    pub fn estimate(&self) -> Estimate {
+        let mut est = self.assess();
+        // A kind is only reported with a status that rests on it: while still measuring
+        // the spectrum's lean is not a decision (HIT-SM healthy 900 rpm read `inner`).
+        if est.status == Status::Measuring && self.cfg.fault == FaultSelect::Auto {
+            est.kind = None;
+        }
+        est
+    }
+
+    /// [`Estimator::estimate`] before the kind is withheld while measuring.
+    fn assess(&self) -> Estimate {
+        let mut est = Estimate {
+            kind: None,
+            interval_s: None,
+            interval_spread_s: None,
+            size_m: None,
+            size_low_m: None,
+            size_high_m: None,
+            pulses_used: 0,
+            status: Status::Measuring,
+            evidence: self.spectrum.evidence(),
+            band_hz: self.band_hz,
+            counters: self.counters,
+            lookup_error: None,
+            shaft_hz: self.cfg.shaft_hz,
+            speed_fix: self.speed_fix,
+            size_range_m: None,
+        };
+        if !self.is_configured() {
+            return est;
+        }
+        let n = self.counters.samples.max(1) as f32;
+        if self.counters.nonfinite_samples as f32 > INPUT_PROBLEM_FRACTION * n {
+            est.status = Status::InputProblem(InputProblem::NonFinite);
+            return est;
+        }
+        if self.counters.clipped_samples as f32 > INPUT_PROBLEM_FRACTION * n {
+            est.status = Status::InputProblem(InputProblem::Clipping);
+            return est;
+        }
+        if let Some(silent_s) = self.cfg.silent_s {
+            // `flat_run` counts repeats, so a run of `m` equal samples has `m − 1`.
+            if (self.counters.flat_run + 1) as f32 > silent_s * self.cfg.fs_hz {
+                est.status = Status::InputProblem(InputProblem::Silent);
+                return est;
+            }
+        }
+        let kind = match self.kind() {
+            Ok(k) => k,
+            Err(s) => {
+                est.status = s;
+                return est;
+            }
+        };
+        // The spectrum's verdict needs the impulses it stands for: over 4·min_pulses fault
+        // periods without a single pulse above the noise the lean is no fault (HIT-SM
+        // healthy 900 rpm: BPFI 6.7 dB, not one pulse in 2 s).
+        if self.cfg.fault == FaultSelect::Auto && self.counters.pulses == 0 {
+            let freqs = self
+                .table
+                .geometry()
+                .frequencies(f64::from(self.cfg.shaft_hz));
+            let bpf = match kind {
+                FaultKind::Outer => freqs.bpfo_hz,
+                FaultKind::Inner => freqs.bpfi_hz,
+            } as f32;
+            let periods = self.armed_samples as f32 / self.cfg.fs_hz * bpf;
+            if periods >= 4.0 * self.cfg.min_pulses as f32 {
+                est.status = Status::NoFaultFound;
+                return est;
+            }
+        }
+        est.kind = Some(kind);
+        let hist = match kind {
+            FaultKind::Outer => &self.outer,
+            FaultKind::Inner => &self.inner,
+        };
+        let c = self.counters;
+        // Load or speed outside the table: said as such, whatever the pulses show.
+        if let Some(largest) = self.table.size_axis_m().last() {
+            let (q, n) = (f64::from(self.cfg.load_n), f64::from(self.cfg.shaft_hz));
+            if let Err(
+                e @ (LookupError::LoadOutOfRange { .. } | LookupError::SpeedOutOfRange { .. }),
+            ) = self.table.interval_s(kind, q, n, largest)
+            {
+                est.status = Status::OutsideTable;
+                est.lookup_error = Some(e);
+                return est;
+            }
+        }
+        // A capture that cannot hold the table's largest interval at this speed cannot see
+        // the entry of a fault that large, and something inside the spall then passes for
+        // it (model, 1.27 mm at 1.5 Hz in a 7.5 ms capture: an event 1.15 ms before the
+        // impact, −68 %): no size, whatever the pulses show.
+        if self.capture_too_short(kind) {
+            est.status = Status::CaptureTooShort;
+            return est;
+        }
+        match self.entry {
+            Entry::Ambiguous { .. } => {
+                est.status = Status::Ambiguous;
+                return est;
+            }
+            // The averaged pulses show no entry before the impact: nothing to time.
+            Entry::NotFound => {
+                est.status = Status::Unpaired;
+                return est;
+            }
+            Entry::NotReady | Entry::Found { .. } => {}
+        }
+        let mostly_unpaired = u64::from(c.pulses) >= 4 * self.cfg.min_pulses as u64
+            && 4 * u64::from(c.unpaired_pulses) > 3 * u64::from(c.pulses);
+        let Some(summary) = hist.robust(self.cfg.outlier_k) else {
+            if mostly_unpaired {
+                est.status = Status::Unpaired;
+            }
+            return est;
+        };
+        let fr = self.cfg.shaft_hz;
+        let t = summary.median / fr;
+        let spread = MAD_TO_SIGMA * summary.mad / fr;
+        est.interval_s = Some(t);
+        est.interval_spread_s = Some(spread);
+        est.pulses_used = summary.used;
+        if summary.used < self.cfg.min_pulses {
+            if mostly_unpaired {
+                est.status = Status::Unpaired;
+            }
+            return est;
+        }
+        if !(spread.is_finite() && spread <= self.cfg.max_interval_cv * t) {
+            est.status = Status::Inconsistent;
+            return est;
+        }
+        let (q, n_hz) = (f64::from(self.cfg.load_n), f64::from(fr));
+        let lookup = |t: f32| self.table.size_m(kind, q, n_hz, f64::from(t));
+        match lookup(t) {
+            Ok(s) => {
+                est.size_m = Some(s.size_m as f32);
+                est.status = match s.clamped {
+                    Clamp::None => Status::Ok,
+                    Clamp::Low => Status::BelowDetectionLimit,
+                    Clamp::High => Status::OutsideTable,
+                };
+            }
+            Err(e) => {
+                est.status = lookup_status(e);
+                est.lookup_error = Some(e);
+                return est;
+            }
+        }
+        let (lo, hi) = self.bounds(kind, t, spread, summary.used);
+        est.size_low_m = lo;
+        est.size_high_m = hi;
+        if let Some((q_lo, q_hi)) = self.cfg.load_range_n {
+            let at = |q: f32| {
+                let q = clamp_to(self.table.load_axis_n(), f64::from(q));
+                self.table
+                    .size_m(kind, q, n_hz, f64::from(t))
+                    .ok()
+                    .map(|s| s.size_m as f32)
+            };
+            est.size_range_m = at(q_lo).zip(at(q_hi));
+        }
+        est
+    }
+
+    /// True if the capture cannot hold 1.05× the interval of the table's largest size at
+    /// the current load and speed (false if the table cannot say: the lookup then reports).
+    fn capture_too_short(&self, kind: FaultKind) -> bool {
+        let Some(largest) = self.table.size_axis_m().last() else {
+            return false;
+        };
+        let (q, n) = (f64::from(self.cfg.load_n), f64::from(self.cfg.shaft_hz));
+        let capture_s = f64::from(self.capture_room_s);
+        self.table
+            .interval_s(kind, q, n, largest)
+            .is_ok_and(|t| 1.05 * t > capture_s)
+    }
+
+    /// Size bounds: the extreme sizes over the corners of `interval ± u`, `load ± tol`,
+    /// `speed ± tol` (load and speed clamped to the table), with
+    /// `u = 2·1.2533·σ/√n + timing_tolerance_s` (≈ 95 % interval of the median of `n`
+    /// intervals of per-pulse spread `σ`, plus the systematic timing uncertainty). A corner
+    /// whose interval is below the detection limit contributes the detection limit.
+    fn bounds(
+        &self,
+        kind: FaultKind,
+        t: f32,
+        spread: f32,
+        used: usize,
+    ) -> (Option<f32>, Option<f32>) {
+        let c = &self.cfg;
+        let n = used.max(1) as f32;
+        let u = f64::from(2.0 * 1.2533 * spread / crate::num::sqrtf(n) + c.timing_tolerance_s);
+        let axis = clamp_to;
+        let (q, f) = (f64::from(c.load_n), f64::from(c.shaft_hz));
+        let (tq, tf) = (f64::from(c.load_tolerance), f64::from(c.speed_tolerance));
+        // The load's corners: the given range, or the load ± its tolerance.
+        let (q_lo, q_hi) = match c.load_range_n {
+            Some((a, b)) => (f64::from(a), f64::from(b)),
+            None => (q * (1.0 - tq), q * (1.0 + tq)),
+        };
+        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        let mut take = |qq: f64, ff: f64, tt: f64, shorter: bool| {
+            let size = match self.table.size_m(kind, qq, ff, tt) {
+                Ok(s) => Some(s.size_m),
+                Err(_) if shorter => self.table.detection_limit_m(kind, qq, ff).ok(),
+                Err(_) => None,
+            };
+            if let Some(s) = size.filter(|s| s.is_finite()) {
+                lo = lo.min(s);
+                hi = hi.max(s);
+            }
+        };
+        // Loads: both ends of the range and, for a range, the table's load nodes inside it
+        // (at the light end of a wide range the element may not unload at all: that load
+        // then says nothing, the lightest one that does bounds the size).
+        let nodes = self
+            .table
+            .load_axis_n()
+            .iter()
+            .filter(|&x| c.load_range_n.is_some() && x > q_lo && x < q_hi);
+        let ends = [q_lo, q_hi];
+        for qq in ends.into_iter().chain(nodes) {
+            let qq = axis(self.table.load_axis_n(), qq);
+            for df in [-1.0, 1.0] {
+                let ff = axis(self.table.speed_axis_hz(), f * (1.0 + df * tf));
+                take(qq, ff, f64::from(t) - u, true);
+                take(qq, ff, f64::from(t) + u, false);
+            }
+        }
+        let fin = |x: f64| x.is_finite().then_some(x as f32);
+        (fin(lo), fin(hi))
+    }
+
+    /// The paper's Step-4 size from the current median interval, for reference size `l0_m`
+    /// (m) of the measured kind.
+    pub fn step4_size_m(&self, l0_m: f64) -> Option<f64> {
+        let e = self.estimate();
+        step4_size_m(
+            &self.table,
+            e.kind?,
+            f64::from(self.cfg.load_n),
+            f64::from(self.cfg.shaft_hz),
+            l0_m,
+            f64::from(e.interval_s?),
+        )
+        .ok()
+    }
+}
+
+/// `x` clamped to the range of `axis`.
+fn clamp_to(axis: crate::table::Axis<'_>, x: f64) -> f64 {
+    let (lo, hi) = (axis.first().unwrap_or(x), axis.last().unwrap_or(x));
+    crate::num::clamp64(x, lo.min(hi), hi.max(lo))
+}
+
+/// The pulse trigger for an envelope at `fs_hz` (the detection rate).
+fn lookup_status(e: LookupError) -> Status {
+    match e {
+        LookupError::BelowDetectionLimit { .. } | LookupError::NonPositiveInterval => {
+            Status::BelowDetectionLimit
+        }
+        LookupError::LoadOutOfRange { .. }
+        | LookupError::SpeedOutOfRange { .. }
+        | LookupError::SizeOutOfRange { .. }
+        | LookupError::KindMissing(_) => Status::OutsideTable,
+        LookupError::NonFinite => Status::InputProblem(InputProblem::NonFinite),
+    }
+}

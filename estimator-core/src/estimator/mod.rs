@@ -1,0 +1,567 @@
+//! The streaming spall-size estimator: samples in, [`Estimate`] out.
+//!
+//! Per sample (after band selection), a chunk of [`CHUNK`] samples at a time: input checks
+//! and counters, 4-section Butterworth band-pass, into a ring of the band-passed signal
+//! ([`crate::capture::SignalRing`]). Every `D`-th sample ([`ENVELOPE_OVERSAMPLING`]): one
+//! value of the 63-tap Hilbert envelope for (a) the adaptive-threshold pulse trigger and
+//! (b) the box-car decimated envelope spectrum (Goertzel) of the fault-kind decision (and,
+//! with [`Config::speed_span`], once, the speed search of [`crate::speed`]). Per captured
+//! pulse: the full-rate envelope of the capture (up to `PULSE` samples, anchored on the
+//! impact and reaching [`Estimator::max_interval_s`] + [`CAPTURE_MARGIN_S`] before it), the
+//! impact-aligned template and the entry it shows ([`crate::template`]), this pulse's
+//! dual-impulse timing (§6 of MODEL.md) and the robust interval history. Per
+//! [`Estimator::estimate`] call: median/MAD and the table inversion (§7). Cost and RAM:
+//! `docs/cost.md`; `size_of` 10.2 KiB at default capacities, 15.9 KiB with `PULSE` 1024.
+//!
+//! * **Band** ([`BandSelect::Auto`]): for the first `learning_s` a 5-band kurtogram
+//!   ([`crate::kurtosis::BandBank`]) over `[1 kHz, 0.45·fs]` picks the band; nothing else
+//!   runs then (cost ≈ 400 instructions/sample during learning only). A window that ends
+//!   without a usable band (a silent start) is learnt again.
+//! * **Intervals** are stored speed-normalised (`T·f_shaft`, constant in speed by MODEL.md
+//!   §7.2) so the history survives [`Estimator::set_speed_hz`]; they are converted back at
+//!   the current speed.
+//! * **Outer faults** use every pulse. **Inner faults** use, per shaft revolution, only the
+//!   strongest pulse (largest envelope peak): the fault passes the load zone once per
+//!   revolution and the table is tabulated there (`FaultKind::Inner` doc). Revolutions are
+//!   counted from the shaft phase at capture completion (a constant latency, so the grouping
+//!   is only shifted).
+//! * **Spread**: `interval_spread_s = 1.4826·MAD` of the kept intervals (per-pulse σ). A
+//!   fault crossed at constant speed gives nearly the same interval every pass (speed and
+//!   load-zone variation of a few per cent, plus the envelope's timing jitter), so a
+//!   spread above [`Config::max_interval_cv`] (15 %) of the median means the pairs are not
+//!   all dual impulses: [`Status::Inconsistent`], no size (real rigs: CWRU 48 kHz outer
+//!   faults pair ringing peaks at 8–58 samples, 1.4826·MAD ≈ 22–90 % of the median).
+//! * **Bounds** `size_low_m`/`size_high_m`: the extreme sizes over the corners of
+//!   `median ± u` (`u` = 95 % interval of the median + [`Config::timing_tolerance_s`]),
+//!   `load ± load_tolerance` (or over [`Config::load_range_n`] and the table's load nodes
+//!   inside it) and `speed ± speed_tolerance`: an honest range for a reading whose inputs
+//!   are uncertain, not only the scatter of the pulses.
+//! * **Step 4** of the paper is available for comparison: [`Estimator::step4_size_m`].
+//! * **Pair admission**: the template must show an entry before the impact (else
+//!   [`Status::Unpaired`], or [`Status::Ambiguous`] for two candidates); this pulse's entry,
+//!   near the template's, must stand above the noise floor (`level + 3·spread`) and the
+//!   envelope must dip between it and the impact
+//!   ([`crate::impulse::TimingConfig::max_valley`]); otherwise the capture is counted as
+//!   unpaired. Why: `docs/design.md`, "Dual-impulse timing on real rigs".
+//! * **Limit** (model recordings, `tests/tests/estimator_e2e.rs`): to 0 dB in-band SNR
+//!   (mean-square power in the demodulation band) the size error stays within a few per cent;
+//!   at −6 dB some cases stay `Measuring` but some report wrong sizes (±10–30 %, bounds
+//!   missing the true size), mostly inner faults.
+
+use crate::biquad::{butterworth_bandpass4, Cascade};
+use crate::capture::SignalRing;
+use crate::envelope::HilbertTaps;
+use crate::fault::{FaultAnalyzer, Verdict};
+use crate::impulse::{min_over, refine, rise, DetectorConfig, Locate, TimingConfig, Trigger};
+use crate::kinematics::Frequencies;
+use crate::kurtosis::{BandBank, Selection};
+use crate::speed::{FaultRatios, SpeedConfig, SpeedFix, SpeedSearch, SpeedSource};
+use crate::stats::{History, MAD_TO_SIGMA};
+use crate::table::{Clamp, FaultKind, LookupError, Table};
+use crate::template::{entry_near, Entry, EntrySearch, ImpactTemplate};
+
+mod assess;
+mod config;
+mod output;
+mod stream;
+
+pub use config::{
+    BandSelect, Config, ConfigError, FaultSelect, DEFAULT_MAX_INTERVAL_CV, DEFAULT_SILENT_S,
+    DEFAULT_TIMING_TOLERANCE_S, INPUT_PROBLEM_FRACTION, MAX_DECIMATION,
+};
+pub use output::{step4_size_m, Counters, Estimate, InputProblem, Status};
+
+/// Default pulse capture length, samples: at 20 kHz it holds intervals up to 19 ms (the
+/// NU1007 table's largest size at its lowest speed), at 48 kHz up to 7.96 ms (see
+/// [`Estimator::max_interval_s`] and [`Status::CaptureTooShort`]).
+pub const DEFAULT_PULSE: usize = 512;
+/// Default cells of the impact-aligned template ([`crate::template`]): a capture of up to
+/// 256 samples before its impact is averaged sample by sample, a longer one in cells of
+/// `⌈samples/256⌉` (1 KiB of RAM whatever `PULSE` is).
+pub const DEFAULT_TEMPLATE: usize = 256;
+/// Default interval history length.
+pub const DEFAULT_HIST: usize = 64;
+/// Hilbert FIR length.
+pub const HILBERT_TAPS: usize = 63;
+/// Samples filtered at a time (a stack buffer of this many `f32` in [`Estimator::process`];
+/// fewer for a capture shorter than `CHUNK + HILBERT_TAPS − 2`, see [`crate::capture`]).
+pub const CHUNK: usize = 32;
+/// The envelope used for pulse detection and the envelope spectrum is evaluated every `D`
+/// samples, `D = ⌊fs / (ENVELOPE_OVERSAMPLING · bandwidth)⌋` clamped to
+/// `1..=`[`Config::max_decimation`]: the envelope of a band `B` wide varies on a time
+/// scale of `1/B`, so sampling it at `2.5·B` still sees every pulse well above the trigger
+/// threshold (on model recordings the pulse counts and sizes are the same as at the full
+/// rate: `tests/tests/estimator_e2e.rs`, and `decimated_detection_matches_full_rate` in the
+/// unit tests). Dual-impulse timing always uses the full-rate envelope of each captured
+/// pulse.
+pub const ENVELOPE_OVERSAMPLING: f32 = 2.5;
+/// Margin of a pulse capture beyond [`Estimator::max_interval_s`] on either side of the
+/// trigger, s: room for the rise to the envelope peak and the decay after it.
+pub const CAPTURE_MARGIN_S: f32 = 1e-3;
+/// Once the template holds `2·min_pulses` captures its entry is searched again every this
+/// many captures only (`docs/cost.md`).
+pub const ENTRY_EVERY: u32 = 4;
+/// A capture is anchored on a later envelope maximum instead of the largest one when it is at
+/// least this fraction of the largest and the envelope dips between them to half of it: the
+/// impact (regaining contact at the exit edge) is the later event, and under heavy load the
+/// entry can be the larger one.
+pub const LATER_EVENT: f32 = 0.8;
+/// Extra evidence a refined speed needs per span it moves away from the nominal speed, dB
+/// (on top of the search's own threshold): at the edge of the span 4 dB more.
+pub const FAR_FIX_DB: f32 = 4.0;
+/// The pulse trigger ignores envelope values below this fraction of the running mean of the
+/// accepted impacts' peaks: on a quiet channel events far weaker than the fault's impacts
+/// would otherwise trigger captures that keep the trigger busy when the next fault pulse
+/// comes (model recordings without noise: 150 of 227 captures were such events).
+pub const IMPACT_FLOOR: f32 = 0.1;
+/// Bands of the automatic band selection.
+pub const BANK_BANDS: usize = 5;
+/// Lowest frequency of the automatic band selection, Hz.
+pub const BANK_LOW_HZ: f32 = 1000.0;
+/// Streaming estimator with pulse capture length `PULSE`, interval history `HIST` and
+/// `TEMPLATE` cells of the impact-aligned template.
+#[derive(Debug, Clone)]
+pub struct Estimator<
+    'a,
+    const PULSE: usize = DEFAULT_PULSE,
+    const HIST: usize = DEFAULT_HIST,
+    const TEMPLATE: usize = DEFAULT_TEMPLATE,
+> {
+    cfg: Config,
+    table: Table<'a>,
+    bank: Option<BandBank<BANK_BANDS>>,
+    band_hz: Option<(f32, f32)>,
+    bandpass: Cascade<4>,
+    hilbert: HilbertTaps<HILBERT_TAPS>,
+    /// Band-passed signal history (finite samples of the main path).
+    ring: SignalRing<PULSE>,
+    /// Envelope detection runs on every `decimation`-th sample; `dec_left` samples remain
+    /// until the next one.
+    decimation: u32,
+    dec_left: u32,
+    trigger: Trigger,
+    /// A triggered capture waiting for its last sample.
+    pending: Option<Pending>,
+    /// The speed search while it runs, then the full-rate envelope of the last capture (its
+    /// first `capture_len` samples): the two share their memory.
+    work: Work<PULSE>,
+    capture_len: usize,
+    /// Impact-aligned average of the captures (reset when the speed changes) and what it
+    /// says about the entry; `hist_gap` is the template gap the interval history was
+    /// timed against (samples).
+    template: ImpactTemplate<TEMPLATE>,
+    entry: Entry,
+    hist_gap: f32,
+    /// Running mean of the accepted impacts' envelope peaks (see [`IMPACT_FLOOR`]).
+    impact_level: f32,
+    /// The speed search's result ([`Config::speed_span`]).
+    speed_fix: Option<SpeedFix>,
+    /// Samples the pulse trigger was armed for (band chosen, speed search done).
+    armed_samples: u64,
+    /// Capture reach before and after its anchor (the impact), samples, and the longest
+    /// gap the capture holds before the anchor, s (see `update_max_gap`).
+    capture_pre: usize,
+    capture_post: usize,
+    capture_room_s: f32,
+    timing: TimingConfig,
+    spectrum: FaultAnalyzer,
+    outer: History<HIST>,
+    inner: History<HIST>,
+    /// Shaft phase in revolutions, `[0, 1)`, and revolution counter.
+    phase: f32,
+    revolution: u32,
+    /// Strongest pulse of the current revolution: (revolution, peak, normalised interval).
+    rev_best: Option<(u32, f32, f32)>,
+    counters: Counters,
+    /// Bits of the previous finite sample (for `flat_samples`).
+    last_bits: u32,
+}
+
+impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
+    Estimator<'a, PULSE, HIST, TEMPLATE>
+{
+    /// Build an estimator for `table`, checking first that the table was built for the
+    /// bearing `name` with model definition hash `definition_hash`
+    /// ([`ConfigError::WrongBearing`] otherwise).
+    pub fn for_bearing(
+        cfg: Config,
+        table: Table<'a>,
+        name: &str,
+        definition_hash: u64,
+    ) -> Result<Self, ConfigError> {
+        table
+            .check_bearing(name, definition_hash)
+            .map_err(|_| ConfigError::WrongBearing)?;
+        Self::new(cfg, table)
+    }
+
+    /// An estimator with no table and no configuration: it ignores samples and estimates
+    /// `Measuring` until [`Estimator::configure`] sets it up. A `const`, so firmware can
+    /// place the estimator in a `static` and configure it there, in place: no stack frame
+    /// the size of the estimator (10.4 KB at the default capacities) is ever needed.
+    ///
+    /// ```
+    /// use estimator_core::estimator::{Config, Estimator};
+    /// use estimator_core::Table;
+    ///
+    /// static TABLE: &[u8] = include_bytes!("../../tables/NU1007.tbl");
+    /// // In firmware: `static EST: Mutex<RefCell<Estimator<'static>>> = ...(Estimator::EMPTY)`.
+    /// let mut est: Estimator<'static> = Estimator::EMPTY;
+    /// est.configure(Config::new(20_000.0, 4.0, 1000.0), Table::from_bytes(TABLE).unwrap())
+    ///     .unwrap();
+    /// assert!(est.is_configured());
+    /// ```
+    pub const EMPTY: Self = Self {
+        cfg: Config::new(0.0, 0.0, 0.0),
+        table: Table::EMPTY,
+        bank: None,
+        band_hz: None,
+        bandpass: Cascade::IDENTITY,
+        hilbert: HilbertTaps::ZERO,
+        ring: SignalRing::new(),
+        decimation: 1,
+        dec_left: 0,
+        trigger: Trigger::IDLE,
+        pending: None,
+        work: Work::Capture([0.0; PULSE]),
+        capture_len: 0,
+        template: ImpactTemplate::new(),
+        entry: Entry::NotReady,
+        hist_gap: 0.0,
+        impact_level: 0.0,
+        speed_fix: None,
+        armed_samples: 0,
+        capture_pre: PULSE / 2,
+        capture_post: PULSE / 4,
+        capture_room_s: 0.0,
+        timing: TimingConfig::new(0.0),
+        spectrum: FaultAnalyzer::IDLE,
+        outer: History::new(),
+        inner: History::new(),
+        phase: 0.0,
+        revolution: 0,
+        rev_best: None,
+        counters: Counters::ZERO,
+        last_bits: f32::NAN.to_bits(),
+    };
+
+    /// Build an estimator for `table` ([`Estimator::EMPTY`], then
+    /// [`Estimator::configure`]).
+    pub fn new(cfg: Config, table: Table<'a>) -> Result<Self, ConfigError> {
+        let mut est = Self::EMPTY;
+        est.configure(cfg, table)?;
+        Ok(est)
+    }
+
+    /// Whether [`Estimator::configure`] has succeeded (always, for one from
+    /// [`Estimator::new`]).
+    pub fn is_configured(&self) -> bool {
+        self.cfg.fs_hz > 0.0
+    }
+
+    /// Set the estimator up for `cfg` and `table`, in place: everything is checked first,
+    /// then every part is reset (the state starts over as in a new estimator). On error the
+    /// estimator is left as it was.
+    pub fn configure(&mut self, cfg: Config, table: Table<'a>) -> Result<(), ConfigError> {
+        if PULSE < 64 || HIST < 4 || TEMPLATE < 16 {
+            return Err(ConfigError::BadCapacity);
+        }
+        let fs = cfg.fs_hz;
+        if !(fs.is_finite() && fs > 0.0) {
+            return Err(ConfigError::BadSampleRate);
+        }
+        check_speed(cfg.shaft_hz)?;
+        check_load(cfg.load_n)?;
+        if let Some((lo, hi)) = cfg.load_range_n {
+            check_load(lo)?;
+            check_load(hi)?;
+            if lo > hi {
+                return Err(ConfigError::BadLoad);
+            }
+        }
+        let pos = |x: f32| x.is_finite() && x > 0.0;
+        let nonneg = |x: f32| x.is_finite() && x >= 0.0;
+        if !(pos(cfg.learning_s)
+            && pos(cfg.snr_threshold_db + 100.0)
+            && pos(cfg.threshold_k)
+            && pos(cfg.outlier_k)
+            && cfg.min_gap_s.is_finite()
+            && cfg.min_gap_s >= 0.0
+            && cfg.min_pulses >= 1
+            && cfg.clip_level.is_none_or(pos)
+            && nonneg(cfg.load_tolerance)
+            && cfg.load_tolerance < 1.0
+            && nonneg(cfg.speed_tolerance)
+            && cfg.speed_tolerance < 1.0
+            && nonneg(cfg.timing_tolerance_s)
+            && cfg.silent_s.is_none_or(pos)
+            && pos(cfg.max_interval_cv)
+            && cfg.max_decimation >= 1
+            && cfg
+                .speed_span
+                .is_none_or(|s| s.is_finite() && s > 0.0 && s < crate::speed::MAX_SPAN))
+        {
+            return Err(ConfigError::BadParameter);
+        }
+        for (sel, kind) in [
+            (FaultSelect::Outer, FaultKind::Outer),
+            (FaultSelect::Inner, FaultKind::Inner),
+        ] {
+            if cfg.fault == sel && !table.has_kind(kind) {
+                return Err(ConfigError::KindNotInTable(kind));
+            }
+        }
+        let (bank, band_hz, bandpass) = match cfg.band {
+            BandSelect::Fixed { low_hz, high_hz } => {
+                let c = butterworth_bandpass4(fs, low_hz, high_hz).map_err(ConfigError::BadBand)?;
+                (None, Some((low_hz, high_hz)), Cascade::new(c))
+            }
+            BandSelect::Auto => {
+                if 0.45 * fs <= 2.0 * BANK_LOW_HZ {
+                    return Err(ConfigError::SampleRateTooLow);
+                }
+                let n = (cfg.learning_s * fs).clamp(1.0, u32::MAX as f32) as u32;
+                (
+                    Some((BANK_LOW_HZ, 0.45 * fs, n)),
+                    None,
+                    Cascade::new([crate::biquad::Coeffs::IDENTITY; 4]),
+                )
+            }
+        };
+        let freqs = table.geometry().frequencies(f64::from(cfg.shaft_hz));
+        // Validated at the full rate; rebuilt at the detection rate once the band is known.
+        let spectrum = FaultAnalyzer::plan(fs, &freqs)?;
+        let trigger = detection_trigger(&cfg, fs, &freqs)?;
+        let hilbert = HilbertTaps::new().map_err(|_| ConfigError::BadParameter)?;
+        // The bank first, in place: the one step that can still fail leaves the rest as it was.
+        match bank {
+            Some((low_hz, high_hz, n)) => self.configure_bank(fs, low_hz, high_hz, n)?,
+            None => self.bank = None,
+        }
+        // Field by field, not `*self = Self::EMPTY`: a whole-estimator temporary is the stack
+        // frame building in place avoids (`EMPTY` lists the same start values).
+        self.cfg = cfg;
+        self.table = table;
+        self.band_hz = band_hz;
+        self.bandpass = bandpass;
+        self.hilbert = hilbert;
+        self.ring.clear();
+        self.decimation = 1;
+        self.dec_left = 0;
+        self.trigger = trigger;
+        self.pending = None;
+        self.work.clear_capture();
+        self.capture_len = 0;
+        self.template.clear();
+        self.entry = Entry::NotReady;
+        self.hist_gap = 0.0;
+        self.impact_level = 0.0;
+        self.speed_fix = None;
+        self.armed_samples = 0;
+        self.capture_pre = PULSE / 2;
+        self.capture_post = PULSE / 4;
+        self.capture_room_s = 0.0;
+        self.timing = TimingConfig::new(fs);
+        self.spectrum.configure(&spectrum, cfg.snr_threshold_db);
+        self.outer.clear();
+        self.inner.clear();
+        self.phase = 0.0;
+        self.revolution = 0;
+        self.rev_best = None;
+        self.counters = Counters::ZERO;
+        self.last_bits = f32::NAN.to_bits();
+        if let Some((low_hz, high_hz)) = band_hz {
+            self.set_detection_rate(low_hz, high_hz);
+        }
+        self.timing.min_gap_s = cfg.min_gap_s;
+        self.timing.locate = cfg.locate;
+        self.update_max_gap();
+        Ok(())
+    }
+
+    /// Set the band bank up in place for learning over `[low_hz, high_hz]` for `n` samples
+    /// (on error the estimator is left as it was).
+    fn configure_bank(
+        &mut self,
+        fs: f32,
+        low_hz: f32,
+        high_hz: f32,
+        n: u32,
+    ) -> Result<(), ConfigError> {
+        let had_bank = self.bank.is_some();
+        let bank = self.bank.get_or_insert(BandBank::IDLE);
+        let configured = bank.configure(fs, low_hz, high_hz, n);
+        if configured.is_err() && !had_bank {
+            self.bank = None;
+        }
+        configured.map_err(|_| ConfigError::SampleRateTooLow)
+    }
+
+    /// Largest admissible gap: the largest tabulated size crossed at the surface speed
+    /// (`T ≤ L/v`), +10 %, limited to what the capture holds before its impact; and the
+    /// capture's shape. A capture is anchored on the **impact** (the largest envelope
+    /// value within `max_gap` after the trigger: the trigger may fire on either event) and
+    /// reaches `max_gap + margin` before it and `margin` after it, so the entry, which comes
+    /// *before* the impact, is inside it even when it is too weak to trigger. The margin
+    /// ([`CAPTURE_MARGIN_S`], plus the detection decimation for the anchor's uncertainty)
+    /// holds the rise to the envelope peak and the Hilbert skirt.
+    fn update_max_gap(&mut self) {
+        let fs = self.cfg.fs_hz;
+        let v = self
+            .table
+            .geometry()
+            .surface_speed_m_s(f64::from(self.cfg.shaft_hz));
+        let l = self.table.size_axis_m().last().unwrap_or(0.0);
+        let margin = libm::ceilf(CAPTURE_MARGIN_S * fs).clamp(1.0, PULSE as f32) as usize;
+        let d = self.decimation.max(1) as usize;
+        let post = (margin + d).min(PULSE / 4);
+        let room = PULSE.saturating_sub(post + margin + 2 * d + 2).max(8);
+        self.capture_room_s = room as f32 / fs;
+        let t = (1.1 * l / v) as f32;
+        self.timing.max_gap_s = if t.is_finite() && t > 0.0 {
+            t.min(self.capture_room_s)
+        } else {
+            self.capture_room_s
+        };
+        let gap =
+            crate::num::clamp(libm::ceilf(self.timing.max_gap_s * fs), 1.0, room as f32) as usize;
+        let pre = (gap + margin + d + 1).min(PULSE - 1 - post);
+        if (pre, post) != (self.capture_pre, self.capture_post) || self.template.is_empty() {
+            // The template is in samples before the impact: it stays valid across a speed
+            // change that leaves the capture's shape alone (the gap moves by the speed
+            // change, within the per-pulse window).
+            self.capture_post = post;
+            self.capture_pre = pre;
+            // The impact lies within the anchor's uncertainty (±d) of `pre`.
+            self.template.reset(pre.saturating_sub(d + 1).max(1));
+            self.entry = Entry::NotReady;
+        }
+    }
+
+    /// The interval history of `kind`, oldest first, speed-normalised (`T·f_shaft`, in
+    /// revolutions; divide by the shaft speed for seconds).
+    pub fn interval_history(&self, kind: FaultKind) -> &[f32] {
+        match kind {
+            FaultKind::Outer => self.outer.values(),
+            FaultKind::Inner => self.inner.values(),
+        }
+    }
+
+    /// The envelope decimation of pulse detection and the envelope spectrum: the envelope
+    /// is evaluated every this many samples (1 until the band is chosen; see
+    /// [`ENVELOPE_OVERSAMPLING`]).
+    pub fn envelope_decimation(&self) -> u32 {
+        self.decimation
+    }
+
+    /// Longest dual-impulse interval that can be measured now, s: the table's largest size
+    /// crossed at the current surface speed (+10 %), or what the capture holds after its
+    /// trigger, `(0.75·PULSE − 2)/fs`, whichever is shorter. When the capture is the limit
+    /// (e.g. `PULSE = 256` at 48 kHz holds 3.96 ms, while the NU1007 table's 1.3 mm at 1.5 Hz
+    /// takes 9 ms), a larger fault's second impulse falls outside the capture and its
+    /// pulses pair with ringing instead: choose `PULSE ≥ 1.5·fs·T` for the longest interval
+    /// `T` to be measured (`tests/tests/estimator_e2e.rs` uses 1024 at 48 kHz).
+    pub fn max_interval_s(&self) -> f32 {
+        self.timing.max_gap_s
+    }
+
+    /// The settings in force.
+    pub fn config(&self) -> &Config {
+        &self.cfg
+    }
+
+    /// Change the shaft speed, Hz: retunes the spectrum bins (its evidence restarts) and
+    /// the refractory period; the interval history is kept (speed-normalised).
+    pub fn set_speed_hz(&mut self, shaft_hz: f32) -> Result<(), ConfigError> {
+        check_speed(shaft_hz)?;
+        let freqs = self.table.geometry().frequencies(f64::from(shaft_hz));
+        self.spectrum.set_frequencies(&freqs)?;
+        self.cfg.shaft_hz = shaft_hz;
+        self.trigger
+            .set_refractory_s(0.5 / freqs.bpfo_hz.max(freqs.bpfi_hz) as f32);
+        self.update_max_gap();
+        Ok(())
+    }
+
+    /// Change the radial load, N.
+    pub fn set_load_n(&mut self, load_n: f32) -> Result<(), ConfigError> {
+        check_load(load_n)?;
+        self.cfg.load_n = load_n;
+        Ok(())
+    }
+}
+
+/// Memory the estimator uses in turn: while the speed is searched ([`Config::speed_span`],
+/// after the band is chosen) no pulse is captured; then the capture's envelope.
+#[derive(Debug, Clone)]
+#[allow(clippy::large_enum_variant)]
+enum Work<const PULSE: usize> {
+    Speed(SpeedSearch),
+    Capture([f32; PULSE]),
+}
+
+impl<const PULSE: usize> Work<PULSE> {
+    /// Become an all-zero capture buffer, in place where it is one already.
+    fn clear_capture(&mut self) {
+        match self {
+            Work::Capture(c) => c.fill(0.0),
+            Work::Speed(_) => self.end_speed_search(),
+        }
+    }
+
+    /// The end of a speed search: the memory becomes the capture buffer. Apart (and never
+    /// inlined): the new variant is built on the stack (≈ 2 KB at `PULSE` 512), a frame only
+    /// an estimator that searched pays, once.
+    #[cold]
+    #[inline(never)]
+    fn end_speed_search(&mut self) {
+        *self = Work::Capture([0.0; PULSE]);
+    }
+}
+
+/// A triggered capture: while `end` is `None` it watches the envelope until `watch_end`
+/// for its anchor (the impact: the largest value after the trigger); then `end` is its last
+/// full-rate sample index. `len` is its length.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Pending {
+    watch_end: u64,
+    anchor: u64,
+    anchor_value: f32,
+    valley: f32,
+    end: Option<u64>,
+    len: usize,
+}
+
+fn detection_trigger(
+    cfg: &Config,
+    fs_hz: f32,
+    freqs: &Frequencies,
+) -> Result<Trigger, ConfigError> {
+    let bpf = freqs.bpfo_hz.max(freqs.bpfi_hz) as f32;
+    let mut dcfg = DetectorConfig::new(fs_hz, bpf);
+    dcfg.threshold_k = cfg.threshold_k;
+    Trigger::new(dcfg).map_err(|_| ConfigError::BadParameter)
+}
+
+/// Shaft speeds the estimator accepts, Hz: 1 mHz to 10 kHz (the table format's speed domain).
+/// A subnormal speed used to be accepted and made the interval infinite (found by fuzzing).
+pub const SPEED_RANGE_HZ: (f32, f32) = (1e-3, 1e4);
+
+fn check_speed(shaft_hz: f32) -> Result<(), ConfigError> {
+    if shaft_hz.is_finite() && shaft_hz >= SPEED_RANGE_HZ.0 && shaft_hz <= SPEED_RANGE_HZ.1 {
+        Ok(())
+    } else {
+        Err(ConfigError::BadSpeed)
+    }
+}
+
+fn check_load(load_n: f32) -> Result<(), ConfigError> {
+    if load_n.is_finite() && load_n >= 0.0 {
+        Ok(())
+    } else {
+        Err(ConfigError::BadLoad)
+    }
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,180 @@
+//! What the estimator reports: an [`Estimate`] with its [`Status`] and [`Counters`], and the
+//! paper's Step 4 size for comparison ([`step4_size_m`]).
+
+use crate::fault::Evidence;
+use crate::speed::SpeedFix;
+use crate::table::{FaultKind, LookupError, Table};
+
+/// What is wrong with the input signal.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum InputProblem {
+    /// More than 1 % of the samples were NaN or infinite.
+    NonFinite,
+    /// More than 1 % of the samples were at or above the clip level.
+    Clipping,
+    /// The last [`Config::silent_s`](super::Config::silent_s) seconds of finite samples all had the same value: the
+    /// sensor is disconnected, unpowered or stuck (checked after `NonFinite` and `Clipping`:
+    /// a channel stuck at the rail is `Clipping`).
+    Silent,
+}
+
+/// State of the estimate.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Status {
+    /// Still learning the band, or not enough pulses / spectrum yet.
+    Measuring,
+    /// A size inside the table.
+    Ok,
+    /// The envelope spectrum shows neither fault kind above the threshold.
+    NoFaultFound,
+    /// The interval is shorter than that of the smallest measurable size (`size_m` is that
+    /// limit, an upper bound), or the table says the element does not unload.
+    BelowDetectionLimit,
+    /// Load or speed outside the table, or the interval longer than the largest size's.
+    OutsideTable,
+    /// The input is unusable.
+    InputProblem(InputProblem),
+    /// Enough intervals were kept, but they scatter too much to stand for one fault: their
+    /// per-pulse spread exceeds [`Config::max_interval_cv`](super::Config::max_interval_cv) of their median. The pairs mix
+    /// the dual impulse with ringing or resonance peaks (or the dual impulse is not
+    /// resolved and only ringing is paired), so the median is no size. `interval_s` and
+    /// `interval_spread_s` are given, `size_m` is not.
+    Inconsistent,
+    /// The pulse capture cannot hold the dual-impulse interval of the table's largest size
+    /// at this load and speed ([`Estimator::max_interval_s`](super::Estimator::max_interval_s) is shorter than 1.05× that
+    /// interval): a fault that large would have its entry outside the capture, and another
+    /// event would pass for it, giving a size far too small (−75 % seen on model recordings
+    /// at 48 kHz and 1.5 Hz with a 256-sample capture; −68 % with the impact-aligned
+    /// template in a 512-sample one). So no size is reported, as soon as the kind is known.
+    /// Use a longer capture (`PULSE ≥ fs·T + 2 ms·fs`: the capture reaches `T` + 1 ms before
+    /// its impact and 1 ms after it) or a lower sample rate.
+    CaptureTooShort,
+    /// Pulses are captured but (almost) none holds an admissible dual impulse: at least
+    /// `4·min_pulses` captures, more than 3/4 of them unpaired, and fewer than `min_pulses`
+    /// intervals kept. The fault pulses are there but their two impulses are not resolved
+    /// (merged at this sampling rate / band, or the entry event is below the noise): the
+    /// size cannot be measured from this signal, and waiting will not change that.
+    Unpaired,
+    /// The impact-aligned average of the pulses ([`crate::template`]) shows two candidate
+    /// entry events of similar prominence at different distances before the impact: the
+    /// evidence does not say which one is the entry, so no size is reported.
+    /// `interval_s` is not given either.
+    Ambiguous,
+}
+
+impl InputProblem {
+    /// Stable snake_case name (`non_finite`, `clipping`, `silent`), as reports print it.
+    pub const fn as_str(self) -> &'static str {
+        match self {
+            InputProblem::NonFinite => "non_finite",
+            InputProblem::Clipping => "clipping",
+            InputProblem::Silent => "silent",
+        }
+    }
+}
+
+impl Status {
+    /// Stable snake_case name, as reports print it: `measuring`, `ok`, `no_fault_found`,
+    /// `below_detection_limit`, `outside_table`, `input_problem`, `inconsistent`,
+    /// `capture_too_short`, `unpaired`, `ambiguous`.
+    pub const fn as_str(self) -> &'static str {
+        match self {
+            Status::Measuring => "measuring",
+            Status::Ok => "ok",
+            Status::NoFaultFound => "no_fault_found",
+            Status::BelowDetectionLimit => "below_detection_limit",
+            Status::OutsideTable => "outside_table",
+            Status::InputProblem(_) => "input_problem",
+            Status::Inconsistent => "inconsistent",
+            Status::CaptureTooShort => "capture_too_short",
+            Status::Unpaired => "unpaired",
+            Status::Ambiguous => "ambiguous",
+        }
+    }
+}
+
+/// Sample counters.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Counters {
+    /// Samples received.
+    pub samples: u64,
+    /// Non-finite samples (skipped).
+    pub nonfinite_samples: u64,
+    /// Samples at or above the clip level (still processed).
+    pub clipped_samples: u64,
+    /// Finite samples exactly equal to the previous finite sample (a silent or stuck input
+    /// makes this ≈ `samples`).
+    pub flat_samples: u64,
+    /// Pulses captured.
+    pub pulses: u32,
+    /// Captures without an admissible second impulse.
+    pub unpaired_pulses: u32,
+    /// Length of the current run of flat samples (finite samples equal to the previous
+    /// finite sample); `0` after any change.
+    pub flat_run: u64,
+}
+
+impl Counters {
+    /// All zero (what [`Default`] gives, as a `const`).
+    pub const ZERO: Self = Self {
+        samples: 0,
+        nonfinite_samples: 0,
+        clipped_samples: 0,
+        flat_samples: 0,
+        pulses: 0,
+        unpaired_pulses: 0,
+        flat_run: 0,
+    };
+}
+
+/// The estimator's output.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Estimate {
+    /// The fault kind measured (selected, or decided from the spectrum).
+    pub kind: Option<FaultKind>,
+    /// Median dual-impulse interval at the current speed, s.
+    pub interval_s: Option<f32>,
+    /// `1.4826·MAD` of the intervals, s.
+    pub interval_spread_s: Option<f32>,
+    /// Fault size, m.
+    pub size_m: Option<f32>,
+    /// Lower size bound, m: see [`Estimator::estimate`](super::Estimator::estimate) (interval, load and speed
+    /// uncertainties combined).
+    pub size_low_m: Option<f32>,
+    /// Upper size bound, m.
+    pub size_high_m: Option<f32>,
+    /// Intervals kept after outlier rejection.
+    pub pulses_used: usize,
+    /// State.
+    pub status: Status,
+    /// Envelope-spectrum SNRs.
+    pub evidence: Evidence,
+    /// Demodulation band `(low, high)`, Hz, once chosen.
+    pub band_hz: Option<(f32, f32)>,
+    /// Counters.
+    pub counters: Counters,
+    /// Why the table could not invert the interval (e.g. which axis is out of range), when
+    /// the status is `OutsideTable` or `BelowDetectionLimit` because of a lookup error.
+    pub lookup_error: Option<LookupError>,
+    /// Shaft speed in use, Hz (the given one, or the one refined from the signal).
+    pub shaft_hz: f32,
+    /// How the speed was refined ([`Config::speed_span`](super::Config::speed_span)), once the search is complete.
+    pub speed_fix: Option<SpeedFix>,
+    /// With [`Config::load_range_n`](super::Config::load_range_n): the size at the low and at the high end of the load
+    /// range (clamped to the table's load axis), m.
+    pub size_range_m: Option<(f32, f32)>,
+}
+
+/// Size by the paper's Step 4: `L = L0 + v(n)·(T_meas − T_sim(L0, Q, n))`, with `T_sim` from
+/// the table's forward lookup and `v(n)` the raceway surface speed.
+pub fn step4_size_m(
+    table: &Table<'_>,
+    kind: FaultKind,
+    load_n: f64,
+    speed_hz: f64,
+    l0_m: f64,
+    t_meas_s: f64,
+) -> Result<f64, LookupError> {
+    let t_sim = table.interval_s(kind, load_n, speed_hz, l0_m)?;
+    Ok(l0_m + table.geometry().surface_speed_m_s(speed_hz) * (t_meas_s - t_sim))
+}

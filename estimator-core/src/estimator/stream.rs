@@ -1,0 +1,453 @@
+//! The per-sample path, [`Estimator::process`]: input checks and counters, band learning,
+//! band-pass into the signal history, the decimated detection envelope (pulse trigger,
+//! envelope spectrum, speed search), and per captured pulse its full-rate envelope, the
+//! impact-aligned template and the dual-impulse timing.
+
+use super::*;
+
+impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
+    Estimator<'a, PULSE, HIST, TEMPLATE>
+{
+    /// Process a block of samples (any length; the result does not depend on the split).
+    /// An estimator not yet configured ([`Estimator::EMPTY`]) ignores them.
+    ///
+    /// Per sample: counters and checks, then (once the band is chosen) the band-pass, a
+    /// block at a time, into the signal history. Every `D`-th sample (see
+    /// [`ENVELOPE_OVERSAMPLING`]): one envelope value for the pulse trigger and the envelope
+    /// spectrum. Per captured pulse: the full-rate envelope of the capture and its timing.
+    pub fn process(&mut self, samples: &[f32]) {
+        if !self.is_configured() {
+            return;
+        }
+        let mut buf = [0.0f32; CHUNK];
+        for block in samples.chunks(Self::CHUNK_LEN) {
+            let n = self.admit(block, &mut buf);
+            let xs = buf.get_mut(..n).unwrap_or_default();
+            let xs = self.learn(xs);
+            if !xs.is_empty() {
+                self.run(xs);
+            }
+        }
+    }
+
+    /// Counters and input checks of a block of at most [`CHUNK`] samples; copies its finite
+    /// samples into `buf` and returns how many there are.
+    #[inline]
+    fn admit(&mut self, block: &[f32], buf: &mut [f32; CHUNK]) -> usize {
+        let c = &mut self.counters;
+        c.samples += block.len() as u64;
+        // The common case, every sample finite, in loops without branches (they vectorise).
+        let finite = block.iter().fold(true, |ok, x| ok & x.is_finite());
+        let n = if finite {
+            if let Some(dst) = buf.get_mut(..block.len()) {
+                crate::num::copy(dst, block);
+            }
+            block.len()
+        } else {
+            let mut n = 0;
+            for &x in block {
+                if x.is_finite() {
+                    if let Some(slot) = buf.get_mut(n) {
+                        *slot = x;
+                        n += 1;
+                    }
+                }
+            }
+            c.nonfinite_samples += (block.len() - n) as u64;
+            n
+        };
+        let xs = buf.get(..n).unwrap_or_default();
+        let Some(&newest) = xs.last() else {
+            return 0;
+        };
+        // Flat samples: equal to the previous finite sample (bit for bit).
+        let mut prev = self.last_bits;
+        let mut flat = 0u64;
+        for x in xs {
+            let b = x.to_bits();
+            flat += u64::from(b == prev);
+            prev = b;
+        }
+        c.flat_samples += flat;
+        // Current flat run: the samples after the last change (usually the newest one).
+        let mut run = 0u64;
+        let mut changed = false;
+        let mut later = newest.to_bits();
+        for x in xs.iter().rev().skip(1) {
+            if x.to_bits() != later {
+                changed = true;
+                break;
+            }
+            run += 1;
+            later = x.to_bits();
+        }
+        if !changed {
+            let first_repeats = xs.first().is_some_and(|x| x.to_bits() == self.last_bits);
+            c.flat_run = if first_repeats {
+                c.flat_run + run + 1
+            } else {
+                run
+            };
+        } else {
+            c.flat_run = run;
+        }
+        self.last_bits = newest.to_bits();
+        if let Some(level) = self.cfg.clip_level {
+            c.clipped_samples += xs.iter().map(|x| u64::from(x.abs() >= level)).sum::<u64>();
+        }
+        n
+    }
+
+    /// Feed the band-selection bank while it learns; returns the samples left for the main
+    /// path (all of them once the band is chosen, none while learning).
+    fn learn<'x>(&mut self, xs: &'x mut [f32]) -> &'x mut [f32] {
+        let Some(bank) = self.bank.as_mut() else {
+            return xs;
+        };
+        let mut from = 0;
+        let (sel, c) = loop {
+            let rest = xs.get(from..).unwrap_or_default();
+            let (used, chosen) = bank.process_block(rest);
+            from += used;
+            if !bank.is_done() {
+                return xs.get_mut(xs.len()..).unwrap_or_default();
+            }
+            // The window closed. Without a usable band (no band had a kurtosis: a silent
+            // start; or the band cannot be designed) learn again on what follows.
+            let design = |s: Selection| {
+                butterworth_bandpass4(self.cfg.fs_hz, s.low_hz, s.high_hz)
+                    .ok()
+                    .map(|c| (s, c))
+            };
+            match chosen.and_then(design) {
+                Some(found) => break found,
+                None if used == 0 => return xs.get_mut(xs.len()..).unwrap_or_default(),
+                None => bank.restart(),
+            }
+        };
+        self.bank = None;
+        self.bandpass = Cascade::new(c);
+        self.band_hz = Some((sel.low_hz, sel.high_hz));
+        self.set_detection_rate(sel.low_hz, sel.high_hz);
+        xs.get_mut(from..).unwrap_or_default()
+    }
+
+    /// Choose the envelope decimation for the band and rebuild the trigger and the spectrum
+    /// at that rate (kept at the full rate if either cannot be built there).
+    pub(super) fn set_detection_rate(&mut self, low_hz: f32, high_hz: f32) {
+        let fs = self.cfg.fs_hz;
+        let d = libm::floorf(fs / (ENVELOPE_OVERSAMPLING * (high_hz - low_hz)));
+        let d = if d.is_finite() {
+            crate::num::clamp(d, 1.0, self.cfg.max_decimation.clamp(1, 4096) as f32) as u32
+        } else {
+            1
+        };
+        let fs_d = fs / d as f32;
+        let freqs = self
+            .table
+            .geometry()
+            .frequencies(f64::from(self.cfg.shaft_hz));
+        if let (Ok(spectrum), Ok(trigger)) = (
+            FaultAnalyzer::plan(fs_d, &freqs),
+            detection_trigger(&self.cfg, fs_d, &freqs),
+        ) {
+            self.spectrum
+                .configure(&spectrum, self.cfg.snr_threshold_db);
+            self.trigger = trigger;
+            self.decimation = d;
+            self.dec_left = 0;
+        }
+        // The speed search runs on the same detection-rate envelope (once per estimator).
+        if let (Some(span), None) = (self.cfg.speed_span, self.speed_fix) {
+            self.start_speed_search(span, &freqs);
+        }
+        self.update_max_gap();
+    }
+
+    /// Start the speed search in the capture memory. Apart (and never inlined) because the
+    /// search is built on the stack and moved in: only an estimator that searches pays for
+    /// that frame (≈ 5 KB), once.
+    #[inline(never)]
+    fn start_speed_search(&mut self, span: f32, freqs: &Frequencies) {
+        let mut sc = SpeedConfig::new(self.cfg.shaft_hz);
+        sc.span = span;
+        let ratios = FaultRatios::from_frequencies(freqs);
+        let fs = self.cfg.fs_hz / self.decimation as f32;
+        if let Ok(search) = SpeedSearch::new(sc, fs, ratios) {
+            self.work = Work::Speed(search);
+            self.pending = None;
+        }
+    }
+
+    /// Samples per chunk: a capture completes at most a chunk late, and its `PULSE +
+    /// HILBERT_TAPS − 1` signal samples must still be in the `2·PULSE` ring.
+    const CHUNK_LEN: usize = {
+        let room = (PULSE + 2).saturating_sub(HILBERT_TAPS);
+        if room < 1 {
+            1
+        } else if room < CHUNK {
+            room
+        } else {
+            CHUNK
+        }
+    };
+
+    /// The main path for finite samples `xs`: band-pass, history, decimated envelope
+    /// (spectrum, trigger) and the captures that complete.
+    fn run(&mut self, xs: &mut [f32]) {
+        if matches!(self.work, Work::Capture(_)) {
+            self.armed_samples += xs.len() as u64;
+        }
+        self.bandpass.process_block(xs);
+        let first = self.ring.count();
+        self.ring.extend(xs);
+        let stop = self.ring.count();
+        let d = u64::from(self.decimation.max(1));
+        let step = d as f32 * self.cfg.shaft_hz / self.cfg.fs_hz;
+        let mut i = first + u64::from(self.dec_left);
+        let mut tmp = [0.0f32; HILBERT_TAPS];
+        while i < stop {
+            self.complete_before(i);
+            let e = match self.ring.window(i, &mut tmp) {
+                Some(w) => self.hilbert.at(w),
+                None => f32::NAN,
+            };
+            self.spectrum.push(e);
+            if let Work::Speed(search) = &mut self.work {
+                search.push(e);
+                if search.is_done() {
+                    self.apply_speed_fix();
+                }
+            }
+            self.phase += step;
+            if self.phase >= 1.0 {
+                self.phase -= 1.0;
+                self.revolution = self.revolution.wrapping_add(1);
+            }
+            if let Some(p) = self.pending.as_mut().filter(|p| p.end.is_none()) {
+                // Watching for the impact: the largest envelope value within `max_gap`, or a
+                // later event nearly as large after a clear valley (the impact is the later
+                // of the two events; under heavy load the entry can be the larger one).
+                if e > p.anchor_value {
+                    p.anchor = i;
+                    p.anchor_value = e;
+                    p.valley = e;
+                } else {
+                    p.valley = p.valley.min(e);
+                    if e >= LATER_EVENT * p.anchor_value && p.valley <= 0.3 * e {
+                        p.anchor = i;
+                        p.anchor_value = e;
+                        p.valley = e;
+                    }
+                }
+                if i >= p.watch_end {
+                    p.end = Some(p.anchor + self.capture_post as u64);
+                }
+            }
+            let armed = self.pending.is_none() && matches!(self.work, Work::Capture(_));
+            if self.trigger.process(e, armed).is_some() {
+                let gap = libm::ceilf(self.timing.max_gap_s * self.cfg.fs_hz) as u64;
+                self.pending = Some(Pending {
+                    watch_end: i + gap,
+                    anchor: i,
+                    anchor_value: e,
+                    valley: e,
+                    end: None,
+                    len: self.capture_pre + self.capture_post + 1,
+                });
+            }
+            i += d;
+        }
+        self.dec_left = u32::try_from(i - stop).unwrap_or(0);
+        self.complete_before(stop);
+    }
+
+    /// Complete the pending capture if its last sample is before index `limit`.
+    fn complete_before(&mut self, limit: u64) {
+        let Some((p, end)) = self
+            .pending
+            .and_then(|p| p.end.map(|end| (p, end)))
+            .filter(|&(_, end)| end < limit)
+        else {
+            return;
+        };
+        self.pending = None;
+        let len = p.len.min(PULSE);
+        let Work::Capture(buf) = &mut self.work else {
+            return;
+        };
+        let (Some(x), Some(capture)) = (
+            self.ring.stretch(end, len + HILBERT_TAPS - 1),
+            buf.get_mut(..len),
+        ) else {
+            return;
+        };
+        self.hilbert.block(x, capture);
+        self.capture_len = len;
+        self.on_pulse();
+    }
+
+    /// Per-pulse work: find the impact, add the capture to the impact-aligned template,
+    /// ask the template where the entry is, and time this capture's entry near there
+    /// ([`crate::template`]). The entry must stand above the noise floor (`level + 3·spread`
+    /// of the trigger) and the envelope must dip between it and the impact; otherwise, or
+    /// while the template does not show an entry, the capture counts as unpaired.
+    fn on_pulse(&mut self) {
+        self.counters.pulses = self.counters.pulses.saturating_add(1);
+        let Work::Capture(buf) = &self.work else {
+            return;
+        };
+        let capture = buf.get(..self.capture_len).unwrap_or_default();
+        let fs = self.cfg.fs_hz;
+        let d = self.decimation.max(1) as usize;
+        // The impact: the largest maximum within the anchor's uncertainty.
+        let anchor = self.capture_pre;
+        let (lo, hi) = (
+            anchor.saturating_sub(d + 1),
+            (anchor + d + 1).min(capture.len()),
+        );
+        let impact = capture
+            .get(lo..hi)
+            .unwrap_or_default()
+            .iter()
+            .enumerate()
+            .fold(None, |best: Option<(usize, f32)>, (k, &v)| match best {
+                Some((_, bv)) if bv >= v => best,
+                _ => Some((lo + k, v)),
+            });
+        let Some((p, peak)) = impact else {
+            self.counters.unpaired_pulses = self.counters.unpaired_pulses.saturating_add(1);
+            return;
+        };
+        if !self.template.add(capture, p) {
+            self.counters.unpaired_pulses = self.counters.unpaired_pulses.saturating_add(1);
+            return;
+        }
+        // The trigger ignores events below a tenth of the typical impact (a running mean
+        // over about 8 accepted captures).
+        self.impact_level += (peak - self.impact_level) * 0.125;
+        self.trigger.set_floor(IMPACT_FLOOR * self.impact_level);
+        let band = self.band_hz.map_or(fs, |(a, b)| b - a);
+        let resolution = (1.5 * fs / band).max(3.0);
+        let search = EntrySearch {
+            min_gap: self.timing.min_gap_s * fs,
+            max_gap: self.timing.max_gap_s * fs,
+            min_count: self.cfg.min_pulses as u32,
+            resolution,
+        };
+        // The search reads an average of many pulses: once it is settled it is repeated
+        // every ENTRY_EVERY-th capture only (it costs ~26 k instructions; a pulse ~50 k).
+        let n = self.template.count();
+        let min = search.min_count.max(1);
+        if n <= 2 * min || n % ENTRY_EVERY == 0 || self.entry == Entry::NotReady {
+            self.entry = self.template.entry(&search);
+        }
+        let (level, spread) = self.trigger.level_spread();
+        let min_amp = level + 3.0 * spread;
+        let (gap, window) = match self.entry {
+            Entry::Found { gap, .. } => (gap, (0.1 * gap).max(resolution)),
+            // Until the template is ready every admissible entry is timed; what disagrees
+            // with the template once it is ready is dropped below.
+            Entry::NotReady => {
+                let (a, b) = (search.min_gap, search.max_gap);
+                (0.5 * (a + b), 0.5 * (b - a))
+            }
+            Entry::NotFound | Entry::Ambiguous { .. } => {
+                self.counters.unpaired_pulses = self.counters.unpaired_pulses.saturating_add(1);
+                return;
+            }
+        };
+        if let Entry::Found { .. } = self.entry {
+            if (gap - self.hist_gap).abs() > window {
+                // The template settled on (or moved to) an event: keep only the intervals
+                // timed near it.
+                let to_norm = self.cfg.shaft_hz / fs;
+                let (lo, hi) = ((gap - window) * to_norm, (gap + window) * to_norm);
+                let near = |v: &f32| *v >= lo && *v <= hi;
+                self.outer.retain(near);
+                self.inner.retain(near);
+                if self.rev_best.is_some_and(|(_, _, g)| !near(&g)) {
+                    self.rev_best = None;
+                }
+                self.hist_gap = gap;
+            }
+        }
+        let Some((k_entry, _)) =
+            entry_near(capture, p, gap, window, min_amp, self.timing.max_valley)
+        else {
+            self.counters.unpaired_pulses = self.counters.unpaired_pulses.saturating_add(1);
+            return;
+        };
+        let (t_entry, t_impact) = match self.timing.locate {
+            Locate::Peak => (
+                refine(capture, k_entry, self.timing.refine),
+                refine(capture, p, self.timing.refine),
+            ),
+            Locate::Rise { fraction } => {
+                // Each rise from the valley before it: for the entry, the lowest point over
+                // as far back as it is from the impact; for the impact, the valley between.
+                let back = p - k_entry;
+                let base_e = min_over(capture, k_entry.saturating_sub(back), k_entry);
+                let base_i = min_over(capture, k_entry, p);
+                (
+                    rise(capture, k_entry, base_e, fraction),
+                    rise(capture, p, base_i, fraction),
+                )
+            }
+        };
+        let g = (t_impact - t_entry) / fs * self.cfg.shaft_hz;
+        self.outer.push(g);
+        match self.rev_best {
+            Some((rev, best, _)) if rev == self.revolution => {
+                if peak > best {
+                    self.rev_best = Some((rev, peak, g));
+                }
+            }
+            Some((_, _, best_g)) => {
+                self.inner.push(best_g);
+                self.rev_best = Some((self.revolution, peak, g));
+            }
+            None => self.rev_best = Some((self.revolution, peak, g)),
+        }
+    }
+
+    /// Take the completed speed search's result: use the refined speed (the interval
+    /// history, stored as `T·f`, is rescaled to it), and drop the search.
+    fn apply_speed_fix(&mut self) {
+        let fix = match &self.work {
+            Work::Speed(search) => search.fix(),
+            Work::Capture(_) => return,
+        };
+        self.work.clear_capture();
+        let Some(fix) = fix else {
+            return;
+        };
+        let old = self.cfg.shaft_hz;
+        let span = self.cfg.speed_span.unwrap_or(crate::speed::DEFAULT_SPAN);
+        let moved = ((fix.shaft_hz - old) / old).abs() / span;
+        // A fix far from the nominal speed needs more evidence: a healthy bearing's shaft
+        // harmonics line up with a fault family at some speed inside a wide span (HIT-SM
+        // healthy 600 rpm: the 4× shaft line is BPFO at +11 %).
+        let fix = if fix.source != SpeedSource::Nominal
+            && fix.strength_db < crate::speed::DEFAULT_MIN_STRENGTH_DB + FAR_FIX_DB * moved
+        {
+            SpeedFix {
+                shaft_hz: old,
+                source: SpeedSource::Nominal,
+                kept: Some(crate::speed::KeptBecause::Weak),
+                ..fix
+            }
+        } else {
+            fix
+        };
+        self.speed_fix = Some(fix);
+        if fix.source != SpeedSource::Nominal && self.set_speed_hz(fix.shaft_hz).is_ok() {
+            let k = self.cfg.shaft_hz / old;
+            self.outer.scale(k);
+            self.inner.scale(k);
+            if let Some((rev, peak, g)) = self.rev_best {
+                self.rev_best = Some((rev, peak, g * k));
+            }
+        }
+    }
+}
