@@ -204,7 +204,7 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
     /// use estimator_core::estimator::{Config, Estimator};
     /// use estimator_core::Table;
     ///
-    /// static TABLE: &[u8] = include_bytes!("../../tables/NU1007.tbl");
+    /// static TABLE: &[u8] = include_bytes!("../../../tables/NU1007.tbl");
     /// // In firmware: `static EST: Mutex<RefCell<Estimator<'static>>> = ...(Estimator::EMPTY)`.
     /// let mut est: Estimator<'static> = Estimator::EMPTY;
     /// est.configure(Config::new(20_000.0, 4.0, 1000.0), Table::from_bytes(TABLE).unwrap())
