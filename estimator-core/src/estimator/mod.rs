@@ -543,8 +543,8 @@ fn detection_trigger(
     Trigger::new(dcfg).map_err(|_| ConfigError::BadParameter)
 }
 
-/// Shaft speeds the estimator accepts, Hz: 1 mHz to 10 kHz (the table format's speed domain).
-/// A subnormal speed used to be accepted and made the interval infinite (found by fuzzing).
+/// Shaft speeds the estimator (and its speed search) accepts, Hz: 1 mHz to 10 kHz, the
+/// table format's speed domain. Below it the interval of a subnormal speed is infinite.
 pub const SPEED_RANGE_HZ: (f32, f32) = (1e-3, 1e4);
 
 fn check_speed(shaft_hz: f32) -> Result<(), ConfigError> {
