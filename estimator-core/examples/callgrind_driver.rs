@@ -68,7 +68,7 @@ fn sizes() {
     use estimator_core::estimator::{
         BANK_BANDS, DEFAULT_HIST, DEFAULT_PULSE, DEFAULT_TEMPLATE, HILBERT_TAPS,
     };
-    use estimator_core::fault::FaultAnalyzer;
+    use estimator_core::fault_kind::FaultAnalyzer;
     use estimator_core::impulse::Trigger;
     use estimator_core::kurtosis::BandBank;
     use estimator_core::speed::SpeedSearch;

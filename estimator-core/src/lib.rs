@@ -14,7 +14,7 @@
 //! Modules, in signal order: [`biquad`] (band-pass), [`kurtosis`] (automatic band choice),
 //! [`capture`] (the band-passed signal's history), [`envelope`], [`impulse`] (pulse
 //! detection and dual-impulse timing), [`template`] (the impact-aligned average of the
-//! pulses and the entry in it), [`stats`] (robust aggregation), [`goertzel`] and [`fault`]
+//! pulses and the entry in it), [`stats`] (robust aggregation), [`goertzel`] and [`fault_kind`]
 //! (fault-kind decision), [`speed`] (the shaft speed from the envelope spectrum), [`table`] (the calibration
 //! table, zero-copy), [`estimator`] (all of it, block by block); [`kinematics`] is shared by
 //! every crate; [`testing`] is the synthetic test-signal kit every test uses.
@@ -53,7 +53,7 @@ pub mod biquad;
 pub mod capture;
 pub mod envelope;
 pub mod estimator;
-pub mod fault;
+pub mod fault_kind;
 pub mod goertzel;
 pub mod impulse;
 pub mod kinematics;

@@ -2,7 +2,7 @@
 //! [`ConfigError`].
 
 use crate::biquad::DesignError;
-use crate::fault::{FaultError, DEFAULT_SNR_THRESHOLD_DB};
+use crate::fault_kind::{FaultError, DEFAULT_SNR_THRESHOLD_DB};
 use crate::impulse::Locate;
 use crate::table::FaultKind;
 use core::fmt;

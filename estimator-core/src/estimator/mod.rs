@@ -51,7 +51,7 @@
 use crate::biquad::{butterworth_bandpass4, Cascade};
 use crate::capture::SignalRing;
 use crate::envelope::HilbertTaps;
-use crate::fault::{FaultAnalyzer, Verdict};
+use crate::fault_kind::{FaultAnalyzer, Verdict};
 use crate::impulse::{min_over, refine, rise, DetectorConfig, Locate, TimingConfig, Trigger};
 use crate::kinematics::Frequencies;
 use crate::kurtosis::{BandBank, Selection};

@@ -1,7 +1,7 @@
 //! What the estimator reports: an [`Estimate`] with its [`Status`] and [`Counters`], and the
 //! paper's Step 4 size for comparison ([`step4_size_m`]).
 
-use crate::fault::Evidence;
+use crate::fault_kind::Evidence;
 use crate::speed::SpeedFix;
 use crate::table::{FaultKind, LookupError, Table};
 

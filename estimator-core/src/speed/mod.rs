@@ -3,7 +3,7 @@
 //! Real rigs run off their nominal speed (on one public set by −10 to +7 %), and every
 //! frequency the estimator tunes to (fault lines, refractory period, the table's speed axis)
 //! scales with it. [`SpeedSearch`] refines a nominal speed from the same decimated envelope
-//! stream that feeds [`crate::fault::FaultAnalyzer`], and reports the speed it used and how
+//! stream that feeds [`crate::fault_kind::FaultAnalyzer`], and reports the speed it used and how
 //! it found it ([`SpeedFix`]).
 //!
 //! # Method
