@@ -42,6 +42,8 @@ impl fmt::Display for DesignError {
     }
 }
 
+impl core::error::Error for DesignError {}
+
 /// Normalised biquad coefficients (`a0 = 1`):
 /// `H(z) = (b0 + b1 z⁻¹ + b2 z⁻²) / (1 + a1 z⁻¹ + a2 z⁻²)`.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -40,6 +40,15 @@ impl fmt::Display for EnvelopeError {
     }
 }
 
+impl core::error::Error for EnvelopeError {
+    fn source(&self) -> Option<&(dyn core::error::Error + 'static)> {
+        match self {
+            Self::Design(e) => Some(e),
+            _ => None,
+        }
+    }
+}
+
 impl From<DesignError> for EnvelopeError {
     fn from(e: DesignError) -> Self {
         Self::Design(e)

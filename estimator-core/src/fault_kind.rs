@@ -61,6 +61,15 @@ impl fmt::Display for FaultError {
     }
 }
 
+impl core::error::Error for FaultError {
+    fn source(&self) -> Option<&(dyn core::error::Error + 'static)> {
+        match self {
+            Self::Bin(e) => Some(e),
+            _ => None,
+        }
+    }
+}
+
 impl From<GoertzelError> for FaultError {
     fn from(e: GoertzelError) -> Self {
         Self::Bin(e)

@@ -38,6 +38,8 @@ impl fmt::Display for GoertzelError {
     }
 }
 
+impl core::error::Error for GoertzelError {}
+
 /// One frequency bin: coefficient plus recursion state.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Goertzel {

@@ -47,6 +47,8 @@ impl fmt::Display for GeometryError {
     }
 }
 
+impl core::error::Error for GeometryError {}
+
 /// The characteristic frequencies of a bearing at one shaft speed, Hz.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Frequencies {

@@ -42,6 +42,15 @@ impl fmt::Display for BankError {
     }
 }
 
+impl core::error::Error for BankError {
+    fn source(&self) -> Option<&(dyn core::error::Error + 'static)> {
+        match self {
+            Self::Design(e) => Some(e),
+            _ => None,
+        }
+    }
+}
+
 impl From<DesignError> for BankError {
     fn from(e: DesignError) -> Self {
         Self::Design(e)

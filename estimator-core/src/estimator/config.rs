@@ -2,8 +2,11 @@
 //! [`ConfigError`].
 
 use crate::biquad::DesignError;
+use crate::envelope::EnvelopeError;
 use crate::fault_kind::{FaultError, DEFAULT_SNR_THRESHOLD_DB};
+use crate::impulse::DetectorError;
 use crate::impulse::Locate;
+use crate::kurtosis::BankError;
 use crate::table::FaultKind;
 use core::fmt;
 
@@ -150,8 +153,18 @@ pub enum ConfigError {
     BadLoad,
     /// A fixed band could not be designed.
     BadBand(DesignError),
-    /// A tuning parameter (learning window, thresholds, gaps, `min_pulses`) is invalid.
-    BadParameter,
+    /// The [`Config`] field named is outside its range (see the field's documentation):
+    /// `learning_s`, `snr_threshold_db`, `threshold_k`, `outlier_k`, `min_gap_s`,
+    /// `min_pulses`, `clip_level`, `load_tolerance`, `speed_tolerance`,
+    /// `timing_tolerance_s`, `silent_s`, `max_interval_cv`, `max_decimation` or
+    /// `speed_span`.
+    BadParameter(&'static str),
+    /// The pulse trigger could not be set up from the configuration.
+    Detector(DetectorError),
+    /// The detection envelope's Hilbert filter could not be designed.
+    Envelope(EnvelopeError),
+    /// The band bank of the automatic band selection could not be set up.
+    BandBank(BankError),
     /// The capacity `PULSE` is below 64, `HIST` below 4 or `TEMPLATE` below 16.
     BadCapacity,
     /// The table has no values for the selected fault kind.
@@ -170,10 +183,25 @@ impl fmt::Display for ConfigError {
             Self::BadSpeed => f.write_str("shaft speed must be finite and positive"),
             Self::BadLoad => f.write_str("load must be finite and non-negative"),
             Self::BadBand(e) => write!(f, "band: {e}"),
-            Self::BadParameter => f.write_str("a tuning parameter is not finite and positive"),
+            Self::BadParameter(name) => write!(f, "`{name}` is out of range"),
+            Self::Detector(e) => write!(f, "pulse trigger: {e}"),
+            Self::Envelope(e) => write!(f, "detection envelope: {e}"),
+            Self::BandBank(e) => write!(f, "band selection: {e}"),
             Self::BadCapacity => f.write_str("pulse capacity must be >= 64 and history >= 4"),
             Self::KindNotInTable(k) => write!(f, "table has no {k}-ring values"),
             Self::WrongBearing => f.write_str("table is for another bearing"),
+        }
+    }
+}
+
+impl core::error::Error for ConfigError {
+    fn source(&self) -> Option<&(dyn core::error::Error + 'static)> {
+        match self {
+            Self::BadBand(e) => Some(e),
+            Self::Detector(e) => Some(e),
+            Self::Envelope(e) => Some(e),
+            Self::BandBank(e) => Some(e),
+            _ => None,
         }
     }
 }

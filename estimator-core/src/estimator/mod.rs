@@ -279,30 +279,7 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
                 return Err(ConfigError::BadLoad);
             }
         }
-        let pos = |x: f32| x.is_finite() && x > 0.0;
-        let nonneg = |x: f32| x.is_finite() && x >= 0.0;
-        if !(pos(cfg.learning_s)
-            && pos(cfg.snr_threshold_db + 100.0)
-            && pos(cfg.threshold_k)
-            && pos(cfg.outlier_k)
-            && cfg.min_gap_s.is_finite()
-            && cfg.min_gap_s >= 0.0
-            && cfg.min_pulses >= 1
-            && cfg.clip_level.is_none_or(pos)
-            && nonneg(cfg.load_tolerance)
-            && cfg.load_tolerance < 1.0
-            && nonneg(cfg.speed_tolerance)
-            && cfg.speed_tolerance < 1.0
-            && nonneg(cfg.timing_tolerance_s)
-            && cfg.silent_s.is_none_or(pos)
-            && pos(cfg.max_interval_cv)
-            && cfg.max_decimation >= 1
-            && cfg
-                .speed_span
-                .is_none_or(|s| s.is_finite() && s > 0.0 && s < crate::speed::MAX_SPAN))
-        {
-            return Err(ConfigError::BadParameter);
-        }
+        check_tuning(&cfg)?;
         for (sel, kind) in [
             (FaultSelect::Outer, FaultKind::Outer),
             (FaultSelect::Inner, FaultKind::Inner),
@@ -332,7 +309,7 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
         // Validated at the full rate; rebuilt at the detection rate once the band is known.
         let spectrum = FaultAnalyzer::plan(fs, &freqs)?;
         let trigger = detection_trigger(&cfg, fs, &freqs)?;
-        let hilbert = HilbertTaps::new().map_err(|_| ConfigError::BadParameter)?;
+        let hilbert = HilbertTaps::new().map_err(ConfigError::Envelope)?;
         // The bank first, in place: the one step that can still fail leaves the rest as it was.
         match bank {
             Some((low_hz, high_hz, n)) => self.configure_bank(fs, low_hz, high_hz, n)?,
@@ -394,7 +371,7 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
         if configured.is_err() && !had_bank {
             self.bank = None;
         }
-        configured.map_err(|_| ConfigError::SampleRateTooLow)
+        configured.map_err(ConfigError::BandBank)
     }
 
     /// Largest admissible gap: the largest tabulated size crossed at the surface speed
@@ -540,12 +517,44 @@ fn detection_trigger(
     let bpf = freqs.bpfo_hz.max(freqs.bpfi_hz) as f32;
     let mut dcfg = DetectorConfig::new(fs_hz, bpf);
     dcfg.threshold_k = cfg.threshold_k;
-    Trigger::new(dcfg).map_err(|_| ConfigError::BadParameter)
+    Trigger::new(dcfg).map_err(ConfigError::Detector)
 }
 
 /// Shaft speeds the estimator (and its speed search) accepts, Hz: 1 mHz to 10 kHz, the
 /// table format's speed domain. Below it the interval of a subnormal speed is infinite.
 pub const SPEED_RANGE_HZ: (f32, f32) = (1e-3, 1e4);
+
+/// The tuning fields of `cfg`, each in its range ([`ConfigError::BadParameter`] names the
+/// first that is not).
+fn check_tuning(cfg: &Config) -> Result<(), ConfigError> {
+    let pos = |x: f32| x.is_finite() && x > 0.0;
+    let nonneg = |x: f32| x.is_finite() && x >= 0.0;
+    let fraction = |x: f32| nonneg(x) && x < 1.0;
+    let checks = [
+        (pos(cfg.learning_s), "learning_s"),
+        (pos(cfg.snr_threshold_db + 100.0), "snr_threshold_db"),
+        (pos(cfg.threshold_k), "threshold_k"),
+        (pos(cfg.outlier_k), "outlier_k"),
+        (nonneg(cfg.min_gap_s), "min_gap_s"),
+        (cfg.min_pulses >= 1, "min_pulses"),
+        (cfg.clip_level.is_none_or(pos), "clip_level"),
+        (fraction(cfg.load_tolerance), "load_tolerance"),
+        (fraction(cfg.speed_tolerance), "speed_tolerance"),
+        (nonneg(cfg.timing_tolerance_s), "timing_tolerance_s"),
+        (cfg.silent_s.is_none_or(pos), "silent_s"),
+        (pos(cfg.max_interval_cv), "max_interval_cv"),
+        (cfg.max_decimation >= 1, "max_decimation"),
+        (
+            cfg.speed_span
+                .is_none_or(|s| pos(s) && s < crate::speed::MAX_SPAN),
+            "speed_span",
+        ),
+    ];
+    match checks.iter().find(|(ok, _)| !ok) {
+        Some(&(_, name)) => Err(ConfigError::BadParameter(name)),
+        None => Ok(()),
+    }
+}
 
 fn check_speed(shaft_hz: f32) -> Result<(), ConfigError> {
     if shaft_hz.is_finite() && shaft_hz >= SPEED_RANGE_HZ.0 && shaft_hz <= SPEED_RANGE_HZ.1 {

@@ -279,7 +279,7 @@ fn config_errors() {
     );
     let mut cfg = Config::new(FS, 4.0, 1000.0);
     cfg.min_pulses = 0;
-    assert_eq!(new(cfg), Some(ConfigError::BadParameter));
+    assert_eq!(new(cfg), Some(ConfigError::BadParameter("min_pulses")));
     assert_eq!(
         Estimator::<'_, 32, 64>::new(Config::new(FS, 4.0, 1000.0), table).err(),
         Some(ConfigError::BadCapacity)
@@ -340,7 +340,10 @@ fn decimated_detection_matches_full_rate() {
     let mut bad = cfg;
     bad.max_decimation = 0;
     let refused: Result<Estimator<'_>, _> = Estimator::new(bad, table);
-    assert_eq!(refused.err(), Some(ConfigError::BadParameter));
+    assert_eq!(
+        refused.err(),
+        Some(ConfigError::BadParameter("max_decimation"))
+    );
 }
 
 /// The firmware's way to build an estimator: [`Estimator::EMPTY`] in place, then
@@ -379,4 +382,64 @@ fn configure_in_place_equals_new() {
     est.configure(cfg, table).unwrap();
     est.process(&x);
     assert_eq!(est.estimate(), fresh.estimate());
+}
+
+/// Each tuning field out of range is refused with its own name, and the error's text says it.
+#[test]
+fn bad_parameter_names_the_field() {
+    use core::fmt::Write;
+    type Mutate = fn(&mut Config);
+    let cases: [(Mutate, &str); 14] = [
+        (|c| c.learning_s = 0.0, "learning_s"),
+        (|c| c.snr_threshold_db = f32::NAN, "snr_threshold_db"),
+        (|c| c.threshold_k = -1.0, "threshold_k"),
+        (|c| c.outlier_k = f32::INFINITY, "outlier_k"),
+        (|c| c.min_gap_s = -1e-4, "min_gap_s"),
+        (|c| c.min_pulses = 0, "min_pulses"),
+        (|c| c.clip_level = Some(0.0), "clip_level"),
+        (|c| c.load_tolerance = 1.0, "load_tolerance"),
+        (|c| c.speed_tolerance = -0.1, "speed_tolerance"),
+        (|c| c.timing_tolerance_s = f32::NAN, "timing_tolerance_s"),
+        (|c| c.silent_s = Some(-1.0), "silent_s"),
+        (|c| c.max_interval_cv = 0.0, "max_interval_cv"),
+        (|c| c.max_decimation = 0, "max_decimation"),
+        (|c| c.speed_span = Some(0.5), "speed_span"),
+    ];
+    let bytes = table_bytes();
+    let table = Table::from_bytes(&bytes).unwrap();
+    for (mutate, name) in cases {
+        let mut cfg = Config::new(FS, 4.0, 1000.0);
+        mutate(&mut cfg);
+        let err = new_default(cfg, table);
+        assert_eq!(err, Some(ConfigError::BadParameter(name)));
+        let mut text = heapless::String::<64>::new();
+        write!(text, "{}", err.unwrap()).unwrap();
+        assert!(text.contains(name), "{text}");
+    }
+}
+
+/// An error built from an inner one keeps it as its source.
+#[test]
+fn config_error_keeps_its_source() {
+    use core::error::Error;
+    let mut cfg = Config::new(FS, 4.0, 1000.0);
+    cfg.band = BandSelect::Fixed {
+        low_hz: 1500.0,
+        high_hz: 12_000.0,
+    };
+    let bytes = table_bytes();
+    let table = Table::from_bytes(&bytes).unwrap();
+    let err = new_default(cfg, table).unwrap();
+    let source = err.source().expect("BadBand keeps the design error");
+    assert_eq!(
+        source.downcast_ref::<DesignError>(),
+        Some(&DesignError::AboveNyquist)
+    );
+    assert!(ConfigError::BadParameter("learning_s").source().is_none());
+}
+
+/// The error of building a default-capacity estimator, if any.
+fn new_default(cfg: Config, table: Table<'_>) -> Option<ConfigError> {
+    let built: Result<Estimator<'_>, _> = Estimator::new(cfg, table);
+    built.err()
 }

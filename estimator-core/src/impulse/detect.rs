@@ -35,20 +35,25 @@ pub const QUARTILE_GAIN: f32 = 4.0;
 /// Why a detector could not be configured.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum DetectorError {
-    /// A parameter is NaN, infinite, zero or negative.
-    BadParameter,
+    /// The [`DetectorConfig`] field named (`fs_hz`, `threshold_k`, `refractory_s` or
+    /// `adapt_s`) is NaN, infinite, zero or negative.
+    BadParameter(&'static str),
     /// The capture length `W` is below 16 samples.
     WindowTooShort,
 }
 
 impl fmt::Display for DetectorError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(match self {
-            Self::BadParameter => "pulse detector parameters must be finite and positive",
-            Self::WindowTooShort => "pulse capture window must be at least 16 samples",
-        })
+        match self {
+            Self::BadParameter(name) => {
+                write!(f, "pulse detector `{name}` must be finite and positive")
+            }
+            Self::WindowTooShort => f.write_str("pulse capture window must be at least 16 samples"),
+        }
     }
 }
+
+impl core::error::Error for DetectorError {}
 
 /// Pulse detector settings.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -134,8 +139,15 @@ impl Trigger {
     /// A trigger with the given settings.
     pub fn new(cfg: DetectorConfig) -> Result<Self, DetectorError> {
         let ok = |x: f32| x.is_finite() && x > 0.0;
-        if !(ok(cfg.fs_hz) && ok(cfg.threshold_k) && ok(cfg.refractory_s) && ok(cfg.adapt_s)) {
-            return Err(DetectorError::BadParameter);
+        for (x, name) in [
+            (cfg.fs_hz, "fs_hz"),
+            (cfg.threshold_k, "threshold_k"),
+            (cfg.refractory_s, "refractory_s"),
+            (cfg.adapt_s, "adapt_s"),
+        ] {
+            if !ok(x) {
+                return Err(DetectorError::BadParameter(name));
+            }
         }
         let warm = (cfg.adapt_s * cfg.fs_hz).clamp(1.0, 1e9);
         let a = (QUARTILE_GAIN / warm).min(0.5);
@@ -422,7 +434,7 @@ mod tests {
         );
         assert_eq!(
             PulseDetector::<256>::new(DetectorConfig::new(fs, 0.0)).err(),
-            Some(DetectorError::BadParameter)
+            Some(DetectorError::BadParameter("refractory_s"))
         );
     }
 }

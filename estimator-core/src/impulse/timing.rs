@@ -103,19 +103,24 @@ pub enum TimingError {
     NoPeak,
     /// No second maximum lies between `min_gap_s` and `max_gap_s` from the largest.
     NoSecondPeak,
-    /// A parameter is not finite and positive.
-    BadParameter,
+    /// The [`TimingConfig`] field named (`fs_hz`, `min_gap_s`, `max_gap_s`, or `locate` for
+    /// a rise fraction outside `(0, 1)`) is out of range.
+    BadParameter(&'static str),
 }
 
 impl fmt::Display for TimingError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(match self {
-            Self::NoPeak => "no envelope maximum in the capture",
-            Self::NoSecondPeak => "no second envelope maximum at an admissible distance",
-            Self::BadParameter => "timing parameters must be finite and positive",
-        })
+        match self {
+            Self::NoPeak => f.write_str("no envelope maximum in the capture"),
+            Self::NoSecondPeak => {
+                f.write_str("no second envelope maximum at an admissible distance")
+            }
+            Self::BadParameter(name) => write!(f, "timing `{name}` is out of range"),
+        }
     }
 }
+
+impl core::error::Error for TimingError {}
 
 /// Two impulses found in a capture.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -135,8 +140,14 @@ pub struct DualImpulse {
 /// Find and time the dual impulse in envelope capture `env`.
 pub fn dual_impulse(env: &[f32], cfg: &TimingConfig) -> Result<DualImpulse, TimingError> {
     let ok = |x: f32| x.is_finite() && x > 0.0;
-    if !(ok(cfg.fs_hz) && cfg.min_gap_s.is_finite() && cfg.min_gap_s >= 0.0 && ok(cfg.max_gap_s)) {
-        return Err(TimingError::BadParameter);
+    if !ok(cfg.fs_hz) {
+        return Err(TimingError::BadParameter("fs_hz"));
+    }
+    if !(cfg.min_gap_s.is_finite() && cfg.min_gap_s >= 0.0) {
+        return Err(TimingError::BadParameter("min_gap_s"));
+    }
+    if !ok(cfg.max_gap_s) {
+        return Err(TimingError::BadParameter("max_gap_s"));
     }
     let min_gap = cfg.min_gap_s * cfg.fs_hz;
     let max_gap = cfg.max_gap_s * cfg.fs_hz;
@@ -169,7 +180,7 @@ pub fn dual_impulse(env: &[f32], cfg: &TimingConfig) -> Result<DualImpulse, Timi
         Locate::Peak => (refine(env, p1, cfg.refine), refine(env, p2, cfg.refine)),
         Locate::Rise { fraction } => {
             if !(fraction > 0.0 && fraction < 1.0) {
-                return Err(TimingError::BadParameter);
+                return Err(TimingError::BadParameter("locate"));
             }
             let (pa, pb) = (p1.min(p2), p1.max(p2));
             let before = pa.saturating_sub((min_gap as usize).max(4));
@@ -474,7 +485,10 @@ mod tests {
             locate: Locate::Rise { fraction: 1.5 },
             ..rise
         };
-        assert_eq!(dual_impulse(&env, &bad), Err(TimingError::BadParameter));
+        assert_eq!(
+            dual_impulse(&env, &bad),
+            Err(TimingError::BadParameter("locate"))
+        );
     }
 
     #[test]
@@ -495,6 +509,9 @@ mod tests {
             fs_hz: f32::NAN,
             ..cfg
         };
-        assert_eq!(dual_impulse(&one, &bad), Err(TimingError::BadParameter));
+        assert_eq!(
+            dual_impulse(&one, &bad),
+            Err(TimingError::BadParameter("fs_hz"))
+        );
     }
 }

@@ -296,6 +296,8 @@ impl fmt::Display for SpeedError {
     }
 }
 
+impl core::error::Error for SpeedError {}
+
 impl From<GoertzelError> for SpeedError {
     fn from(_: GoertzelError) -> Self {
         // Windows are built with lengths >= MIN_BLOCK; kept for completeness.

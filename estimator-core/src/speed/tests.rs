@@ -93,8 +93,7 @@ impl Signal {
                     let t0 = j as f64 * period + jit(j);
                     let since = t - t0;
                     if since >= 0.0 {
-                        let m =
-                            1.0 + self.modulation * libm::cos(2.0 * PI * self.shaft_hz * t0);
+                        let m = 1.0 + self.modulation * libm::cos(2.0 * PI * self.shaft_hz * t0);
                         e += self.pulse * m * libm::exp(-since / 1e-3);
                     }
                 }
@@ -381,8 +380,7 @@ fn explore() {
                 }
             }
             let max = errs.iter().fold(0.0f64, |a, &e| a.max(e.abs()));
-            let rms =
-                (errs.iter().map(|e| e * e).sum::<f64>() / errs.len().max(1) as f64).sqrt();
+            let rms = (errs.iter().map(|e| e * e).sum::<f64>() / errs.len().max(1) as f64).sqrt();
             println!("{name} noise {noise} x{factor}: nominal/outer/inner/shaft {srcs:?}  err rms {rms:.3} % max {max:.3} %");
         }
     }
