@@ -291,7 +291,7 @@ fn clamp_to(axis: crate::table::Axis<'_>, x: f64) -> f64 {
     crate::num::clamp64(x, lo.min(hi), hi.max(lo))
 }
 
-/// The pulse trigger for an envelope at `fs_hz` (the detection rate).
+/// The status a failed table lookup stands for.
 fn lookup_status(e: LookupError) -> Status {
     match e {
         LookupError::BelowDetectionLimit { .. } | LookupError::NonPositiveInterval => {

@@ -509,6 +509,7 @@ struct Pending {
     len: usize,
 }
 
+/// The pulse trigger for an envelope at `fs_hz` (the detection rate).
 fn detection_trigger(
     cfg: &Config,
     fs_hz: f32,
