@@ -308,27 +308,62 @@ impl<const N: usize> Cascade<N> {
         let c = self.stages.map(|s| s.c);
         let mut st = self.stages.map(|s| (s.s1, s.s2));
         for x in xs.iter_mut() {
-            let mut v = *x;
-            for (c, (s1, s2)) in c.iter().zip(st.iter_mut()) {
-                let y = c.b0 * v + *s1;
-                *s1 = c.b1 * v - c.a1 * y + *s2;
-                *s2 = c.b2 * v - c.a2 * y;
-                v = y;
-            }
-            *x = v;
+            *x = Self::step_all(&c, &mut st, *x);
         }
+        if !self.keep_state(st) {
+            xs.fill(0.0);
+        }
+    }
+
+    /// [`Cascade::process_block`] from `src` into `dst.0` then `dst.1` (two pieces of one
+    /// block, e.g. the two sides of a ring's wrap; `src.len()` must be their total, extra
+    /// samples on either side are left alone): the same outputs, bit for bit, without a
+    /// copy of the input. On overflow both pieces are zeroed.
+    pub fn process_into(&mut self, src: &[f32], dst: (&mut [f32], &mut [f32])) {
+        let c = self.stages.map(|s| s.c);
+        let mut st = self.stages.map(|s| (s.s1, s.s2));
+        let (first, second) = src.split_at_checked(dst.0.len()).unwrap_or((src, &[]));
+        for (y, &x) in dst.0.iter_mut().zip(first) {
+            *y = Self::step_all(&c, &mut st, x);
+        }
+        for (y, &x) in dst.1.iter_mut().zip(second) {
+            *y = Self::step_all(&c, &mut st, x);
+        }
+        if !self.keep_state(st) {
+            dst.0.fill(0.0);
+            dst.1.fill(0.0);
+        }
+    }
+
+    /// One sample through every section, with the coefficients `c` and the states `st`
+    /// held in locals (registers) over a block.
+    #[inline(always)]
+    fn step_all(c: &[Coeffs; N], st: &mut [(f32, f32); N], x: f32) -> f32 {
+        let mut v = x;
+        for (c, (s1, s2)) in c.iter().zip(st.iter_mut()) {
+            let y = c.b0 * v + *s1;
+            *s1 = c.b1 * v - c.a1 * y + *s2;
+            *s2 = c.b2 * v - c.a2 * y;
+            v = y;
+        }
+        v
+    }
+
+    /// Store the states `st` at the end of a block; if one is not finite (an overflow in
+    /// the block) reset every section instead and return false.
+    fn keep_state(&mut self, st: [(f32, f32); N]) -> bool {
         for (s, (s1, s2)) in self.stages.iter_mut().zip(st) {
             s.s1 = s1;
             s.s2 = s2;
         }
-        if !self
+        let finite = self
             .stages
             .iter()
-            .all(|s| s.s1.is_finite() && s.s2.is_finite())
-        {
+            .all(|s| s.s1.is_finite() && s.s2.is_finite());
+        if !finite {
             self.reset();
-            xs.fill(0.0);
         }
+        finite
     }
 
     /// Magnitude of the cascade's response at `f_hz` (linear gain).
@@ -523,6 +558,36 @@ mod tests {
         let mut big = [3e38f32, -3e38, 3e38, 1.0];
         b.process_block(&mut big);
         assert_eq!(big, [0.0; 4]);
+        assert_eq!(b, Cascade::new(c));
+    }
+
+    /// Filtering from a source into two destination pieces (a ring's two sides) gives the
+    /// bits of in-place block filtering, wherever the block is split; an overflow zeroes
+    /// both pieces and resets the cascade.
+    #[test]
+    fn into_two_pieces_equals_in_place() {
+        let c = butterworth_bandpass4(48_000.0, 2000.0, 5000.0).unwrap();
+        let x: [f32; 32] = core::array::from_fn(|n| libm::sinf(n as f32 * 0.61) - (n % 5) as f32);
+        for split in 0..=32 {
+            let (mut a, mut b) = (Cascade::new(c), Cascade::new(c));
+            let mut want = x;
+            a.process_block(&mut want);
+            a.process_block(&mut x.clone());
+            let (mut lo, mut hi) = ([7.0f32; 32], [7.0f32; 32]);
+            b.process_into(&x, (&mut lo[..split], &mut hi[..32 - split]));
+            b.process_into(&x, (&mut [0.0; 32][..split], &mut [0.0; 32][..32 - split]));
+            assert_eq!(lo[..split], want[..split], "split {split}");
+            assert_eq!(hi[..32 - split], want[split..], "split {split}");
+            assert!(lo[split..]
+                .iter()
+                .chain(&hi[32 - split..])
+                .all(|&v| v == 7.0));
+            assert_eq!(a, b, "state after two blocks, split {split}");
+        }
+        let mut b = Cascade::new(c);
+        let (mut lo, mut hi) = ([1.0f32; 2], [1.0f32; 2]);
+        b.process_into(&[3e38, -3e38, 3e38, 1.0], (&mut lo, &mut hi));
+        assert_eq!((lo, hi), ([0.0; 2], [0.0; 2]));
         assert_eq!(b, Cascade::new(c));
     }
 

@@ -13,6 +13,34 @@
 //! `N`-tap envelope) completed up to `W − N + 1` samples late, so the estimator can file a
 //! block of samples first and time the captures that completed inside it afterwards.
 
+/// `N` consecutive samples of a [`SignalRing`] (oldest first), as the ring holds them.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Window<'s, const N: usize> {
+    /// In one piece.
+    Whole(&'s [f32; N]),
+    /// Across the ring's wrap: the older piece, then the newer (lengths add up to `N`).
+    Wrapped(&'s [f32], &'s [f32]),
+}
+
+impl<const N: usize> Window<'_, N> {
+    /// The samples as one array.
+    pub fn to_array(&self) -> [f32; N] {
+        core::array::from_fn(|j| self.at(j))
+    }
+
+    /// Sample `j` of the window (`0.0` beyond it).
+    #[inline(always)]
+    pub fn at(&self, j: usize) -> f32 {
+        match self {
+            Window::Whole(w) => w.get(j).copied().unwrap_or(0.0),
+            Window::Wrapped(a, b) => match j.checked_sub(a.len()) {
+                None => a.get(j).copied().unwrap_or(0.0),
+                Some(k) => b.get(k).copied().unwrap_or(0.0),
+            },
+        }
+    }
+}
+
 /// A ring of the last `2·W` samples, addressed by absolute sample index.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SignalRing<const W: usize> {
@@ -57,26 +85,36 @@ impl<const W: usize> SignalRing<W> {
 
     /// Append samples (oldest first).
     pub fn extend(&mut self, xs: &[f32]) {
-        self.count += xs.len() as u64;
-        let len = Self::LEN;
         // Only the last `LEN` samples can be kept.
-        let xs = xs.get(xs.len().saturating_sub(len)..).unwrap_or(&[]);
-        let flat = self.buf.as_flattened_mut();
-        let mut head = self.head.min(len);
-        let mut rest = xs;
-        while !rest.is_empty() {
-            let room = len - head;
-            let (now, later) = rest.split_at(room.min(rest.len()));
-            if let Some(dst) = flat.get_mut(head..head + now.len()) {
-                crate::num::copy(dst, now);
-            }
-            head += now.len();
-            if head >= len {
-                head = 0;
-            }
-            rest = later;
+        let skip = xs.len().saturating_sub(Self::LEN);
+        self.count += skip as u64;
+        let xs = xs.get(skip..).unwrap_or_default();
+        let (a, b) = self.append(xs.len());
+        let (xa, xb) = xs.split_at_checked(a.len()).unwrap_or((xs, &[]));
+        crate::num::copy(a, xa);
+        crate::num::copy(b, xb);
+    }
+
+    /// Make room for the next `n` samples (at most [`SignalRing::LEN`]; more are refused as
+    /// `(&mut [], &mut [])`) and count them as held: the slots to write them in, oldest
+    /// first, as the piece before the ring's wrap and the piece after it (often empty).
+    /// The caller writes every slot (they still hold the samples `LEN` older).
+    pub fn append(&mut self, n: usize) -> (&mut [f32], &mut [f32]) {
+        let len = Self::LEN;
+        if n > len {
+            return (&mut [], &mut []);
         }
-        self.head = head;
+        let head = self.head.min(len);
+        let flat = self.buf.as_flattened_mut();
+        let Some((before, from_head)) = flat.split_at_mut_checked(head) else {
+            return (&mut [], &mut []);
+        };
+        let first = n.min(from_head.len());
+        let a = from_head.get_mut(..first).unwrap_or_default();
+        let b = before.get_mut(..n - first).unwrap_or_default();
+        self.count += n as u64;
+        self.head = (head + n).checked_rem(len).unwrap_or(0);
+        (a, b)
     }
 
     /// Slot of absolute index `i`, if it is still held (`i < count`, `count − i ≤ LEN`).
@@ -86,15 +124,12 @@ impl<const W: usize> SignalRing<W> {
         Some((self.head + Self::LEN - back) % Self::LEN)
     }
 
-    /// The `N` samples ending at absolute index `end` (oldest first): a view into the ring,
-    /// or a copy in `tmp` where they wrap around. `None` if they are not all held (or
-    /// `N > LEN`); indices before the first sample read as zero.
+    /// The `N` samples ending at absolute index `end` (oldest first), where the ring holds
+    /// them: one view, or the two pieces on either side of the ring's wrap (no copy).
+    /// `None` if they are not all held (or `N > LEN`); indices before the first sample
+    /// read as zero.
     #[inline]
-    pub fn window<'s, const N: usize>(
-        &'s self,
-        end: u64,
-        tmp: &'s mut [f32; N],
-    ) -> Option<&'s [f32; N]> {
+    pub fn window<const N: usize>(&self, end: u64) -> Option<Window<'_, N>> {
         let back = usize::try_from(self.count.checked_sub(end)?).ok()?;
         if N == 0 || back == 0 || back - 1 + N > Self::LEN {
             return None;
@@ -102,15 +137,16 @@ impl<const W: usize> SignalRing<W> {
         let last = self.slot(end)?;
         let flat = self.buf.as_flattened();
         if last + 1 >= N {
-            return flat.get(last + 1 - N..=last)?.try_into().ok();
+            return Some(Window::Whole(
+                flat.get(last + 1 - N..=last)?.try_into().ok()?,
+            ));
         }
         // Wraps: the tail of the flat buffer, then its head.
-        let (head_part, tail_len) = (flat.get(..=last)?, N - (last + 1));
-        let tail = flat.get(Self::LEN - tail_len..)?;
-        let (a, b) = tmp.split_at_mut(tail_len);
-        crate::num::copy(a, tail);
-        crate::num::copy(b, head_part);
-        Some(tmp)
+        let tail_len = N - (last + 1);
+        Some(Window::Wrapped(
+            flat.get(Self::LEN - tail_len..)?,
+            flat.get(..=last)?,
+        ))
     }
 
     /// The `len` samples ending at absolute index `end` as one slice (oldest first), after
@@ -148,7 +184,6 @@ mod tests {
         let mut r = SignalRing::<24>::new();
         let signal: [f32; 500] = core::array::from_fn(|i| i as f32 + 1.0);
         let mut pushed = 0usize;
-        let mut tmp = [0.0f32; 7];
         for (k, len) in [1usize, 5, 13, 47, 2, 100, 31, 64, 3]
             .iter()
             .cycle()
@@ -162,7 +197,7 @@ mod tests {
             pushed += len;
             assert_eq!(r.count(), pushed as u64);
             for end in pushed.saturating_sub(48)..pushed {
-                let w = r.window::<7>(end as u64, &mut tmp).copied();
+                let w = r.window::<7>(end as u64).map(|w| w.to_array());
                 let want: [f32; 7] = core::array::from_fn(|j| {
                     (end + j + 1).checked_sub(7).map_or(0.0, |i| signal[i])
                 });
@@ -175,9 +210,9 @@ mod tests {
                     );
                 }
             }
-            assert_eq!(r.window::<7>(pushed as u64, &mut tmp), None, "future");
+            assert_eq!(r.window::<7>(pushed as u64), None, "future");
             if pushed > 48 {
-                assert_eq!(r.window::<7>((pushed - 49) as u64, &mut tmp), None, "gone");
+                assert_eq!(r.window::<7>((pushed - 49) as u64), None, "gone");
             }
             if k % 2 == 0 && pushed >= 20 {
                 let end = pushed - 1 - k % 5;
@@ -187,10 +222,35 @@ mod tests {
             }
         }
         assert_eq!(pushed, 500);
-        assert_eq!(
-            r.window::<49>(499, &mut [0.0; 49]),
-            None,
-            "longer than the ring"
+        assert_eq!(r.window::<49>(499), None, "longer than the ring");
+    }
+
+    /// The detection envelope of a window across the ring's wrap has the bits of the same
+    /// window copied out in one piece.
+    #[test]
+    fn envelope_across_the_wrap_matches_a_copy() {
+        let taps = crate::envelope::HilbertTaps::<63>::new().unwrap();
+        let mut rng = crate::testing::Lcg(11);
+        let mut r = SignalRing::<64>::new();
+        let (mut whole, mut wrapped) = (0, 0);
+        for _ in 0..20 {
+            let block: [f32; 29] = core::array::from_fn(|_| rng.gauss() as f32);
+            r.extend(&block);
+            for end in r.count().saturating_sub(60)..r.count() {
+                let Some(w) = r.window::<63>(end) else {
+                    continue;
+                };
+                match w {
+                    Window::Whole(_) => whole += 1,
+                    Window::Wrapped(..) => wrapped += 1,
+                }
+                let copy = w.to_array();
+                assert_eq!(taps.at_window(&w).to_bits(), taps.at(&copy).to_bits());
+            }
+        }
+        assert!(
+            whole > 100 && wrapped > 100,
+            "{whole} whole, {wrapped} wrapped"
         );
     }
 
@@ -198,7 +258,8 @@ mod tests {
     fn start_reads_as_zero() {
         let mut r = SignalRing::<16>::new();
         r.extend(&[5.0, 6.0]);
-        assert_eq!(r.window::<4>(1, &mut [9.0; 4]), Some(&[0.0, 0.0, 5.0, 6.0]));
+        let w = r.window::<4>(1).map(|w| w.to_array());
+        assert_eq!(w, Some([0.0, 0.0, 5.0, 6.0]));
         assert_eq!(r.stretch(1, 3), Some(&[0.0, 5.0, 6.0][..]));
         assert_eq!(r.stretch(2, 3), None);
     }

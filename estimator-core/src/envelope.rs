@@ -277,8 +277,24 @@ impl<const N: usize> HilbertTaps<N> {
     /// so large that `I² + Q²` overflows.
     #[inline]
     pub fn at(&self, w: &[f32; N]) -> f32 {
+        self.at_with(|j| w.get(j).copied().unwrap_or(0.0))
+    }
+
+    /// [`HilbertTaps::at`] of a window of a [`SignalRing`](crate::capture::SignalRing), in
+    /// one piece or across its wrap (the same bits either way).
+    #[inline]
+    pub fn at_window(&self, w: &crate::capture::Window<'_, N>) -> f32 {
+        match w {
+            crate::capture::Window::Whole(w) => self.at(w),
+            wrapped => self.at_with(|j| wrapped.at(j)),
+        }
+    }
+
+    /// [`HilbertTaps::at`] with sample `j` of the window given by `x(j)`.
+    #[inline(always)]
+    fn at_with(&self, x: impl Fn(usize) -> f32) -> f32 {
         let m = Self::delay_samples();
-        let i = w.get(m).copied().unwrap_or(0.0);
+        let i = x(m);
         // The non-zero taps only, `c_j·(w[m−k] − w[m+k])`, in the order and grouping of
         // [`HilbertTaps::block`] (so both give the same bits at the same sample): half the
         // multiply-adds of the dense product, and no zeros to load on an FPU without SIMD.
@@ -286,8 +302,7 @@ impl<const N: usize> HilbertTaps<N> {
         let term = |j: usize| {
             let k = 2 * j + 1;
             let c = self.q.get(m - k).copied().unwrap_or(0.0);
-            let (u, v) = (w.get(m - k), w.get(m + k));
-            c * (u.copied().unwrap_or(0.0) - v.copied().unwrap_or(0.0))
+            c * (x(m - k) - x(m + k))
         };
         let mut q = 0.0f32;
         let mut j = 0;

@@ -19,56 +19,68 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
         if !self.is_configured() {
             return;
         }
-        let mut buf = [0.0f32; CHUNK];
         for block in samples.chunks(Self::CHUNK_LEN) {
-            let n = self.admit(block, &mut buf);
-            let xs = buf.get_mut(..n).unwrap_or_default();
-            let xs = self.learn(xs);
-            if !xs.is_empty() {
-                self.run(xs);
+            self.counters.samples += block.len() as u64;
+            if all_finite(block) {
+                // The common case: the samples go from the caller's buffer through the
+                // band-pass straight into the signal history, uncopied.
+                self.accept(block);
+            } else {
+                self.accept_finite_of(block);
             }
         }
     }
 
-    /// Counters and input checks of a block of at most [`CHUNK`] samples; copies its finite
-    /// samples into `buf` and returns how many there are.
-    #[inline]
-    fn admit(&mut self, block: &[f32], buf: &mut [f32; CHUNK]) -> usize {
-        let c = &mut self.counters;
-        c.samples += block.len() as u64;
-        // The common case, every sample finite, in loops without branches (they vectorise).
-        let finite = block.iter().fold(true, |ok, x| ok & x.is_finite());
-        let n = if finite {
-            if let Some(dst) = buf.get_mut(..block.len()) {
-                crate::num::copy(dst, block);
-            }
-            block.len()
-        } else {
-            let mut n = 0;
-            for &x in block {
-                if x.is_finite() {
-                    if let Some(slot) = buf.get_mut(n) {
-                        *slot = x;
-                        n += 1;
-                    }
+    /// The finite samples of `block` (at most [`CHUNK`]), gathered on the stack, on to
+    /// [`Estimator::accept`]; the others are counted. Apart (and never inlined): only a
+    /// block with a NaN or an infinity pays for the buffer.
+    #[cold]
+    #[inline(never)]
+    fn accept_finite_of(&mut self, block: &[f32]) {
+        let mut buf = [0.0f32; CHUNK];
+        let mut n = 0;
+        for &x in block {
+            if x.is_finite() {
+                if let Some(slot) = buf.get_mut(n) {
+                    *slot = x;
+                    n += 1;
                 }
             }
-            c.nonfinite_samples += (block.len() - n) as u64;
-            n
-        };
-        let xs = buf.get(..n).unwrap_or_default();
+        }
+        self.counters.nonfinite_samples += (block.len() - n) as u64;
+        self.accept(buf.get(..n).unwrap_or_default());
+    }
+
+    /// Finite samples `xs` (at most [`CHUNK`]): counted and checked, then to the band
+    /// selection while it learns and to the main path.
+    #[inline]
+    fn accept(&mut self, xs: &[f32]) {
+        if xs.is_empty() {
+            return;
+        }
+        self.admit(xs);
+        let xs = self.learn(xs);
+        if !xs.is_empty() {
+            self.run(xs);
+        }
+    }
+
+    /// Counters and input checks of finite samples `xs` (flat and clipped samples).
+    #[inline]
+    fn admit(&mut self, xs: &[f32]) {
+        let c = &mut self.counters;
         let Some(&newest) = xs.last() else {
-            return 0;
+            return;
         };
         // Flat samples: equal to the previous finite sample (bit for bit).
         let mut prev = self.last_bits;
-        let mut flat = 0u64;
+        let mut flat = 0u32;
         for x in xs {
             let b = x.to_bits();
-            flat += u64::from(b == prev);
+            flat += u32::from(b == prev);
             prev = b;
         }
-        c.flat_samples += flat;
+        c.flat_samples += u64::from(flat);
         // Current flat run: the samples after the last change (usually the newest one).
         let mut run = 0u64;
         let mut changed = false;
@@ -95,12 +107,11 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
         if let Some(level) = self.cfg.clip_level {
             c.clipped_samples += xs.iter().map(|x| u64::from(x.abs() >= level)).sum::<u64>();
         }
-        n
     }
 
     /// Feed the band-selection bank while it learns; returns the samples left for the main
     /// path (all of them once the band is chosen, none while learning).
-    fn learn<'x>(&mut self, xs: &'x mut [f32]) -> &'x mut [f32] {
+    fn learn<'x>(&mut self, xs: &'x [f32]) -> &'x [f32] {
         let Some(bank) = self.bank.as_mut() else {
             return xs;
         };
@@ -110,7 +121,7 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
             let (used, chosen) = bank.process_block(rest);
             from += used;
             if !bank.is_done() {
-                return xs.get_mut(xs.len()..).unwrap_or_default();
+                return &[];
             }
             // The window closed. Without a usable band (no band had a kurtosis: a silent
             // start; or the band cannot be designed) learn again on what follows.
@@ -121,7 +132,7 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
             };
             match chosen.and_then(design) {
                 Some(found) => break found,
-                None if used == 0 => return xs.get_mut(xs.len()..).unwrap_or_default(),
+                None if used == 0 => return &[],
                 None => bank.restart(),
             }
         };
@@ -129,7 +140,7 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
         self.bandpass = Cascade::new(c);
         self.band_hz = Some((sel.low_hz, sel.high_hz));
         self.set_detection_rate(sel.low_hz, sel.high_hz);
-        xs.get_mut(from..).unwrap_or_default()
+        xs.get(from..).unwrap_or_default()
     }
 
     /// Choose the envelope decimation for the band and rebuild the trigger and the spectrum
@@ -194,22 +205,20 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
 
     /// The main path for finite samples `xs`: band-pass, history, decimated envelope
     /// (spectrum, trigger) and the captures that complete.
-    fn run(&mut self, xs: &mut [f32]) {
+    fn run(&mut self, xs: &[f32]) {
         if matches!(self.work, Work::Capture(_)) {
             self.armed_samples += xs.len() as u64;
         }
-        self.bandpass.process_block(xs);
         let first = self.ring.count();
-        self.ring.extend(xs);
+        self.bandpass.process_into(xs, self.ring.append(xs.len()));
         let stop = self.ring.count();
         let d = u64::from(self.decimation.max(1));
         let step = d as f32 * self.cfg.shaft_hz / self.cfg.fs_hz;
         let mut i = first + u64::from(self.dec_left);
-        let mut tmp = [0.0f32; HILBERT_TAPS];
         while i < stop {
             self.complete_before(i);
-            let e = match self.ring.window(i, &mut tmp) {
-                Some(w) => self.hilbert.at(w),
+            let e = match self.ring.window(i) {
+                Some(w) => self.hilbert.at_window(&w),
                 None => f32::NAN,
             };
             self.spectrum.push(e);
@@ -450,4 +459,14 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
             }
         }
     }
+}
+
+/// Whether every sample of `xs` is finite: its exponent bits are not all ones. In integer
+/// operations and without a branch per sample (no FPU compare and flag transfer).
+#[inline]
+fn all_finite(xs: &[f32]) -> bool {
+    const EXPONENT: u32 = 0x7f80_0000;
+    xs.iter()
+        .fold(0u32, |acc, x| acc.max(x.to_bits() & EXPONENT))
+        != EXPONENT
 }
