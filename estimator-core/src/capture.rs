@@ -149,8 +149,9 @@ impl<const W: usize> SignalRing<W> {
         ))
     }
 
-    /// The `len` samples ending at absolute index `end` as one slice (oldest first), after
-    /// rotating the ring in place so that it does not wrap (`O(LEN)`, once per capture).
+    /// The `len` samples ending at absolute index `end` as one slice (oldest first); where
+    /// they wrap around the ring, after rotating it in place so that they do not (`O(LEN)`,
+    /// at most once per capture).
     /// `None` if they are not all held.
     pub fn stretch(&mut self, end: u64, len: usize) -> Option<&[f32]> {
         if len == 0 || len > Self::LEN {
@@ -160,14 +161,17 @@ impl<const W: usize> SignalRing<W> {
         if back_end == 0 || back_end - 1 + len > Self::LEN {
             return None;
         }
-        if self.head != 0 {
+        // The slot after the last sample; the samples are contiguous unless they wrap.
+        let stop = self.slot(end)? + 1;
+        if stop < len {
             self.buf
                 .as_flattened_mut()
                 .rotate_left(self.head.min(Self::LEN));
             self.head = 0;
+            // Oldest sample at slot 0, newest at LEN − 1.
+            let stop = Self::LEN + 1 - back_end;
+            return self.buf.as_flattened().get(stop - len..stop);
         }
-        // Oldest sample at slot 0, newest at LEN − 1.
-        let stop = Self::LEN + 1 - back_end;
         self.buf.as_flattened().get(stop - len..stop)
     }
 }
