@@ -111,23 +111,22 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
             FaultKind::Inner => &self.inner,
         };
         let c = self.counters;
+        // The table at this load and speed, read by every lookup below.
+        let (q, n_hz) = (f64::from(self.cfg.load_n), f64::from(self.cfg.shaft_hz));
+        let here = self.table.at(kind, q, n_hz);
         // Load or speed outside the table: said as such, whatever the pulses show.
-        if let Some(largest) = self.table.size_axis_m().last() {
-            let (q, n) = (f64::from(self.cfg.load_n), f64::from(self.cfg.shaft_hz));
-            if let Err(
-                e @ (LookupError::LoadOutOfRange { .. } | LookupError::SpeedOutOfRange { .. }),
-            ) = self.table.interval_s(kind, q, n, largest)
-            {
-                est.status = Status::OutsideTable;
-                est.lookup_error = Some(e);
-                return est;
-            }
+        if let Err(e @ (LookupError::LoadOutOfRange { .. } | LookupError::SpeedOutOfRange { .. })) =
+            here
+        {
+            est.status = Status::OutsideTable;
+            est.lookup_error = Some(e);
+            return est;
         }
         // A capture that cannot hold the table's largest interval at this speed cannot see
         // the entry of a fault that large, and something inside the spall then passes for
         // it (model, 1.27 mm at 1.5 Hz in a 7.5 ms capture: an event 1.15 ms before the
         // impact, −68 %): no size, whatever the pulses show.
-        if self.capture_too_short(kind) {
+        if here.as_ref().is_ok_and(|h| self.capture_too_short(h)) {
             est.status = Status::CaptureTooShort;
             return est;
         }
@@ -167,9 +166,7 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
             est.status = Status::Inconsistent;
             return est;
         }
-        let (q, n_hz) = (f64::from(self.cfg.load_n), f64::from(fr));
-        let lookup = |t: f32| self.table.size_m(kind, q, n_hz, f64::from(t));
-        match lookup(t) {
+        match here.and_then(|h| h.size_m(f64::from(t))) {
             Ok(s) => {
                 est.size_m = Some(s.size_m as f32);
                 est.status = match s.clamped {
@@ -201,16 +198,14 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
     }
 
     /// True if the capture cannot hold 1.05× the interval of the table's largest size at
-    /// the current load and speed (false if the table cannot say: the lookup then reports).
-    fn capture_too_short(&self, kind: FaultKind) -> bool {
+    /// the current load and speed, `here` (false if the table cannot say: the lookup then
+    /// reports).
+    fn capture_too_short(&self, here: &SizeCurve<'_, '_>) -> bool {
         let Some(largest) = self.table.size_axis_m().last() else {
             return false;
         };
-        let (q, n) = (f64::from(self.cfg.load_n), f64::from(self.cfg.shaft_hz));
         let capture_s = f64::from(self.capture_room_s);
-        self.table
-            .interval_s(kind, q, n, largest)
-            .is_ok_and(|t| 1.05 * t > capture_s)
+        here.interval_s(largest).is_ok_and(|t| 1.05 * t > capture_s)
     }
 
     /// Size bounds: the extreme sizes over the corners of `interval ± u`, `load ± tol`,
@@ -237,10 +232,13 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
             None => (q * (1.0 - tq), q * (1.0 + tq)),
         };
         let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-        let mut take = |qq: f64, ff: f64, tt: f64, shorter: bool| {
-            let size = match self.table.size_m(kind, qq, ff, tt) {
+        let mut take = |at: &Result<SizeCurve<'_, '_>, LookupError>, tt: f64, shorter: bool| {
+            let Ok(at) = at else {
+                return;
+            };
+            let size = match at.size_m(tt) {
                 Ok(s) => Some(s.size_m),
-                Err(_) if shorter => self.table.detection_limit_m(kind, qq, ff).ok(),
+                Err(_) if shorter => Some(at.detection_limit_m()),
                 Err(_) => None,
             };
             if let Some(s) = size.filter(|s| s.is_finite()) {
@@ -261,8 +259,9 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
             let qq = axis(self.table.load_axis_n(), qq);
             for df in [-1.0, 1.0] {
                 let ff = axis(self.table.speed_axis_hz(), f * (1.0 + df * tf));
-                take(qq, ff, f64::from(t) - u, true);
-                take(qq, ff, f64::from(t) + u, false);
+                let at = self.table.at(kind, qq, ff);
+                take(&at, f64::from(t) - u, true);
+                take(&at, f64::from(t) + u, false);
             }
         }
         let fin = |x: f64| x.is_finite().then_some(x as f32);

@@ -57,7 +57,7 @@ use crate::kinematics::Frequencies;
 use crate::kurtosis::{BandBank, Selection};
 use crate::speed::{FaultRatios, SpeedConfig, SpeedFix, SpeedSearch, SpeedSource};
 use crate::stats::{History, MAD_TO_SIGMA};
-use crate::table::{Clamp, FaultKind, LookupError, Table};
+use crate::table::{Clamp, FaultKind, LookupError, SizeCurve, Table};
 use crate::template::{entry_near, Entry, EntrySearch, ImpactTemplate};
 
 mod assess;

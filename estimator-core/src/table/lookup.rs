@@ -258,24 +258,25 @@ const NO_SIZE: LookupError = LookupError::BelowDetectionLimit {
     min_size_m: f64::INFINITY,
 };
 
-impl Table<'_> {
-    /// Forward lookup: the dual-impulse interval (lose → regain compression), s, of a
-    /// `kind` fault of `size_m` (m) at radial load `load_n` (N) and shaft speed `speed_hz`
-    /// (Hz): multilinear in load and speed, piecewise-linear in size, on `e`, then
-    /// `T = e / v(speed)`. Errors: `KindMissing`, `NonFinite`, `*OutOfRange` (no
-    /// extrapolation), `BelowDetectionLimit` if the element does not unload there.
-    pub fn interval_s(
-        &self,
-        kind: FaultKind,
-        load_n: f64,
-        speed_hz: f64,
-        size_m: f64,
-    ) -> Result<f64, LookupError> {
+/// The table at one load and speed, for one fault kind: the curve `e(L)` of rule 4, which
+/// every lookup at that load and speed reads ([`Table::at`]). Building it brackets the load
+/// and speed and finds the corners' detection limits; each lookup on it then costs two
+/// bisections over the size axis. So a caller that needs several sizes or intervals at one
+/// load and speed builds it once.
+pub struct SizeCurve<'t, 'a> {
+    table: &'t Table<'a>,
+    speed_hz: f64,
+    /// `None` if no tabulated size unloads here.
+    curve: Option<Curve<'t, 'a>>,
+}
+
+impl SizeCurve<'_, '_> {
+    /// Forward lookup at this load and speed: see [`Table::interval_s`].
+    pub fn interval_s(&self, size_m: f64) -> Result<f64, LookupError> {
         if !size_m.is_finite() {
             return Err(LookupError::NonFinite);
         }
-        let curve = Curve::new(self, kind, load_n, speed_hz)?;
-        let sizes = self.size_axis_m;
+        let sizes = self.table.size_axis_m;
         let (min_m, max_m) = (sizes.at(0), sizes.at(sizes.len() - 1));
         if !(size_m >= min_m && size_m <= max_m) {
             return Err(LookupError::SizeOutOfRange {
@@ -284,7 +285,7 @@ impl Table<'_> {
                 max_m,
             });
         }
-        let curve = curve.ok_or(NO_SIZE)?;
+        let curve = self.curve.as_ref().ok_or(NO_SIZE)?;
         let below = LookupError::BelowDetectionLimit {
             min_size_m: curve.limit(),
         };
@@ -292,31 +293,20 @@ impl Table<'_> {
             return Err(below);
         }
         let e = curve.e_at(size_m).ok_or(below)?;
-        Ok(e / self.geometry.surface_speed_m_s(speed_hz))
+        Ok(e / self.table.geometry.surface_speed_m_s(self.speed_hz))
     }
 
-    /// Inverse lookup: fault size from a measured interval `interval_s` (s) at `load_n` (N),
-    /// `speed_hz` (Hz). Interpolates `e` in load and speed at every size node, then inverts
-    /// the non-decreasing curve `e(L)` at `e = T · v(speed)` (ties: centre of the plateau).
-    /// Beyond the curve's ends the size is clamped and flagged ([`Clamp`]), never
-    /// extrapolated. `BelowDetectionLimit { min_size_m: ∞ }` if no tabulated size unloads.
-    pub fn size_m(
-        &self,
-        kind: FaultKind,
-        load_n: f64,
-        speed_hz: f64,
-        interval_s: f64,
-    ) -> Result<SizeEstimate, LookupError> {
+    /// Inverse lookup at this load and speed: see [`Table::size_m`].
+    pub fn size_m(&self, interval_s: f64) -> Result<SizeEstimate, LookupError> {
         if !interval_s.is_finite() {
             return Err(LookupError::NonFinite);
         }
-        let curve = Curve::new(self, kind, load_n, speed_hz)?;
         if interval_s <= 0.0 {
             return Err(LookupError::NonPositiveInterval);
         }
-        let curve = curve.ok_or(NO_SIZE)?;
-        let e = interval_s * self.geometry.surface_speed_m_s(speed_hz);
-        let sizes = self.size_axis_m;
+        let curve = self.curve.as_ref().ok_or(NO_SIZE)?;
+        let e = interval_s * self.table.geometry.surface_speed_m_s(self.speed_hz);
+        let sizes = self.table.size_axis_m;
         let (first, last) = (curve.point(0), curve.point(curve.len() - 1));
         let (low, high) = (
             SizeEstimate {
@@ -345,6 +335,66 @@ impl Table<'_> {
         })
     }
 
+    /// Smallest measurable fault size at this load and speed, m: see
+    /// [`Table::detection_limit_m`].
+    pub fn detection_limit_m(&self) -> f64 {
+        self.curve.as_ref().map_or(f64::INFINITY, |c| c.limit())
+    }
+}
+
+impl Table<'_> {
+    /// The table at radial load `load_n` (N) and shaft speed `speed_hz` (Hz) for `kind`,
+    /// for several lookups there. Errors: `KindMissing`, `NonFinite`, `*OutOfRange` (no
+    /// extrapolation).
+    pub fn at(
+        &self,
+        kind: FaultKind,
+        load_n: f64,
+        speed_hz: f64,
+    ) -> Result<SizeCurve<'_, '_>, LookupError> {
+        Ok(SizeCurve {
+            table: self,
+            speed_hz,
+            curve: Curve::new(self, kind, load_n, speed_hz)?,
+        })
+    }
+
+    /// Forward lookup: the dual-impulse interval (lose → regain compression), s, of a
+    /// `kind` fault of `size_m` (m) at radial load `load_n` (N) and shaft speed `speed_hz`
+    /// (Hz): multilinear in load and speed, piecewise-linear in size, on `e`, then
+    /// `T = e / v(speed)`. Errors: `KindMissing`, `NonFinite`, `*OutOfRange` (no
+    /// extrapolation), `BelowDetectionLimit` if the element does not unload there.
+    pub fn interval_s(
+        &self,
+        kind: FaultKind,
+        load_n: f64,
+        speed_hz: f64,
+        size_m: f64,
+    ) -> Result<f64, LookupError> {
+        if !size_m.is_finite() {
+            return Err(LookupError::NonFinite);
+        }
+        self.at(kind, load_n, speed_hz)?.interval_s(size_m)
+    }
+
+    /// Inverse lookup: fault size from a measured interval `interval_s` (s) at `load_n` (N),
+    /// `speed_hz` (Hz). Interpolates `e` in load and speed at every size node, then inverts
+    /// the non-decreasing curve `e(L)` at `e = T · v(speed)` (ties: centre of the plateau).
+    /// Beyond the curve's ends the size is clamped and flagged ([`Clamp`]), never
+    /// extrapolated. `BelowDetectionLimit { min_size_m: ∞ }` if no tabulated size unloads.
+    pub fn size_m(
+        &self,
+        kind: FaultKind,
+        load_n: f64,
+        speed_hz: f64,
+        interval_s: f64,
+    ) -> Result<SizeEstimate, LookupError> {
+        if !interval_s.is_finite() {
+            return Err(LookupError::NonFinite);
+        }
+        self.at(kind, load_n, speed_hz)?.size_m(interval_s)
+    }
+
     /// Smallest measurable fault size, m, at `load_n` (N) and `speed_hz` (Hz): where the
     /// interpolated `e` reaches 0 between the last size node that does not unload and the
     /// first that does (rule 3), or the smallest tabulated size if every node unloads;
@@ -355,6 +405,6 @@ impl Table<'_> {
         load_n: f64,
         speed_hz: f64,
     ) -> Result<f64, LookupError> {
-        Ok(Curve::new(self, kind, load_n, speed_hz)?.map_or(f64::INFINITY, |c| c.limit()))
+        Ok(self.at(kind, load_n, speed_hz)?.detection_limit_m())
     }
 }

@@ -46,7 +46,7 @@ pub use axis::Axis;
 pub use encode::{encode, encoded_len, EncodeError, TableSpec};
 pub use error::{AxisName, LookupError, TableError};
 pub use header::{FORMAT_VERSION, MAGIC, SENTINEL};
-pub use lookup::{Clamp, SizeEstimate};
+pub use lookup::{Clamp, SizeCurve, SizeEstimate};
 
 use crate::kinematics::Geometry;
 
