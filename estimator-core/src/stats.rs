@@ -96,19 +96,17 @@ impl<const N: usize> History<N> {
     /// Median and MAD after rejecting values farther than `k·MAD` from the median (one pass;
     /// if the MAD is zero only values equal to the median are kept).
     pub fn robust(&self, k: f32) -> Option<Summary> {
-        let (m, mad) = median_mad_n::<N>(&self.values)?;
-        let mut kept = [0.0f32; N];
-        let mut used = 0;
-        for (&v, slot) in self
-            .values
-            .iter()
-            .filter(|&&v| (v - m).abs() <= k * mad)
-            .zip(kept.iter_mut())
-        {
-            *slot = v;
-            used += 1;
-        }
-        let (median, mad) = median_mad_n::<N>(kept.get(..used)?)?;
+        // One sort: the values kept (`|v − m| ≤ k·MAD`) are a run of the sorted values, and
+        // the deviations of sorted values are two sorted runs (falling below the median,
+        // rising above it), merged rather than sorted again.
+        let (mut buf, mut dev) = ([0.0f32; N], [0.0f32; N]);
+        let s = sorted_copy(&self.values, &mut buf);
+        let (m, mad) = median_mad_sorted(s, &mut dev)?;
+        let keep = |v: f32| (v - m).abs() <= k * mad;
+        let start = s.iter().position(|&v| keep(v))?;
+        let kept = s.get(start..).unwrap_or_default();
+        let used = kept.iter().position(|&v| !keep(v)).unwrap_or(kept.len());
+        let (median, mad) = median_mad_sorted(kept.get(..used)?, &mut dev)?;
         Some(Summary {
             median,
             mad,
@@ -156,6 +154,28 @@ pub fn median_mad(values: &[f32]) -> Option<(f32, f32)> {
     median_mad_n::<64>(values)
 }
 
+/// Median and MAD of values `s` sorted ascending, the deviations written into `dev` (at
+/// least as long): the same as sorting the deviations, by merging their two sorted runs
+/// (`O(n)`).
+fn median_mad_sorted(s: &[f32], dev: &mut [f32]) -> Option<(f32, f32)> {
+    let m = median_sorted(s)?;
+    let split = s.partition_point(|&v| v < m);
+    let (below, above) = s.split_at_checked(split)?;
+    // Below the median the deviations fall with the index: read that run backwards.
+    let mut low = below.iter().rev().map(|&v| (v - m).abs()).peekable();
+    let mut high = above.iter().map(|&v| (v - m).abs()).peekable();
+    let d = dev.get_mut(..s.len())?;
+    for slot in d.iter_mut() {
+        let from_low = match (low.peek(), high.peek()) {
+            (Some(a), Some(b)) => a <= b,
+            (a, _) => a.is_some(),
+        };
+        let next = if from_low { low.next() } else { high.next() };
+        *slot = next.unwrap_or(0.0);
+    }
+    Some((m, median_sorted(d)?))
+}
+
 /// Median and MAD of at most `N` values, with `N`-element scratch arrays on the stack.
 pub fn median_mad_n<const N: usize>(values: &[f32]) -> Option<(f32, f32)> {
     let mut buf = [0.0f32; N];
@@ -173,6 +193,39 @@ pub fn median_mad_n<const N: usize>(values: &[f32]) -> Option<(f32, f32)> {
 #[allow(clippy::unwrap_used, clippy::indexing_slicing)]
 mod tests {
     use super::*;
+
+    /// `robust` (one sort, merged deviations, the kept run) gives the bits of sorting the
+    /// deviations and the kept values anew, with ties, any length and any `k`.
+    #[test]
+    fn robust_matches_sorting_again() {
+        let reference = |values: &[f32], k: f32| {
+            let (m, mad) = median_mad_n::<64>(values)?;
+            let mut kept = [0.0f32; 64];
+            let mut used = 0;
+            for &v in values.iter().filter(|&&v| (v - m).abs() <= k * mad) {
+                kept[used] = v;
+                used += 1;
+            }
+            let (median, mad) = median_mad_n::<64>(&kept[..used])?;
+            Some((median.to_bits(), mad.to_bits(), used))
+        };
+        let mut rng = crate::testing::Lcg(9);
+        for trial in 0..3000 {
+            let n = 1 + trial % 64;
+            let levels = [3.0, 17.0, 1e6][trial % 3];
+            let mut h = History::<64>::new();
+            for _ in 0..n {
+                let v = (rng.gauss() * levels).round() as f32 * 0.013 + 0.9;
+                h.push(if trial % 7 == 0 { v * 40.0 } else { v });
+            }
+            for k in [0.0, 0.5, 1.0, 3.0] {
+                let got = h
+                    .robust(k)
+                    .map(|s| (s.median.to_bits(), s.mad.to_bits(), s.used));
+                assert_eq!(got, reference(h.values(), k), "trial {trial}, k {k}");
+            }
+        }
+    }
 
     #[test]
     fn median_mad_and_rejection() {

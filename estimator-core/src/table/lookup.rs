@@ -66,6 +66,8 @@ struct Curve<'t, 'a> {
     kind: usize,
     /// (load index, speed index, weight), `n` of them used.
     corners: [(usize, usize, f64); 4],
+    /// The corners' weights in `f32`, for [`Curve::e_node`].
+    weights: [f32; 4],
     n: usize,
     kstar: usize,
     head: Option<f64>,
@@ -80,12 +82,17 @@ impl<'t, 'a> Curve<'t, 'a> {
         self.table.raw(self.kind, c.0, c.1, z)
     }
 
+    /// `e` at size node `z`, m: the corners' stored values blended with their weights.
+    /// The blend is in `f32` (hardware on an M4F, where `f64` is software and this is the
+    /// inner loop of every lookup): a sum of at most four stored values (`u16`) times
+    /// weights in `[0, 1]` is within 0.01 of a stored unit of the exact blend, against the
+    /// table's own rounding of half a unit (test `f32_blend_is_within_a_fiftieth_of_a_unit`).
     fn e_node(&self, z: usize) -> f64 {
-        let sum: f64 = self
-            .corners()
-            .map(|c| c.2 * f64::from(self.raw(c, z)))
-            .sum();
-        sum * self.table.resolution_m
+        let mut sum = 0.0f32;
+        for (c, &w) in self.corners().zip(&self.weights) {
+            sum += w * f32::from(self.raw(c, z));
+        }
+        f64::from(sum) * self.table.resolution_m
     }
 
     /// Rule 3 for one corner whose first number is at `kc`.
@@ -138,6 +145,7 @@ impl<'t, 'a> Curve<'t, 'a> {
             table,
             kind: ki,
             corners: [(0, 0, 0.0); 4],
+            weights: [0.0; 4],
             n: 0,
             kstar: 0,
             head: None,
@@ -146,8 +154,12 @@ impl<'t, 'a> Curve<'t, 'a> {
             for (si, ws) in [(sb.0, 1.0 - sb.2), (sb.1, sb.2)] {
                 let w = wl * ws;
                 if w > 0.0 {
-                    if let Some(slot) = curve.corners.get_mut(curve.n) {
+                    if let (Some(slot), Some(wf)) = (
+                        curve.corners.get_mut(curve.n),
+                        curve.weights.get_mut(curve.n),
+                    ) {
                         *slot = (li, si, w);
+                        *wf = w as f32;
                         curve.n += 1;
                     }
                 }
@@ -406,5 +418,53 @@ impl Table<'_> {
         speed_hz: f64,
     ) -> Result<f64, LookupError> {
         Ok(self.at(kind, load_n, speed_hz)?.detection_limit_m())
+    }
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used, clippy::indexing_slicing)]
+mod tests {
+    use super::*;
+    use crate::testing::Lcg;
+
+    /// `e_node`'s `f32` blend against the same blend in `f64`, at every size node of
+    /// 2000 random loads and speeds of every shipped table: within 1/50 of a stored unit
+    /// (the table itself rounds to half a unit).
+    #[test]
+    fn f32_blend_is_within_a_fiftieth_of_a_unit() {
+        let tables: [&[u8]; 5] = [
+            include_bytes!("../../../tables/NU1007.tbl"),
+            include_bytes!("../../../tables/6205.tbl"),
+            include_bytes!("../../../tables/6203.tbl"),
+            include_bytes!("../../../tables/MFPT.tbl"),
+            include_bytes!("../../../tables/HIT-SM.tbl"),
+        ];
+        let mut rng = Lcg(3);
+        let mut worst = 0.0f64;
+        for bytes in tables {
+            let table = Table::from_bytes(bytes).unwrap();
+            let (la, sa) = (table.load_axis_n(), table.speed_axis_hz());
+            let span = |a: Axis<'_>, u: f64| {
+                let (lo, hi) = (a.first().unwrap(), a.last().unwrap());
+                lo + (hi - lo) * (u + 0.5)
+            };
+            for kind in table.kinds() {
+                for _ in 0..400 {
+                    let (q, n) = (span(la, rng.uniform()), span(sa, rng.uniform()));
+                    let Some(curve) = Curve::new(&table, kind, q, n).unwrap() else {
+                        continue;
+                    };
+                    for z in 0..table.size_axis_m().len() {
+                        let exact: f64 = curve
+                            .corners()
+                            .map(|c| c.2 * f64::from(curve.raw(c, z)))
+                            .sum();
+                        let got = curve.e_node(z) / table.resolution_m;
+                        worst = worst.max((got - exact).abs());
+                    }
+                }
+            }
+        }
+        assert!(worst < 0.02, "worst {worst} stored units");
     }
 }
