@@ -48,7 +48,7 @@
 //!   at −6 dB some cases stay `Measuring` but some report wrong sizes (±10–30 %, bounds
 //!   missing the true size), mostly inner faults.
 
-use crate::biquad::{butterworth_bandpass4, Cascade};
+use crate::biquad::{butterworth_bandpass4, Cascade, Coeffs};
 use crate::capture::SignalRing;
 use crate::envelope::HilbertTaps;
 use crate::fault_kind::{FaultAnalyzer, Verdict};

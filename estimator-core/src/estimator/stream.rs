@@ -59,7 +59,15 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
             return;
         }
         self.admit(xs);
-        let xs = self.learn(xs);
+        let xs = if self.bank.is_some() {
+            let (rest, chosen) = self.learn(xs);
+            if let Some((sel, c)) = chosen {
+                self.start_band(sel, c);
+            }
+            rest
+        } else {
+            xs
+        };
         if !xs.is_empty() {
             self.run(xs);
         }
@@ -110,10 +118,15 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
     }
 
     /// Feed the band-selection bank while it learns; returns the samples left for the main
-    /// path (all of them once the band is chosen, none while learning).
-    fn learn<'x>(&mut self, xs: &'x [f32]) -> &'x [f32] {
+    /// path (all of them once the band is chosen, none while learning) and, when the
+    /// learning window closes on a usable band, that band and its band-pass (for
+    /// [`Estimator::start_band`], which the caller runs with this frame gone). Never
+    /// inlined: its frame (the bank's per-band buffers) is not kept on the main path's
+    /// stack.
+    #[inline(never)]
+    fn learn<'x>(&mut self, xs: &'x [f32]) -> (&'x [f32], Option<(Selection, [Coeffs; 4])>) {
         let Some(bank) = self.bank.as_mut() else {
-            return xs;
+            return (xs, None);
         };
         let mut from = 0;
         let (sel, c) = loop {
@@ -121,7 +134,7 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
             let (used, chosen) = bank.process_block(rest);
             from += used;
             if !bank.is_done() {
-                return &[];
+                return (&[], None);
             }
             // The window closed. Without a usable band (no band had a kurtosis: a silent
             // start; or the band cannot be designed) learn again on what follows.
@@ -132,15 +145,23 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
             };
             match chosen.and_then(design) {
                 Some(found) => break found,
-                None if used == 0 => return &[],
+                None if used == 0 => return (&[], None),
                 None => bank.restart(),
             }
         };
+        (xs.get(from..).unwrap_or_default(), Some((sel, c)))
+    }
+
+    /// The band is chosen: the bank's memory is freed and the main path set up for it.
+    /// Apart (and never inlined): it runs once, and its frame (filter design, the
+    /// spectrum's retuning) is not kept on the per-block path.
+    #[cold]
+    #[inline(never)]
+    fn start_band(&mut self, sel: Selection, c: [Coeffs; 4]) {
         self.bank = None;
         self.bandpass = Cascade::new(c);
         self.band_hz = Some((sel.low_hz, sel.high_hz));
         self.set_detection_rate(sel.low_hz, sel.high_hz);
-        xs.get(from..).unwrap_or_default()
     }
 
     /// Choose the envelope decimation for the band and rebuild the trigger and the spectrum
@@ -204,7 +225,10 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
     };
 
     /// The main path for finite samples `xs`: band-pass, history, decimated envelope
-    /// (spectrum, trigger) and the captures that complete.
+    /// (spectrum, trigger) and the captures that complete. Never inlined: its frame is
+    /// the hot loop's, and the rare calls beside it (learning, the band's start) stay off
+    /// it.
+    #[inline(never)]
     fn run(&mut self, xs: &[f32]) {
         if matches!(self.work, Work::Capture(_)) {
             self.armed_samples += xs.len() as u64;
