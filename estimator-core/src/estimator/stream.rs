@@ -295,15 +295,21 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
         self.complete_before(stop);
     }
 
-    /// Complete the pending capture if its last sample is before index `limit`.
+    /// Complete the pending capture if its last sample is before index `limit`. The check
+    /// is inlined (it runs at every detection-rate sample); the capture's work is not.
+    #[inline(always)]
     fn complete_before(&mut self, limit: u64) {
-        let Some((p, end)) = self
-            .pending
-            .and_then(|p| p.end.map(|end| (p, end)))
-            .filter(|&(_, end)| end < limit)
-        else {
-            return;
-        };
+        if let Some(p) = self.pending {
+            if let Some(end) = p.end.filter(|&end| end < limit) {
+                self.complete(p, end);
+            }
+        }
+    }
+
+    /// Complete capture `p`, whose last sample is `end`: its full-rate envelope, then
+    /// [`Estimator::on_pulse`].
+    #[inline(never)]
+    fn complete(&mut self, p: Pending, end: u64) {
         self.pending = None;
         let len = p.len.min(PULSE);
         let Work::Capture(buf) = &mut self.work else {
