@@ -286,7 +286,13 @@ impl<const N: usize> HilbertTaps<N> {
     pub fn at_window(&self, w: &crate::capture::Window<'_, N>) -> f32 {
         match w {
             crate::capture::Window::Whole(w) => self.at(w),
-            wrapped => self.at_with(|j| wrapped.at(j)),
+            crate::capture::Window::Wrapped(a, b) => {
+                let split = a.len();
+                self.at_with(|j| match j.checked_sub(split) {
+                    None => a.get(j).copied().unwrap_or(0.0),
+                    Some(k) => b.get(k).copied().unwrap_or(0.0),
+                })
+            }
         }
     }
 
