@@ -1,8 +1,4 @@
-//! MATLAB Level-5 MAT-file reader (MATLAB v5/v6/v7 files, not the HDF5-based v7.3).
-//!
-//! The `matfile` crate reads plain numeric arrays but skips structs, and the MFPT recordings
-//! keep everything inside a struct `bearing`, so this is a small reader of its own for what
-//! recordings need:
+//! The MAT-file byte format, Level 5: [`parse`] turns a file's bytes into its variables.
 //!
 //! - the 128-byte header (text, subsystem offset, version 0x0100, endian indicator `IM`/`MI`:
 //!   both byte orders are read);
@@ -14,11 +10,6 @@
 //!   values such as MFPT's `load`, stored as text) and struct (field-name length, names, one
 //!   `miMATRIX` per field and element). Cell, sparse, object and other classes are listed but
 //!   not read.
-//!
-//! Every length is checked against the bytes that remain, so a forged size gives
-//! [`RecordingError::Truncated`] or [`RecordingError::Malformed`], never a panic or a large
-//! allocation; decompressed data is capped at [`MAX_DECOMPRESSED`] bytes per element, and
-//! struct nesting at [`MAX_DEPTH`].
 #![deny(
     clippy::indexing_slicing,
     clippy::unwrap_used,
@@ -27,18 +18,13 @@
 )]
 
 use std::io::Read;
-use std::path::Path;
 
-use super::{Format, Opened, RecordingError, LBF_TO_N};
+use super::{
+    MatData, MatVar, MAX_DECOMPRESSED, MAX_DEPTH, MAX_FIELDLESS_ELEMENTS, MX_CHAR, MX_STRUCT,
+};
+use crate::recording::{Format, RecordingError};
 
 const F: Format = Format::Mat;
-
-/// Largest decompressed size accepted for one `miCOMPRESSED` element, in bytes.
-pub const MAX_DECOMPRESSED: usize = 1 << 30;
-/// Deepest struct nesting accepted.
-pub const MAX_DEPTH: usize = 16;
-/// Most elements accepted in a struct array without fields (which stores nothing per element).
-pub const MAX_FIELDLESS_ELEMENTS: u64 = 1 << 16;
 
 // Data types (miXXX).
 const MI_INT8: u32 = 1;
@@ -56,124 +42,6 @@ const MI_COMPRESSED: u32 = 15;
 const MI_UTF8: u32 = 16;
 const MI_UTF16: u32 = 17;
 const MI_UTF32: u32 = 18;
-
-// Array classes (mxXXX_CLASS).
-const MX_CELL: u8 = 1;
-const MX_STRUCT: u8 = 2;
-const MX_OBJECT: u8 = 3;
-const MX_CHAR: u8 = 4;
-const MX_SPARSE: u8 = 5;
-
-/// The MATLAB class name of an array class number.
-pub fn class_name(class: u8) -> &'static str {
-    match class {
-        MX_CELL => "cell",
-        MX_STRUCT => "struct",
-        MX_OBJECT => "object",
-        MX_CHAR => "char",
-        MX_SPARSE => "sparse",
-        6 => "double",
-        7 => "single",
-        8 => "int8",
-        9 => "uint8",
-        10 => "int16",
-        11 => "uint16",
-        12 => "int32",
-        13 => "uint32",
-        14 => "int64",
-        15 => "uint64",
-        16 => "function_handle",
-        17 => "opaque",
-        _ => "unknown class",
-    }
-}
-
-/// One variable (or struct field) of a MAT-file.
-#[derive(Debug, Clone, PartialEq)]
-pub struct MatVar {
-    /// Variable name (empty for struct fields until named by the struct).
-    pub name: String,
-    /// Array class (`mxDOUBLE_CLASS` = 6, ...); see [`class_name`].
-    pub class: u8,
-    /// Dimensions as stored.
-    pub dims: Vec<u64>,
-    /// The contents.
-    pub data: MatData,
-}
-
-/// The contents of a [`MatVar`].
-#[derive(Debug, Clone, PartialEq)]
-pub enum MatData {
-    /// A numeric array in column-major order, converted to f64.
-    Numeric {
-        /// Real parts.
-        values: Vec<f64>,
-        /// Whether the array had an imaginary part (dropped).
-        complex: bool,
-    },
-    /// A char array, rows joined by `\n`.
-    Char(String),
-    /// A struct array: field names and, per element, one variable per field.
-    Struct {
-        /// Field names in stored order.
-        fields: Vec<String>,
-        /// Elements in column-major order, each with one [`MatVar`] per field.
-        elements: Vec<Vec<MatVar>>,
-    },
-    /// A class this reader lists but does not read.
-    Unsupported,
-}
-
-impl MatVar {
-    /// A short type description such as `double 122426x1` or `struct 1x1`.
-    pub fn describe(&self) -> String {
-        let dims: Vec<String> = self.dims.iter().map(u64::to_string).collect();
-        let complex = matches!(self.data, MatData::Numeric { complex: true, .. });
-        format!(
-            "{}{} {}",
-            if complex { "complex " } else { "" },
-            class_name(self.class),
-            dims.join("x")
-        )
-    }
-
-    /// Number of elements (product of dimensions).
-    pub fn numel(&self) -> u64 {
-        self.dims
-            .iter()
-            .try_fold(1_u64, |a, &d| a.checked_mul(d))
-            .unwrap_or(u64::MAX)
-    }
-
-    /// True for a real numeric array with at most one non-unit dimension.
-    pub fn is_vector(&self) -> bool {
-        matches!(self.data, MatData::Numeric { complex: false, .. })
-            && self.dims.iter().filter(|&&d| d != 1).count() <= 1
-    }
-
-    /// The value of a scalar: a 1-element real numeric array, or a char array holding a number.
-    pub fn scalar(&self) -> Option<f64> {
-        match &self.data {
-            MatData::Numeric {
-                values,
-                complex: false,
-            } if values.len() == 1 => values.first().copied(),
-            MatData::Char(s) => s.trim().parse::<f64>().ok(),
-            _ => None,
-        }
-        .filter(|v| v.is_finite())
-    }
-
-    /// Field `name` of a 1x1 struct.
-    pub fn field(&self, name: &str) -> Option<&MatVar> {
-        match &self.data {
-            MatData::Struct { elements, .. } if elements.len() == 1 => {
-                elements.first()?.iter().find(|v| v.name == name)
-            }
-            _ => None,
-        }
-    }
-}
 
 /// Reads a MAT-file's bytes and returns its variables in stored order.
 pub fn parse(bytes: &[u8]) -> Result<Vec<MatVar>, RecordingError> {
@@ -728,207 +596,4 @@ fn chars(el: &Element<'_>, big: bool, dims: &[u64], numel: u64) -> Result<String
         }
     }
     Ok(out)
-}
-
-/// Names of all selectable signals (real numeric vectors with more than one element), with
-/// struct fields as `struct.field`.
-pub fn signal_names(vars: &[MatVar]) -> Vec<String> {
-    // `prefix` is `None` at the top level: a struct whose own name is empty still prefixes
-    // its fields (`.gs`), as `lookup` resolves them (fuzzing: `gs` was listed but not found).
-    fn walk(prefix: Option<&str>, vars: &[MatVar], out: &mut Vec<String>) {
-        for v in vars {
-            let name = match prefix {
-                None => v.name.clone(),
-                Some(p) => format!("{p}.{}", v.name),
-            };
-            if v.is_vector() && v.numel() > 1 {
-                out.push(name);
-            } else if let MatData::Struct { elements, .. } = &v.data {
-                if let [only] = elements.as_slice() {
-                    walk(Some(&name), only, out);
-                }
-            }
-        }
-    }
-    let mut out = Vec::new();
-    walk(None, vars, &mut out);
-    out
-}
-
-/// Find a variable by path (`name` or `struct.field.field`, as [`list_signals`] spells it);
-/// also returns the struct that holds it (for sibling metadata). A name that itself contains
-/// dots (MATLAB forbids them, but a file can hold one) is matched whole before the path is
-/// split at its dots.
-pub fn lookup<'a>(vars: &'a [MatVar], path: &str) -> Option<(&'a MatVar, Option<&'a MatVar>)> {
-    resolve(vars, path, None)
-}
-
-fn resolve<'a>(
-    vars: &'a [MatVar],
-    path: &str,
-    parent: Option<&'a MatVar>,
-) -> Option<(&'a MatVar, Option<&'a MatVar>)> {
-    if let Some(v) = vars.iter().find(|v| v.name == path) {
-        return Some((v, parent));
-    }
-    vars.iter().find_map(|v| {
-        let rest = path.strip_prefix(v.name.as_str())?.strip_prefix('.')?;
-        match &v.data {
-            MatData::Struct { elements, .. } if elements.len() == 1 => {
-                resolve(elements.first()?, rest, Some(v))
-            }
-            _ => None,
-        }
-    })
-}
-
-/// The CWRU record number prefix of a name like `X234_DE_time` (`X234`).
-fn cwru_prefix(name: &str) -> Option<&str> {
-    let rest = name.strip_prefix('X')?;
-    let digits = rest.bytes().take_while(u8::is_ascii_digit).count();
-    if digits == 0 {
-        return None;
-    }
-    name.get(..digits.checked_add(1)?)
-}
-
-/// The default signal: CWRU drive-end `*_DE_time`, else a struct's `gs` (MFPT), else the only
-/// vector in the file.
-fn default_signal(vars: &[MatVar], signals: &[String]) -> Result<String, RecordingError> {
-    let de: Vec<&MatVar> = vars
-        .iter()
-        .filter(|v| v.name.ends_with("_DE_time") && v.is_vector())
-        .collect();
-    // Prefer the DE channel whose record also has an RPM variable.
-    let with_rpm = de.iter().find(|v| {
-        cwru_prefix(&v.name).is_some_and(|p| vars.iter().any(|r| r.name == format!("{p}RPM")))
-    });
-    if let Some(v) = with_rpm.or(de.first()) {
-        return Ok(v.name.clone());
-    }
-    for v in vars {
-        if v.field("gs").is_some_and(MatVar::is_vector) {
-            return Ok(format!("{}.gs", v.name));
-        }
-    }
-    if let [only] = signals {
-        return Ok(only.clone());
-    }
-    Err(RecordingError::MissingVariable {
-        name: "*_DE_time".to_string(),
-        available: signals.to_vec(),
-    })
-}
-
-/// Sample source for a MAT-file: the selected variable, loaded whole.
-pub(crate) struct MatSource {
-    values: Vec<f64>,
-    pos: usize,
-}
-
-fn scalar_named<'a>(vars: impl IntoIterator<Item = &'a MatVar>, names: &[&str]) -> Option<f64> {
-    let vars: Vec<&MatVar> = vars.into_iter().collect();
-    names
-        .iter()
-        .find_map(|n| vars.iter().find(|v| v.name == *n).and_then(|v| v.scalar()))
-}
-
-impl MatSource {
-    pub(crate) fn open(
-        path: &Path,
-        signal: Option<&str>,
-    ) -> Result<(Opened, MatSource), RecordingError> {
-        let bytes = std::fs::read(path).map_err(|e| RecordingError::io(path, e))?;
-        let vars = parse(&bytes)?;
-        drop(bytes);
-        let signals = signal_names(&vars);
-        let name = match signal {
-            Some(s) => s.trim().to_string(),
-            None => default_signal(&vars, &signals)?,
-        };
-        let (var, parent) =
-            lookup(&vars, &name).ok_or_else(|| RecordingError::MissingVariable {
-                name: name.clone(),
-                available: signals.clone(),
-            })?;
-        if !var.is_vector() || var.numel() < 2 {
-            return Err(RecordingError::WrongType {
-                name: name.clone(),
-                found: var.describe(),
-                expected: "a real numeric vector".to_string(),
-            });
-        }
-        let MatData::Numeric { values, .. } = &var.data else {
-            return Err(RecordingError::WrongType {
-                name,
-                found: var.describe(),
-                expected: "a real numeric vector".to_string(),
-            });
-        };
-        if values.is_empty() {
-            return Err(RecordingError::empty(
-                F,
-                format!("variable {name:?} is empty"),
-            ));
-        }
-
-        // Metadata: siblings inside the struct (MFPT), else top-level variables (CWRU).
-        let (file_fs_hz, shaft_hz, radial_load_n) = match parent {
-            Some(p) => {
-                let fields = match &p.data {
-                    MatData::Struct { elements, .. } => {
-                        elements.first().map(Vec::as_slice).unwrap_or_default()
-                    }
-                    _ => &[],
-                };
-                let rpm = scalar_named(fields, &["rpm", "RPM"]).map(|r| r / 60.0);
-                (
-                    scalar_named(fields, &["sr", "fs", "Fs"]),
-                    scalar_named(fields, &["rate"]).or(rpm),
-                    scalar_named(fields, &["load"]).map(|lbs| lbs * LBF_TO_N),
-                )
-            }
-            None => {
-                let rpm = cwru_prefix(&name)
-                    .and_then(|p| scalar_named(&vars, &[format!("{p}RPM").as_str()]))
-                    .or_else(|| {
-                        let rpms: Vec<f64> = vars
-                            .iter()
-                            .filter(|v| v.name.to_ascii_uppercase().ends_with("RPM"))
-                            .filter_map(MatVar::scalar)
-                            .collect();
-                        match rpms.as_slice() {
-                            [only] => Some(*only),
-                            _ => None,
-                        }
-                    });
-                (
-                    scalar_named(&vars, &["fs", "Fs", "sr", "fs_hz", "sample_rate"]),
-                    rpm.map(|r| r / 60.0),
-                    None,
-                )
-            }
-        };
-        let samples = values.len() as u64;
-        let values = values.clone();
-        let opened = Opened {
-            file_fs_hz,
-            shaft_hz,
-            radial_load_n,
-            signal_name: name,
-            samples: Some(samples),
-            signals,
-        };
-        Ok((opened, MatSource { values, pos: 0 }))
-    }
-
-    pub(crate) fn read_block(&mut self, buf: &mut [f32]) -> usize {
-        let rest = self.values.get(self.pos..).unwrap_or_default();
-        let n = rest.len().min(buf.len());
-        for (dst, src) in buf.iter_mut().zip(rest) {
-            *dst = *src as f32;
-        }
-        self.pos = self.pos.saturating_add(n);
-        n
-    }
 }
