@@ -1,6 +1,8 @@
 //! One sentence, for a user, on why a run gives no size (or only a bound): [`explain`].
 
-use crate::report::RunReport;
+use estimator_core::estimator::{InputProblem, Status};
+
+use crate::report::{RunReport, RunStatus};
 use crate::run::MIN_RESOLVED_SAMPLES;
 
 /// Why the report gives no size, in one sentence from its status and the numbers behind it;
@@ -18,9 +20,9 @@ pub fn explain(r: &RunReport) -> Option<String> {
     let fs = r.fs_hz;
     let mm = |v: Option<f64>| v.map_or_else(|| "-".to_string(), |x| format!("{x:.3} mm"));
     let db = |v: Option<f64>| v.map_or_else(|| "-".to_string(), |x| format!("{x:.1} dB"));
-    let s = match r.status.as_str() {
-        "ok" => return None,
-        "interval_unresolved" => {
+    let s = match r.status {
+        RunStatus::Estimator(Status::Ok) => return None,
+        RunStatus::IntervalUnresolved => {
             let crossing = r
                 .detection_limit_crossing_samples
                 .filter(|n| *n < MIN_RESOLVED_SAMPLES);
@@ -43,7 +45,7 @@ pub fn explain(r: &RunReport) -> Option<String> {
                 ),
             }
         }
-        "inconsistent" => {
+        RunStatus::Estimator(Status::Inconsistent) => {
             let limit = 100.0 * r.max_interval_cv;
             match (r.interval_spread_s, r.interval_s) {
                 (Some(sd), Some(t)) if t > 0.0 => format!(
@@ -54,11 +56,11 @@ pub fn explain(r: &RunReport) -> Option<String> {
                 _ => format!("intervals scatter by more than {limit:.0} %: their median is no size"),
             }
         }
-        "unpaired" => format!(
+        RunStatus::Estimator(Status::Unpaired) => format!(
             "{} of {} pulses have no second impulse: the two impulses are not resolved in this signal",
             r.unpaired_pulses, r.pulses
         ),
-        "outside_table" => match (&r.lookup_error, r.size_mm) {
+        RunStatus::Estimator(Status::OutsideTable) => match (&r.lookup_error, r.size_mm) {
             (Some(e), _) => format!("outside the table: {e}"),
             (None, Some(_)) => format!(
                 "the interval is longer than that of the table's largest size: the fault is at least {}",
@@ -66,7 +68,7 @@ pub fn explain(r: &RunReport) -> Option<String> {
             ),
             (None, None) => "outside the table (load, speed or interval)".to_string(),
         },
-        "below_detection_limit" => match &r.lookup_error {
+        RunStatus::Estimator(Status::BelowDetectionLimit) => match &r.lookup_error {
             Some(e) => format!("below the detection limit: {e}"),
             None => format!(
                 "the interval is shorter than that of the smallest measurable size ({}) at this load and speed: \
@@ -75,37 +77,35 @@ pub fn explain(r: &RunReport) -> Option<String> {
                 mm(r.size_mm)
             ),
         },
-        "ambiguous" => "the averaged pulse shows two candidate entry events of similar prominence \
+        RunStatus::Estimator(Status::Ambiguous) => "the averaged pulse shows two candidate entry events of similar prominence \
                         before the impact: which one is the fault's entry is not clear, so no size is given"
             .to_string(),
-        "capture_too_short" => format!(
+        RunStatus::Estimator(Status::CaptureTooShort) => format!(
             "the pulse capture is too short for the dual impulse of the table's largest size at {:.2} Hz \
              and {fs:.0} Hz sampling: such a fault would pair with ringing, so no size is given",
             r.shaft_hz
         ),
-        "measuring" => format!(
+        RunStatus::Estimator(Status::Measuring) => format!(
             "not enough intervals yet: {} kept from {} pulses ({} unpaired), {} needed",
             r.pulses_used, r.pulses, r.unpaired_pulses, r.min_pulses
         ),
-        "no_fault_found" => format!(
+        RunStatus::Estimator(Status::NoFaultFound) => format!(
             "no fault frequency stands out in the envelope spectrum (SNR at BPFO {}, at BPFI {})",
             db(r.snr_bpfo_db),
             db(r.snr_bpfi_db)
         ),
-        "input_problem" => match r.input_problem.as_deref() {
-            Some("non_finite") => format!(
+        RunStatus::Estimator(Status::InputProblem(_)) => match r.input_problem {
+            Some(InputProblem::NonFinite) => format!(
                 "the input has non-finite samples ({} of {})",
                 r.nonfinite_samples, r.samples
             ),
-            Some("clipping") => format!(
+            Some(InputProblem::Clipping) => format!(
                 "the input is clipped ({} of {} samples at the clip level)",
                 r.clipped_samples, r.samples
             ),
-            Some("silent") => "the input is silent (a flat or stuck signal)".to_string(),
-            Some(p) => format!("input problem: {p}"),
+            Some(InputProblem::Silent) => "the input is silent (a flat or stuck signal)".to_string(),
             None => "input problem".to_string(),
         },
-        other => format!("status {other}: no size"),
     };
     Some(s)
 }
@@ -113,10 +113,19 @@ pub fn explain(r: &RunReport) -> Option<String> {
 #[cfg(test)]
 #[allow(clippy::unwrap_used)]
 mod tests {
-    use super::explain;
-    use crate::report::{RunReport, TableInfo};
+    use estimator_core::estimator::{FaultSelect, InputProblem, Status};
+    use estimator_core::table::FaultKind;
 
-    fn report(status: &str) -> RunReport {
+    use super::explain;
+    use crate::report::{
+        FaultFinding, LoadSource, RunReport, RunStatus, SpeedOrigin, SpeedProvenance, TableInfo,
+    };
+
+    fn report(status: Status) -> RunReport {
+        report_as(RunStatus::Estimator(status))
+    }
+
+    fn report_as(status: RunStatus) -> RunReport {
         RunReport {
             recording: "r.mat".into(),
             signal: "x".into(),
@@ -129,14 +138,21 @@ mod tests {
             },
             fs_hz: 12_000.0,
             shaft_hz: 30.0,
-            speed_source: "given".into(),
+            speed_source: SpeedProvenance {
+                origin: SpeedOrigin::Given,
+                nominal_hz: 30.0,
+                fix: None,
+            },
             load_n: 200.0,
-            load_source: "given".into(),
+            load_source: LoadSource::Given,
             load_known: true,
-            fault_select: "auto".into(),
-            fault_kind: "outer".into(),
-            status: status.into(),
-            estimator_status: status.into(),
+            fault_select: FaultSelect::Auto,
+            fault_kind: FaultFinding::Kind(FaultKind::Outer),
+            status,
+            estimator_status: match status {
+                RunStatus::Estimator(s) => s,
+                RunStatus::IntervalUnresolved => Status::Ok,
+            },
             input_problem: None,
             interval_s: Some(1e-3),
             interval_spread_s: Some(0.26e-3),
@@ -175,29 +191,28 @@ mod tests {
 
     #[test]
     fn one_sentence_per_status() {
-        assert_eq!(explain(&report("ok")), None);
-        let w = |s: &str| explain(&report(s)).unwrap();
-        assert!(w("interval_unresolved")
-            .starts_with("the dual impulse spans fewer than 5 samples at 12000 Hz"));
-        assert!(w("interval_unresolved").contains("2.1 samples"));
-        assert!(w("inconsistent").starts_with("intervals scatter by 26.0 % (> 15 %)"));
-        assert!(w("unpaired").starts_with("31 of 40 pulses have no second impulse"));
-        assert!(w("measuring").contains("3 kept from 40 pulses"));
-        assert!(w("no_fault_found").contains("BPFO 2.0 dB"));
-        assert!(w("capture_too_short").contains("30.00 Hz"));
-        assert!(w("ambiguous").contains("two candidate entry events"));
-        assert!(w("something_new").contains("something_new"));
-        let mut r = report("outside_table");
+        assert_eq!(explain(&report(Status::Ok)), None);
+        let w = |s: Status| explain(&report(s)).unwrap();
+        let unresolved = explain(&report_as(RunStatus::IntervalUnresolved)).unwrap();
+        assert!(unresolved.starts_with("the dual impulse spans fewer than 5 samples at 12000 Hz"));
+        assert!(unresolved.contains("2.1 samples"));
+        assert!(w(Status::Inconsistent).starts_with("intervals scatter by 26.0 % (> 15 %)"));
+        assert!(w(Status::Unpaired).starts_with("31 of 40 pulses have no second impulse"));
+        assert!(w(Status::Measuring).contains("3 kept from 40 pulses"));
+        assert!(w(Status::NoFaultFound).contains("BPFO 2.0 dB"));
+        assert!(w(Status::CaptureTooShort).contains("30.00 Hz"));
+        assert!(w(Status::Ambiguous).contains("two candidate entry events"));
+        let mut r = report(Status::OutsideTable);
         r.lookup_error = Some("speed 40 Hz outside the table's range [1, 30] Hz".into());
         assert_eq!(
             explain(&r).unwrap(),
             "outside the table: speed 40 Hz outside the table's range [1, 30] Hz"
         );
-        let mut r = report("input_problem");
-        r.input_problem = Some("clipping".into());
+        let mut r = report(Status::InputProblem(InputProblem::Clipping));
+        r.input_problem = Some(InputProblem::Clipping);
         r.clipped_samples = 7;
         assert!(explain(&r).unwrap().contains("7 of 1000 samples"));
-        let mut r = report("interval_unresolved");
+        let mut r = report_as(RunStatus::IntervalUnresolved);
         r.detection_limit_crossing_samples = Some(9.0);
         r.interval_samples = Some(3.5);
         assert!(explain(&r).unwrap().contains("measured 3.5 samples"));

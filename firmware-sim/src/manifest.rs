@@ -131,12 +131,19 @@ impl FaultKind {
 
 impl fmt::Display for FaultKind {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(match self {
+        f.pad(match self {
             FaultKind::Outer => "outer",
             FaultKind::Inner => "inner",
             FaultKind::None => "none",
             FaultKind::Other(s) => s,
         })
+    }
+}
+
+/// Serialised as its `Display`: `outer`, `inner`, `none`, or the text as written.
+impl serde::Serialize for FaultKind {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.collect_str(self)
     }
 }
 

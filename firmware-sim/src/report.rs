@@ -1,8 +1,222 @@
-//! The result of one run: a serialisable [`RunReport`] and its human-readable form.
+//! The result of one run: a serialisable [`RunReport`], the words its fields take
+//! ([`RunStatus`], [`LoadSource`], [`SpeedProvenance`], [`FaultFinding`]) and its
+//! human-readable form.
+//!
+//! Each of those types serialises to one stable string (the JSON of `firmware-sim run --json`
+//! and of the batch's results), the same one its `as_str` or `Display` gives; the estimator's
+//! status and input-problem names are the core's ([`Status::as_str`], [`InputProblem::as_str`]).
 
 use std::fmt::{self, Write as _};
 
-use serde::Serialize;
+use estimator_core::estimator::{Estimate, FaultSelect, InputProblem, Status};
+use estimator_core::speed::{KeptBecause, SpeedFix, SpeedSource};
+use estimator_core::table::FaultKind;
+use serde::{Serialize, Serializer};
+
+/// Final state of a run: the estimator's [`Status`] plus the harness's resolution check.
+///
+/// Serialised as its [`as_str`](Self::as_str): the core's [`Status::as_str`] (`measuring`,
+/// `ok`, `no_fault_found`, `below_detection_limit`, `outside_table`, `input_problem`,
+/// `inconsistent`, `capture_too_short`, `unpaired`, `ambiguous`) or `interval_unresolved`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum RunStatus {
+    /// The estimator's own status.
+    Estimator(Status),
+    /// The interval spans fewer samples than the data resolves: no size is given.
+    IntervalUnresolved,
+}
+
+impl RunStatus {
+    /// Stable snake_case name.
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            RunStatus::Estimator(s) => s.as_str(),
+            RunStatus::IntervalUnresolved => "interval_unresolved",
+        }
+    }
+}
+
+/// Where the load came from. Serialised as its [`as_str`](Self::as_str).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum LoadSource {
+    /// Given on the command line / by the caller.
+    Given,
+    /// Stated in the recording file.
+    File,
+    /// Unknown: the table's rig load (or, without one, the middle of its load axis) is used.
+    Unknown,
+    /// Only a range is known: the rig load clamped into it is used, bounds cover it.
+    Range,
+}
+
+impl LoadSource {
+    /// Text for reports.
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            LoadSource::Given => "given",
+            LoadSource::File => "file",
+            LoadSource::Unknown => "unknown: rig load from table",
+            LoadSource::Range => "range: rig load within the given range",
+        }
+    }
+}
+
+impl LoadSource {
+    /// Whether the load is known: given, or stated in the file.
+    pub fn is_known(&self) -> bool {
+        matches!(self, LoadSource::Given | LoadSource::File)
+    }
+}
+
+/// Where the nominal shaft speed came from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SpeedOrigin {
+    /// Given on the command line / by the caller.
+    Given,
+    /// Stated in the recording file.
+    File,
+}
+
+impl SpeedOrigin {
+    /// `given` or `file`.
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            SpeedOrigin::Given => "given",
+            SpeedOrigin::File => "file",
+        }
+    }
+}
+
+/// Where the shaft speed came from and, where the estimator refined it, how. Serialised as
+/// its `Display`: `given` or `file` where the speed was used as it came, else as
+/// [`speed_fix_str`] words it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SpeedProvenance {
+    /// Where the nominal speed came from.
+    pub origin: SpeedOrigin,
+    /// The nominal speed, Hz.
+    pub nominal_hz: f64,
+    /// The estimator's refinement, where it refined the speed.
+    pub fix: Option<SpeedFix>,
+}
+
+impl fmt::Display for SpeedProvenance {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match &self.fix {
+            None => f.pad(self.origin.as_str()),
+            Some(fix) => f.pad(&speed_fix_str(self.origin.as_str(), self.nominal_hz, fix)),
+        }
+    }
+}
+
+/// How the speed was found, for the report: e.g. `given 15 Hz (nominal), refined from the
+/// inner-race harmonics: 15.055 Hz (+0.37 %, 9.5 dB)` or `... kept: no line family stands out`.
+pub fn speed_fix_str(source: &str, nominal_hz: f64, fix: &SpeedFix) -> String {
+    let family = match fix.source {
+        SpeedSource::Nominal => None,
+        SpeedSource::OuterHarmonics => Some("outer-race harmonics"),
+        SpeedSource::InnerHarmonics => Some("inner-race harmonics"),
+        SpeedSource::ShaftLines => Some("1x and 2x shaft lines"),
+    };
+    let head = format!("{source} {nominal_hz:.4} Hz (nominal)");
+    match family {
+        Some(f) => format!(
+            "{head}, refined from the {f}: {:.4} Hz ({:+.2} %, {:.1} dB)",
+            fix.shaft_hz,
+            100.0 * (f64::from(fix.shaft_hz) / nominal_hz - 1.0),
+            fix.strength_db
+        ),
+        None => {
+            let why = match fix.kept {
+                Some(KeptBecause::NoEvidence) => "no usable envelope spectrum",
+                Some(KeptBecause::AtEdge) => "the strongest lines peak at the edge of the search",
+                Some(KeptBecause::Conflict) => "the line families disagree",
+                Some(KeptBecause::Weak) | None => "no line family stands out",
+            };
+            format!("{head}, kept: {why}")
+        }
+    }
+}
+
+/// What the estimator found the fault to be. Serialised as its [`as_str`](Self::as_str).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FaultFinding {
+    /// A fault of this kind (`outer` or `inner`, the core's [`FaultKind::as_str`]).
+    Kind(FaultKind),
+    /// No fault found in the envelope spectrum: `none`.
+    NoFault,
+    /// Not decided (yet): `undecided`.
+    Undecided,
+}
+
+impl FaultFinding {
+    /// The finding of an estimate.
+    pub fn of(e: &Estimate) -> Self {
+        match (e.kind, e.status) {
+            (Some(k), _) => FaultFinding::Kind(k),
+            (None, Status::NoFaultFound) => FaultFinding::NoFault,
+            (None, _) => FaultFinding::Undecided,
+        }
+    }
+
+    /// `outer`, `inner`, `none` (no fault found) or `undecided`.
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            FaultFinding::Kind(k) => k.as_str(),
+            FaultFinding::NoFault => "none",
+            FaultFinding::Undecided => "undecided",
+        }
+    }
+}
+
+/// `auto`, `outer` or `inner`: the name of a fault selection, as the report gives it.
+pub fn fault_select_str(s: FaultSelect) -> &'static str {
+    match s {
+        FaultSelect::Auto => "auto",
+        FaultSelect::Outer => "outer",
+        FaultSelect::Inner => "inner",
+    }
+}
+
+/// `Display` and `Serialize` as the type's `as_str`.
+macro_rules! as_str_text {
+    ($($t:ty),*) => {$(
+        impl fmt::Display for $t {
+            fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                f.pad(self.as_str())
+            }
+        }
+
+        impl Serialize for $t {
+            fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+                s.serialize_str(self.as_str())
+            }
+        }
+    )*};
+}
+
+as_str_text!(RunStatus, LoadSource, SpeedOrigin, FaultFinding);
+
+impl Serialize for SpeedProvenance {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.collect_str(self)
+    }
+}
+
+fn status_name<S: Serializer>(v: &Status, s: S) -> Result<S::Ok, S::Error> {
+    s.serialize_str(v.as_str())
+}
+
+fn input_problem_name<S: Serializer>(v: &Option<InputProblem>, s: S) -> Result<S::Ok, S::Error> {
+    match v {
+        Some(p) => s.serialize_some(p.as_str()),
+        None => s.serialize_none(),
+    }
+}
+
+fn fault_select_name<S: Serializer>(v: &FaultSelect, s: S) -> Result<S::Ok, S::Error> {
+    s.serialize_str(fault_select_str(*v))
+}
 
 /// The calibration table used.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -32,25 +246,32 @@ pub struct RunReport {
     pub fs_hz: f64,
     /// Shaft speed, Hz.
     pub shaft_hz: f64,
-    /// `given` or `file`.
-    pub speed_source: String,
+    /// `given` or `file`; where the speed was refined, how (see [`SpeedProvenance`]).
+    pub speed_source: SpeedProvenance,
     /// Radial load the estimator ran with, N.
     pub load_n: f64,
-    /// `given`, `file` or `unknown: rig load from table`.
-    pub load_source: String,
+    /// `given`, `file`, `unknown: rig load from table` or `range: rig load within the given
+    /// range` ([`LoadSource`]).
+    pub load_source: LoadSource,
     /// Whether the load is known (given or from the file).
     pub load_known: bool,
     /// `auto`, `outer` or `inner`.
-    pub fault_select: String,
-    /// `outer`, `inner`, `none` (no fault found) or `undecided`.
-    pub fault_kind: String,
-    /// Final status, stable snake_case: `measuring`, `ok`, `no_fault_found`,
-    /// `below_detection_limit`, `outside_table`, `input_problem`, `interval_unresolved`.
-    pub status: String,
-    /// The estimator's own status (before the harness's resolution check).
-    pub estimator_status: String,
-    /// `non_finite` or `clipping` when the status is `input_problem`.
-    pub input_problem: Option<String>,
+    #[serde(serialize_with = "fault_select_name")]
+    pub fault_select: FaultSelect,
+    /// `outer`, `inner`, `none` (no fault found) or `undecided` ([`FaultFinding`]).
+    pub fault_kind: FaultFinding,
+    /// Final status, stable snake_case ([`RunStatus`]): `measuring`, `ok`, `no_fault_found`,
+    /// `below_detection_limit`, `outside_table`, `input_problem`, `inconsistent`,
+    /// `capture_too_short`, `unpaired`, `ambiguous` (the estimator's) or
+    /// `interval_unresolved` (the harness's resolution check).
+    pub status: RunStatus,
+    /// The estimator's own status (before the harness's resolution check): any of `status`'s
+    /// values but `interval_unresolved`.
+    #[serde(serialize_with = "status_name")]
+    pub estimator_status: Status,
+    /// `non_finite`, `clipping` or `silent` when the status is `input_problem`.
+    #[serde(serialize_with = "input_problem_name")]
+    pub input_problem: Option<InputProblem>,
     /// Median dual-impulse interval, s.
     pub interval_s: Option<f64>,
     /// 1.4826·MAD of the intervals, s.
@@ -136,16 +357,16 @@ impl RunReport {
     /// One-sentence verdict on the size.
     pub fn size_sentence(&self) -> String {
         let size = |v: Option<f64>| opt(v, 1.0, 3, "mm");
-        match self.status.as_str() {
-            "ok" if self.load_known => format!(
+        match self.status {
+            RunStatus::Estimator(Status::Ok) if self.load_known => format!(
                 "fault size {} (bound {} .. {}) at {:.0} N",
                 size(self.size_mm),
                 size(self.size_low_mm),
                 size(self.size_high_mm),
                 self.load_n
             ),
-            "ok" => {
-                let given = self.load_source.starts_with("range");
+            RunStatus::Estimator(Status::Ok) => {
+                let given = self.load_source == LoadSource::Range;
                 let mut s = if given {
                     format!(
                         "fault size {} at {:.0} N, bound {} .. {} over the given load range",
@@ -175,17 +396,17 @@ impl RunReport {
                 }
                 s
             }
-            "below_detection_limit" => format!(
+            RunStatus::Estimator(Status::BelowDetectionLimit) => format!(
                 "interval shorter than that of the smallest measurable size: size at most {}",
                 size(self.size_mm)
             ),
-            "outside_table" => format!(
+            RunStatus::Estimator(Status::OutsideTable) => format!(
                 "outside the table (load, speed, or an interval longer than the largest size's){}",
                 self.size_mm
                     .map(|_| format!(": size at least {}", size(self.size_mm)))
                     .unwrap_or_default()
             ),
-            "interval_unresolved" => format!(
+            RunStatus::IntervalUnresolved => format!(
                 "the data cannot resolve the dual-impulse interval: measured {} ({:.1} samples, shortest resolvable {}); \
                  a fault at the detection limit is crossed in {} samples, one sample is worth {:.3} mm: no size",
                 opt(self.interval_s, 1e3, 4, "ms"),
@@ -196,13 +417,13 @@ impl RunReport {
                     .unwrap_or_else(|| "-".into()),
                 self.size_per_sample_mm
             ),
-            "no_fault_found" => "no fault found in the envelope spectrum".to_string(),
-            "measuring" => "not enough data for an estimate (still measuring)".to_string(),
-            "input_problem" => format!(
+            RunStatus::Estimator(Status::NoFaultFound) => "no fault found in the envelope spectrum".to_string(),
+            RunStatus::Estimator(Status::Measuring) => "not enough data for an estimate (still measuring)".to_string(),
+            RunStatus::Estimator(Status::InputProblem(_)) => format!(
                 "input problem: {}",
-                self.input_problem.as_deref().unwrap_or("?")
+                self.input_problem.map_or("?", InputProblem::as_str)
             ),
-            other => other.to_string(),
+            other => other.as_str().to_string(),
         }
     }
 }
@@ -248,7 +469,7 @@ impl fmt::Display for RunReport {
             f,
             "fault      {} (select {}; SNR at BPFO {:.2} Hz: {}, at BPFI {:.2} Hz: {})",
             self.fault_kind,
-            self.fault_select,
+            fault_select_str(self.fault_select),
             self.bpfo_hz,
             opt(self.snr_bpfo_db, 1.0, 1, "dB"),
             self.bpfi_hz,

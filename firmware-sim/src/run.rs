@@ -16,11 +16,11 @@ use std::path::{Path, PathBuf};
 use estimator_core::estimator::{
     Config, ConfigError, Estimate, Estimator, FaultSelect, Status, DEFAULT_SILENT_S,
 };
-use estimator_core::speed::{KeptBecause, SpeedFix, SpeedSource};
-use estimator_core::table::{FaultKind, Table, TableError};
+use estimator_core::table::{Table, TableError};
 
 use crate::recording::{open, OpenOptions, RecordingError};
-use crate::report::{RunReport, TableInfo};
+pub use crate::report::{speed_fix_str, LoadSource, RunStatus};
+use crate::report::{FaultFinding, RunReport, SpeedOrigin, SpeedProvenance, TableInfo};
 
 /// An interval shorter than this many sample periods is not resolved by the data.
 pub const MIN_RESOLVED_SAMPLES: f64 = 5.0;
@@ -160,50 +160,6 @@ pub enum RefineSpeed {
     UnlessInFile,
 }
 
-/// Final state of a run: the estimator's [`Status`] plus the harness's resolution check.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum RunStatus {
-    /// The estimator's own status.
-    Estimator(Status),
-    /// The interval spans fewer samples than the data resolves: no size is given.
-    IntervalUnresolved,
-}
-
-impl RunStatus {
-    /// Stable snake_case name.
-    pub fn as_str(&self) -> &'static str {
-        match self {
-            RunStatus::Estimator(s) => s.as_str(),
-            RunStatus::IntervalUnresolved => "interval_unresolved",
-        }
-    }
-}
-
-/// Where the load came from.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum LoadSource {
-    /// Given on the command line / by the caller.
-    Given,
-    /// Stated in the recording file.
-    File,
-    /// Unknown: the table's rig load (or, without one, the middle of its load axis) is used.
-    Unknown,
-    /// Only a range is known: the rig load clamped into it is used, bounds cover it.
-    Range,
-}
-
-impl LoadSource {
-    /// Text for reports.
-    pub fn as_str(&self) -> &'static str {
-        match self {
-            LoadSource::Given => "given",
-            LoadSource::File => "file",
-            LoadSource::Unknown => "unknown: rig load from table",
-            LoadSource::Range => "range: rig load within the given range",
-        }
-    }
-}
-
 /// Samples and per-block estimates kept for plots ([`RunOptions::keep_trace`]).
 #[derive(Debug, Clone, Default)]
 pub struct Trace {
@@ -277,8 +233,8 @@ pub fn run_with_table(opts: &RunOptions, table_bytes: Vec<u8>) -> Result<RunOutc
     let meta = reader.recording().clone();
     let fs_hz = reader.fs_hz();
     let (nominal_hz, speed_source) = match (opts.speed_hz, meta.shaft_hz) {
-        (Some(s), _) => (s, "given"),
-        (None, Some(s)) => (s, "file"),
+        (Some(s), _) => (s, SpeedOrigin::Given),
+        (None, Some(s)) => (s, SpeedOrigin::File),
         (None, None) => return Err(RunError::UnknownSpeed { path: rec_path }),
     };
     let refine = match opts.refine_speed {
@@ -348,9 +304,10 @@ pub fn run_with_table(opts: &RunOptions, table_bytes: Vec<u8>) -> Result<RunOutc
     let e = est.estimate();
     // The speed in use from here on: the refined one where the signal gave it.
     let shaft_hz = f64::from(e.shaft_hz);
-    let speed_source = match e.speed_fix {
-        None => speed_source.to_string(),
-        Some(fix) => speed_fix_str(speed_source, nominal_hz, &fix),
+    let speed_source = SpeedProvenance {
+        origin: speed_source,
+        nominal_hz,
+        fix: e.speed_fix,
     };
 
     // Harness-level resolution checks: (a) the measured interval must span at least
@@ -436,19 +393,14 @@ pub fn run_with_table(opts: &RunOptions, table_bytes: Vec<u8>) -> Result<RunOutc
         shaft_hz,
         speed_source,
         load_n,
-        load_source: load_source.as_str().to_string(),
-        load_known: matches!(load_source, LoadSource::Given | LoadSource::File),
-        fault_select: match opts.fault {
-            FaultSelect::Auto => "auto",
-            FaultSelect::Outer => "outer",
-            FaultSelect::Inner => "inner",
-        }
-        .to_string(),
-        fault_kind: fault_kind_str(&e).to_string(),
-        status: status.as_str().to_string(),
-        estimator_status: e.status.as_str().to_string(),
+        load_source,
+        load_known: load_source.is_known(),
+        fault_select: opts.fault,
+        fault_kind: FaultFinding::of(&e),
+        status,
+        estimator_status: e.status,
         input_problem: match e.status {
-            Status::InputProblem(p) => Some(p.as_str().to_string()),
+            Status::InputProblem(p) => Some(p),
             _ => None,
         },
         interval_s: e.interval_s.map(f64::from),
@@ -492,43 +444,10 @@ pub fn run_with_table(opts: &RunOptions, table_bytes: Vec<u8>) -> Result<RunOutc
     })
 }
 
-/// How the speed was found, for the report: e.g. `given 15 Hz (nominal), refined from the
-/// inner-race harmonics: 15.055 Hz (+0.37 %, 9.5 dB)` or `... kept: no line family stands out`.
-pub fn speed_fix_str(source: &str, nominal_hz: f64, fix: &SpeedFix) -> String {
-    let family = match fix.source {
-        SpeedSource::Nominal => None,
-        SpeedSource::OuterHarmonics => Some("outer-race harmonics"),
-        SpeedSource::InnerHarmonics => Some("inner-race harmonics"),
-        SpeedSource::ShaftLines => Some("1x and 2x shaft lines"),
-    };
-    let head = format!("{source} {nominal_hz:.4} Hz (nominal)");
-    match family {
-        Some(f) => format!(
-            "{head}, refined from the {f}: {:.4} Hz ({:+.2} %, {:.1} dB)",
-            fix.shaft_hz,
-            100.0 * (f64::from(fix.shaft_hz) / nominal_hz - 1.0),
-            fix.strength_db
-        ),
-        None => {
-            let why = match fix.kept {
-                Some(KeptBecause::NoEvidence) => "no usable envelope spectrum",
-                Some(KeptBecause::AtEdge) => "the strongest lines peak at the edge of the search",
-                Some(KeptBecause::Conflict) => "the line families disagree",
-                Some(KeptBecause::Weak) | None => "no line family stands out",
-            };
-            format!("{head}, kept: {why}")
-        }
-    }
-}
-
-/// `"outer"`, `"inner"`, `"none"` (no fault found) or `"undecided"`.
+/// `"outer"`, `"inner"`, `"none"` (no fault found) or `"undecided"`: [`FaultFinding`]'s name
+/// for the estimate.
 pub fn fault_kind_str(e: &Estimate) -> &'static str {
-    match (e.kind, e.status) {
-        (Some(FaultKind::Outer), _) => "outer",
-        (Some(FaultKind::Inner), _) => "inner",
-        (None, Status::NoFaultFound) => "none",
-        (None, _) => "undecided",
-    }
+    FaultFinding::of(e).as_str()
 }
 
 fn progress_bar(wanted: bool, len: Option<u64>) -> Option<indicatif::ProgressBar> {

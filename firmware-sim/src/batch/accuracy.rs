@@ -120,11 +120,11 @@ impl BatchResults {
         if !wrong.is_empty() {
             let _ = write!(s, "; wrong: {}", wrong.join(", "));
         }
-        let mut by_status: Vec<(String, usize)> = Vec::new();
+        let mut by_status: Vec<(&str, usize)> = Vec::new();
         for r in &self.rows {
-            match by_status.iter_mut().find(|(k, _)| *k == r.status) {
+            match by_status.iter_mut().find(|(k, _)| *k == r.status.as_str()) {
                 Some((_, c)) => *c += 1,
-                None => by_status.push((r.status.clone(), 1)),
+                None => by_status.push((r.status.as_str(), 1)),
             }
         }
         let st: Vec<String> = by_status.iter().map(|(k, c)| format!("{k} {c}")).collect();
@@ -199,7 +199,7 @@ impl BatchResults {
             .rows
             .iter()
             .filter(|r| r.size_error_pct.is_some())
-            .filter(|r| !matches!(r.load_source.as_deref(), Some("given" | "file")))
+            .filter(|r| !r.load_source.is_some_and(|l| l.is_known()))
             .count();
         if unknown_load > 0 {
             let _ = writeln!(
@@ -246,7 +246,13 @@ impl BatchResults {
 #[cfg(test)]
 #[allow(clippy::unwrap_used, clippy::float_cmp, clippy::indexing_slicing)]
 mod tests {
+    use estimator_core::estimator::Status;
+    use estimator_core::table::FaultKind as Kind;
+
     use super::{BatchResults, BatchRow};
+    use crate::batch::{RowKind, RowStatus};
+    use crate::manifest::FaultKind;
+    use crate::report::{FaultFinding, LoadSource, RunStatus};
 
     fn row(dataset: &str, truth: Option<f64>, size: Option<f64>, naive: Option<f64>) -> BatchRow {
         let pct = |v: Option<f64>| match (v, truth) {
@@ -257,10 +263,14 @@ mod tests {
             file: format!("{dataset}/x.mat"),
             dataset: dataset.into(),
             table: Some("t.tbl".into()),
-            true_kind: "outer".into(),
-            decided_kind: "outer".into(),
+            true_kind: FaultKind::Outer,
+            decided_kind: RowKind::Decided(FaultFinding::Kind(Kind::Outer)),
             kind_correct: true,
-            status: if size.is_some() { "ok" } else { "unpaired" }.into(),
+            status: RowStatus::Run(RunStatus::Estimator(if size.is_some() {
+                Status::Ok
+            } else {
+                Status::Unpaired
+            })),
             size_mm: size,
             size_low_mm: None,
             size_high_mm: None,
@@ -274,7 +284,7 @@ mod tests {
             snr_bpfo_db: None,
             snr_bpfi_db: None,
             load_n: Some(100.0),
-            load_source: Some("given".into()),
+            load_source: Some(LoadSource::Given),
             size_at_load_range_mm: None,
             fs_hz: 1.0,
             error: None,

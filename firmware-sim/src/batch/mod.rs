@@ -10,14 +10,16 @@
 mod accuracy;
 mod output;
 
-use std::fmt::Write as _;
+use std::fmt::{self, Write as _};
 use std::path::{Path, PathBuf};
 
-use estimator_core::estimator::FaultSelect;
-use serde::Serialize;
+use estimator_core::estimator::{FaultSelect, Status};
+use estimator_core::table::FaultKind as Kind;
+use serde::{Serialize, Serializer};
 
 use crate::explain::explain;
 use crate::manifest::{FaultKind, Manifest, ManifestError, ManifestRow};
+use crate::report::{FaultFinding, LoadSource, RunStatus};
 use crate::run::{run, RefineSpeed, RunOptions};
 
 pub use accuracy::{SizeAccuracy, CONFIDENT_WRONG_PCT, WITHIN_PCT};
@@ -68,6 +70,64 @@ pub enum BatchError {
     },
 }
 
+/// A row's decided fault kind, or `error` where the row could not run. Serialised as its
+/// [`as_str`](Self::as_str).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum RowKind {
+    /// The run's finding: `outer`, `inner`, `none` or `undecided`.
+    Decided(FaultFinding),
+    /// The row could not run: `error`.
+    Error,
+}
+
+impl RowKind {
+    /// The finding's name, or `error`.
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            RowKind::Decided(k) => k.as_str(),
+            RowKind::Error => "error",
+        }
+    }
+}
+
+/// A row's status: the run's [`RunStatus`], or `error` where the row could not run.
+/// Serialised as its [`as_str`](Self::as_str).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum RowStatus {
+    /// The run's status (see [`RunStatus`] for every value).
+    Run(RunStatus),
+    /// The row could not run: `error`.
+    Error,
+}
+
+impl RowStatus {
+    /// The run status's name, or `error`.
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            RowStatus::Run(s) => s.as_str(),
+            RowStatus::Error => "error",
+        }
+    }
+}
+
+macro_rules! as_str_text {
+    ($($t:ty),*) => {$(
+        impl fmt::Display for $t {
+            fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                f.pad(self.as_str())
+            }
+        }
+
+        impl Serialize for $t {
+            fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+                s.serialize_str(self.as_str())
+            }
+        }
+    )*};
+}
+
+as_str_text!(RowKind, RowStatus);
+
 /// One row's result.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct BatchRow {
@@ -77,14 +137,14 @@ pub struct BatchRow {
     pub dataset: String,
     /// Table file used.
     pub table: Option<String>,
-    /// True fault kind (`outer`, `inner`, `none`).
-    pub true_kind: String,
+    /// True fault kind (`outer`, `inner`, `none`, or the manifest's text).
+    pub true_kind: FaultKind,
     /// Decided kind (`outer`, `inner`, `none`, `undecided`, or `error`).
-    pub decided_kind: String,
+    pub decided_kind: RowKind,
     /// Whether the decided kind matches.
     pub kind_correct: bool,
-    /// Run status (or `error`).
-    pub status: String,
+    /// Run status ([`RunStatus`]'s values, or `error`).
+    pub status: RowStatus,
     /// Estimated size, mm.
     pub size_mm: Option<f64>,
     /// Size bound, mm.
@@ -114,8 +174,8 @@ pub struct BatchRow {
     pub snr_bpfi_db: Option<f64>,
     /// Load used, N.
     pub load_n: Option<f64>,
-    /// Where the load came from.
-    pub load_source: Option<String>,
+    /// Where the load came from ([`LoadSource`]).
+    pub load_source: Option<LoadSource>,
     /// Unknown load: size at the ends of the table's load axis, mm.
     pub size_at_load_range_mm: Option<[Option<f64>; 2]>,
     /// Sampling rate, Hz.
@@ -148,10 +208,10 @@ pub fn run_row(manifest: &Manifest, row: &ManifestRow, tables: &Path, block: usi
         file: row.path.display().to_string(),
         dataset: row.dataset.clone(),
         table: table.map(str::to_string),
-        true_kind: row.fault.to_string(),
-        decided_kind: "error".into(),
+        true_kind: row.fault.clone(),
+        decided_kind: RowKind::Error,
         kind_correct: false,
-        status: "error".into(),
+        status: RowStatus::Error,
         size_mm: None,
         size_low_mm: None,
         size_high_mm: None,
@@ -202,15 +262,16 @@ pub fn run_row(manifest: &Manifest, row: &ManifestRow, tables: &Path, block: usi
     match run(&opts) {
         Ok(o) => {
             let r = o.report;
-            out.decided_kind = r.fault_kind.clone();
+            out.decided_kind = RowKind::Decided(r.fault_kind);
             out.kind_correct = match row.fault {
-                FaultKind::Outer => r.fault_kind == "outer",
-                FaultKind::Inner => r.fault_kind == "inner",
-                FaultKind::None => r.fault_kind == "none",
+                FaultKind::Outer => r.fault_kind == FaultFinding::Kind(Kind::Outer),
+                FaultKind::Inner => r.fault_kind == FaultFinding::Kind(Kind::Inner),
+                FaultKind::None => r.fault_kind == FaultFinding::NoFault,
                 FaultKind::Other(_) => false,
             };
-            out.size_error_pct = match (r.status.as_str(), r.size_mm, row.size_mm) {
-                ("ok", Some(s), Some(t)) if t > 0.0 => Some(100.0 * (s - t) / t),
+            let ok = r.status == RunStatus::Estimator(Status::Ok);
+            out.size_error_pct = match (ok, r.size_mm, row.size_mm) {
+                (true, Some(s), Some(t)) if t > 0.0 => Some(100.0 * (s - t) / t),
                 _ => None,
             };
             let pct = |v: Option<f64>| match (v, row.size_mm) {
@@ -220,7 +281,7 @@ pub fn run_row(manifest: &Manifest, row: &ManifestRow, tables: &Path, block: usi
             out.naive_size_mm = r.naive_size_mm;
             out.naive_error_pct = pct(r.naive_size_mm);
             out.why = explain(&r);
-            out.status = r.status;
+            out.status = RowStatus::Run(r.status);
             out.size_mm = r.size_mm;
             out.size_low_mm = r.size_low_mm;
             out.size_high_mm = r.size_high_mm;
