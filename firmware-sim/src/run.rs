@@ -134,7 +134,7 @@ pub enum RunError {
     #[error("block size must be at least 1 sample")]
     BadBlock,
     /// The estimator refused the settings.
-    #[error("estimator settings (fs {fs_hz} Hz, shaft {shaft_hz} Hz, load {load_n} N): {reason}")]
+    #[error("estimator settings (fs {fs_hz} Hz, shaft {shaft_hz} Hz, load {load_n} N)")]
     Config {
         /// Sampling rate, Hz.
         fs_hz: f64,
@@ -143,7 +143,8 @@ pub enum RunError {
         /// Load, N.
         load_n: f64,
         /// The estimator's reason.
-        reason: ConfigError,
+        #[source]
+        source: ConfigError,
     },
 }
 
@@ -267,11 +268,11 @@ pub fn run_with_table(opts: &RunOptions, table_bytes: Vec<u8>) -> Result<RunOutc
     cfg.silent_s = Some(DEFAULT_SILENT_S);
     let (min_pulses, max_interval_cv) = (cfg.min_pulses, f64::from(cfg.max_interval_cv));
     let mut est: FirmwareEstimator<'_> =
-        Estimator::new(cfg, table).map_err(|reason| RunError::Config {
+        Estimator::new(cfg, table).map_err(|source| RunError::Config {
             fs_hz,
             shaft_hz: nominal_hz,
             load_n,
-            reason,
+            source,
         })?;
 
     let bar = progress_bar(opts.progress, reader.len_hint());
@@ -461,4 +462,67 @@ fn progress_bar(wanted: bool, len: Option<u64>) -> Option<indicatif::ProgressBar
         bar.set_style(style.progress_chars("=> "));
     }
     Some(bar)
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used, clippy::expect_used, clippy::indexing_slicing)]
+mod tests {
+    use super::{run, RunError, RunOptions};
+
+    const TABLE: &str = "../tables/NU1007.tbl";
+    const RECORDING: &str = "../tables/samples/NU1007_outer_0.62mm_1200N_3Hz.wav";
+
+    /// The error as `main` prints it: anyhow's `{:#}`, the whole chain.
+    fn printed(e: RunError) -> String {
+        format!("{:#}", anyhow::Error::from(e).context("run failed"))
+    }
+
+    #[test]
+    fn a_corrupt_table_names_the_file_and_the_reason() {
+        let dir = tempfile::tempdir().unwrap();
+        let mut bytes = std::fs::read(TABLE).unwrap();
+        let last = bytes.len() - 1;
+        bytes[last] ^= 0x01; // the CRC no longer matches
+        let bad = dir.path().join("bad.tbl");
+        std::fs::write(&bad, &bytes).unwrap();
+        let e = run(&RunOptions::new(&bad, RECORDING)).unwrap_err();
+        let RunError::Table { source, .. } = &e else {
+            panic!("{e:?}");
+        };
+        let reason = source.to_string();
+        let text = printed(e);
+        assert!(
+            text.starts_with(&format!("run failed: invalid table {}: ", bad.display())),
+            "{text}"
+        );
+        assert!(text.ends_with(&reason), "{text}");
+    }
+
+    #[test]
+    fn a_refused_setting_names_the_settings_and_the_reason() {
+        let opts = RunOptions {
+            speed_hz: Some(3.0),
+            load_n: Some(f64::NAN),
+            ..RunOptions::new(TABLE, RECORDING)
+        };
+        let e = run(&opts).unwrap_err();
+        let RunError::Config { source, .. } = &e else {
+            panic!("{e:?}");
+        };
+        let reason = source.to_string();
+        assert!(!reason.is_empty());
+        let outer = e.to_string();
+        assert!(
+            !outer.contains(&reason),
+            "the reason is the source, not in {outer:?}"
+        );
+        let text = printed(e);
+        assert_eq!(text, format!("run failed: {outer}: {reason}"));
+        assert!(
+            text.starts_with(
+                "run failed: estimator settings (fs 20000 Hz, shaft 3 Hz, load NaN N): "
+            ),
+            "{text}"
+        );
+    }
 }

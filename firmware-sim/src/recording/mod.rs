@@ -123,8 +123,8 @@ pub struct Recording {
 
 /// Errors from opening or reading a recording.
 ///
-/// `Display` gives one line; underlying I/O errors are available through
-/// [`std::error::Error::source`] (anyhow prints the chain with `{:#}`).
+/// `Display` gives one line, without the cause; the underlying error (I/O, the zlib, WAV or
+/// NPY decoder's) is its [`std::error::Error::source`] (anyhow prints the chain with `{:#}`).
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum RecordingError {
@@ -150,6 +150,9 @@ pub enum RecordingError {
         format: Format,
         /// What is wrong, with an offset or line where known.
         detail: String,
+        /// The decoder's or the I/O layer's own error, where one says why.
+        #[source]
+        source: Option<Box<dyn std::error::Error + Send + Sync + 'static>>,
     },
     /// The file is valid but uses a feature this reader does not support.
     #[error("unsupported {format} file: {detail}")]
@@ -218,6 +221,19 @@ impl RecordingError {
         RecordingError::Malformed {
             format,
             detail: detail.into(),
+            source: None,
+        }
+    }
+    /// Malformed, with the decoder's or the I/O layer's error as the cause.
+    pub(crate) fn malformed_by(
+        format: Format,
+        detail: impl Into<String>,
+        source: impl std::error::Error + Send + Sync + 'static,
+    ) -> Self {
+        RecordingError::Malformed {
+            format,
+            detail: detail.into(),
+            source: Some(Box::new(source)),
         }
     }
     pub(crate) fn truncated(format: Format, detail: impl Into<String>) -> Self {
@@ -250,9 +266,7 @@ impl RecordingError {
             io::ErrorKind::UnexpectedEof => {
                 RecordingError::truncated(format, format!("file ends inside {what}"))
             }
-            io::ErrorKind::InvalidData => {
-                RecordingError::malformed(format, format!("{what}: {source}"))
-            }
+            io::ErrorKind::InvalidData => RecordingError::malformed_by(format, what, source),
             _ => RecordingError::io(path, source),
         }
     }

@@ -47,8 +47,8 @@ struct Preamble {
 
 fn check_preamble(file: &mut File, file_len: u64) -> Result<Preamble, RecordingError> {
     let mut head = [0_u8; 12];
-    let got =
-        read_up_to(file, &mut head).map_err(|e| RecordingError::malformed(F, e.to_string()))?;
+    let got = read_up_to(file, &mut head)
+        .map_err(|e| RecordingError::malformed_by(F, "the preamble", e))?;
     if got == 0 {
         return Err(RecordingError::empty(F, "zero-length file"));
     }
@@ -95,7 +95,7 @@ fn check_preamble(file: &mut File, file_len: u64) -> Result<Preamble, RecordingE
         ));
     }
     file.seek(SeekFrom::Start(fixed))
-        .map_err(|e| RecordingError::malformed(F, e.to_string()))?;
+        .map_err(|e| RecordingError::malformed_by(F, "seeking past the preamble", e))?;
     let mut text = vec![0_u8; usize::try_from(header_len).unwrap_or(0)];
     file.read_exact(&mut text)
         .map_err(|_| RecordingError::truncated(F, "file ends inside the header"))?;
@@ -270,7 +270,7 @@ impl NpySource {
             Order::C => (col, cols - 1),
             Order::Fortran => (col * rows, 0),
         };
-        let wrong = |e| RecordingError::malformed(F, format!("dtype: {e}"));
+        let wrong = |e| RecordingError::malformed_by(F, "dtype", e);
         let mut data = match kind {
             'f' => Data::F32(npy.data::<f32>().map_err(wrong)?),
             'd' => Data::F64(npy.data::<f64>().map_err(wrong)?),

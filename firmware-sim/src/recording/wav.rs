@@ -32,7 +32,7 @@ fn map_err(e: hound::Error, path: &Path) -> RecordingError {
             F,
             "sample format not supported (PCM int 8-32 bit or 32-bit float)",
         ),
-        other => RecordingError::malformed(F, other.to_string()),
+        other => RecordingError::malformed_by(F, "header or samples", other),
     }
 }
 

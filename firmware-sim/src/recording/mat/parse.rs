@@ -258,7 +258,7 @@ fn inflate(data: &[u8], offset: usize) -> Result<Vec<u8>, RecordingError> {
                 format!("compressed element at offset {offset} ends early"),
             ),
             _ => {
-                RecordingError::malformed(F, format!("compressed element at offset {offset}: {e}"))
+                RecordingError::malformed_by(F, format!("compressed element at offset {offset}"), e)
             }
         })?;
     if out.len() > MAX_DECOMPRESSED {
