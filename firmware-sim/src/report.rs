@@ -178,22 +178,23 @@ pub fn fault_select_str(s: FaultSelect) -> &'static str {
     }
 }
 
-/// `Display` and `Serialize` as the type's `as_str`.
+/// `Display` and `Serialize` as the type's `as_str` (one stable string per value).
 macro_rules! as_str_text {
     ($($t:ty),*) => {$(
-        impl fmt::Display for $t {
-            fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        impl ::std::fmt::Display for $t {
+            fn fmt(&self, f: &mut ::std::fmt::Formatter<'_>) -> ::std::fmt::Result {
                 f.pad(self.as_str())
             }
         }
 
-        impl Serialize for $t {
-            fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        impl ::serde::Serialize for $t {
+            fn serialize<S: ::serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
                 s.serialize_str(self.as_str())
             }
         }
     )*};
 }
+pub(crate) use as_str_text;
 
 as_str_text!(RunStatus, LoadSource, SpeedOrigin, FaultFinding);
 

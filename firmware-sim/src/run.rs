@@ -3,7 +3,7 @@
 //! [`run`] opens the recording, reads the calibration table, builds an
 //! [`Estimator`] and feeds it `f32` blocks of [`RunOptions::block`] samples straight from the
 //! reader (no look-ahead, no whole-file buffering unless plots are asked for). The outcome is a
-//! [`RunReport`](crate::report::RunReport).
+//! [`RunReport`].
 //!
 //! Where the radial load is unknown, the estimator runs at the table's rig load and the report
 //! also gives the size inverted at both ends of the table's load axis from the same interval.

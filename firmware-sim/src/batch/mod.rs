@@ -10,12 +10,12 @@
 mod accuracy;
 mod output;
 
-use std::fmt::{self, Write as _};
+use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use estimator_core::estimator::{FaultSelect, Status};
 use estimator_core::table::FaultKind as Kind;
-use serde::{Serialize, Serializer};
+use serde::Serialize;
 
 use crate::explain::explain;
 use crate::manifest::{FaultKind, Manifest, ManifestError, ManifestRow};
@@ -110,23 +110,7 @@ impl RowStatus {
     }
 }
 
-macro_rules! as_str_text {
-    ($($t:ty),*) => {$(
-        impl fmt::Display for $t {
-            fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-                f.pad(self.as_str())
-            }
-        }
-
-        impl Serialize for $t {
-            fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-                s.serialize_str(self.as_str())
-            }
-        }
-    )*};
-}
-
-as_str_text!(RowKind, RowStatus);
+crate::report::as_str_text!(RowKind, RowStatus);
 
 /// One row's result.
 #[derive(Debug, Clone, PartialEq, Serialize)]
