@@ -120,10 +120,11 @@ impl Lines {
                 return Ok(None);
             }
             self.line_no += 1;
-            let text = std::str::from_utf8(&self.buf).map_err(|_| {
-                RecordingError::malformed(
+            let text = std::str::from_utf8(&self.buf).map_err(|e| {
+                RecordingError::malformed_by(
                     F,
                     format!("line {} is not valid UTF-8 text", self.line_no),
+                    e,
                 )
             })?;
             let text = if self.line_no == 1 {

@@ -148,3 +148,17 @@ fn csv_truncation_and_corruption_do_not_panic() {
     }
     corruption_sweep("c.csv", &b, &OpenOptions::default());
 }
+
+#[test]
+fn csv_not_utf8_keeps_the_decoders_error_as_its_source() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = write(dir.path(), "u.csv", b"1.0\n\xff\xfe\n");
+    let e = try_read(&p, &opts(None, Some(1000.0))).unwrap_err();
+    assert!(matches!(e, RecordingError::Malformed { .. }), "{e}");
+    assert_eq!(
+        e.to_string(),
+        "malformed CSV file: line 2 is not valid UTF-8 text"
+    );
+    let cause = std::error::Error::source(&e).expect("the UTF-8 error");
+    assert!(cause.is::<std::str::Utf8Error>(), "{cause}");
+}
