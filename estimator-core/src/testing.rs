@@ -13,6 +13,9 @@
 //! ([`DualImpulseTrain::samples`]) or one at a time ([`DualImpulseTrain::sample`]). The
 //! same parameters and seed give the same samples on every target.
 //!
+//! For tests of the table reader, [`reseal`] recomputes a table's CRC after its bytes were
+//! edited, so that the edit reaches the checks behind the CRC.
+//!
 //! ```
 //! use estimator_core::testing::{DualImpulseTrain, Noise};
 //!
@@ -290,6 +293,44 @@ impl Iterator for Samples {
         let x = self.train.clean(self.next) + self.train.noise.draw(&mut self.rng);
         self.next = self.next.wrapping_add(1);
         Some(x as f32)
+    }
+}
+
+/// CRC-32/ISO-HDLC (zlib), the table format's checksum (`docs/table-format.md` §6).
+const TABLE_CRC32: crc::Crc<u32> = crc::Crc::<u32>::new(&crc::CRC_32_ISO_HDLC);
+
+/// Re-seal an edited table: recompute the CRC-32 over `bytes[..total_len − 4]` and store it
+/// little-endian in the four bytes before `total_len`, where `total_len` is the length the
+/// preamble states (bytes 6..10, little-endian `u32`; `docs/table-format.md`).
+///
+/// Where the bytes are too short for a preamble, or the stated length is below 14 (preamble
+/// and CRC) or beyond the bytes, nothing is written: the reader rejects such bytes before it
+/// looks at the CRC. On an unedited preamble `total_len` is the table's length, so the CRC
+/// is the trailing four bytes.
+///
+/// ```
+/// use estimator_core::table::{Table, TableError};
+/// use estimator_core::testing::reseal;
+///
+/// let mut b = [0u8; 14];
+/// b[..6].copy_from_slice(b"SPGT\x01\x00");
+/// b[6..10].copy_from_slice(&14u32.to_le_bytes());
+/// assert!(matches!(Table::from_bytes(&b), Err(TableError::CrcMismatch { .. })));
+/// reseal(&mut b);
+/// assert!(!matches!(Table::from_bytes(&b), Err(TableError::CrcMismatch { .. })));
+/// ```
+pub fn reseal(bytes: &mut [u8]) {
+    let Some(&[a, b, c, d]) = bytes.get(6..10) else {
+        return;
+    };
+    let total = u32::from_le_bytes([a, b, c, d]) as usize;
+    if total < 14 || total > bytes.len() {
+        return;
+    }
+    let (body, rest) = bytes.split_at_mut(total - 4);
+    let crc = TABLE_CRC32.checksum(body);
+    if let Some(slot) = rest.get_mut(..4) {
+        slot.copy_from_slice(&crc.to_le_bytes());
     }
 }
 

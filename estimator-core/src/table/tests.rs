@@ -10,8 +10,8 @@ use std::string::ToString;
 use std::vec;
 use std::vec::Vec;
 
-use super::header::CRC32;
 use super::*;
+use crate::testing::reseal;
 
 fn nu1007() -> Geometry {
     Geometry::new(16, 6.5e-3, 48.5e-3, 0.0).unwrap()
@@ -70,13 +70,6 @@ fn build(spec: &TableSpec<'_>) -> Vec<u8> {
 
 fn sample() -> Vec<u8> {
     build(&spec(&[FaultKind::Outer, FaultKind::Inner]))
-}
-
-/// Recompute the trailing CRC after editing a table by hand.
-fn reseal(bytes: &mut [u8]) {
-    let n = bytes.len();
-    let crc = CRC32.checksum(&bytes[..n - 4]);
-    bytes[n - 4..].copy_from_slice(&crc.to_le_bytes());
 }
 
 /// xorshift64*, deterministic.
