@@ -19,6 +19,7 @@ use estimator_core::estimator::{
 };
 use estimator_core::speed::SpeedSource;
 use estimator_core::table::Table;
+use estimator_core::testing::{DualImpulseTrain, Lcg, Noise};
 use libfuzzer_sys::fuzz_target;
 use std::sync::OnceLock;
 
@@ -136,35 +137,55 @@ fn axis_range(a: estimator_core::table::Axis<'_>) -> Option<(f64, f64)> {
     Some((a.first()?, a.last()?))
 }
 
-/// Damped sinusoid at `f` (cycles per sample) from sample `t0`.
-fn ring(i: f32, t0: f32, f: f32) -> f32 {
-    if i < t0 {
-        0.0
-    } else {
-        let d = i - t0;
-        (-d / 4.0).exp() * (std::f32::consts::TAU * f * d).sin()
+/// The rate the synthesized blocks are generated at (Hz): the kit's default ring (2.8 kHz,
+/// τ = 0.2 ms) is 0.14 cycles and 4 samples there. The estimator may be configured at any
+/// other rate: the samples are only numbers to it.
+const SYNTH_FS_HZ: f64 = 20_000.0;
+
+/// A dual-impulse train from the test kit: one every `period` samples (from 8), `gap`
+/// samples (from 1) between its two events, each weighted `amp`·`entry` and `amp`·`exit`,
+/// ringing at `ring_hz`, starting at sample `pos` of the stream, with `noise`.
+fn train(amp: f32, seed: u32, period: u16, gap: u8, pos: usize, ring_hz: f64) -> DualImpulseTrain {
+    let amp = f64::from(amp);
+    DualImpulseTrain {
+        phase_s: 0.0,
+        ring_hz,
+        entry_amp: amp,
+        exit_amp: amp,
+        seed,
+        start_s: pos as f64 / SYNTH_FS_HZ,
+        ..DualImpulseTrain::new(
+            SYNTH_FS_HZ,
+            f64::from(period.max(8)) / SYNTH_FS_HZ,
+            f64::from(gap.max(1)) / SYNTH_FS_HZ,
+        )
     }
 }
 
 fn synth(kind: u8, len: usize, amp: f32, seed: u32, period: u16, gap: u8, pos: usize) -> Vec<f32> {
-    let mut s = seed | 1;
-    let mut noise = move || {
-        s ^= s << 13;
-        s ^= s >> 17;
-        s ^= s << 5;
-        (s as f32 / u32::MAX as f32) - 0.5
-    };
-    let period = f32::from(period.max(8));
-    let gap = f32::from(gap.max(1));
+    let mut rng = Lcg(seed);
+    let mut noise = move || rng.uniform() as f32;
+    match kind % 12 {
+        1 => {
+            let t = DualImpulseTrain {
+                exit_amp: 0.8 * f64::from(amp),
+                noise: Noise::Uniform(0.01),
+                ..train(amp, seed, period, gap, pos, 2800.0)
+            };
+            return t.samples().take(len).collect();
+        }
+        11 => {
+            // Clipped impulse train.
+            let t = train(amp, seed, period, gap, pos, 2000.0);
+            return t.samples().take(len).map(|x| x.clamp(-0.5, 0.5)).collect();
+        }
+        _ => {}
+    }
     (0..len)
         .map(|k| {
             let i = (pos + k) as f32;
             match kind % 12 {
                 0 => amp * noise(),
-                1 => {
-                    let t0 = (i / period).floor() * period;
-                    amp * (ring(i, t0, 0.14) + 0.8 * ring(i, t0 + gap, 0.14)) + 0.01 * noise()
-                }
                 2 => amp,
                 3 => amp * (0.05 * i).sin(),
                 4 => {
@@ -179,12 +200,7 @@ fn synth(kind: u8, len: usize, amp: f32, seed: u32, period: u16, gap: u8, pos: u
                 7 => 1e38 * if k % 2 == 0 { 1.0 } else { -1.0 },
                 8 => f32::MIN_POSITIVE * 0.5 * noise(),
                 9 => 0.0,
-                10 => amp + 1e30 * noise(),
-                _ => {
-                    // Clipped impulse train.
-                    let t0 = (i / period).floor() * period;
-                    (amp * (ring(i, t0, 0.1) + ring(i, t0 + gap, 0.1))).clamp(-0.5, 0.5)
-                }
+                _ => amp + 1e30 * noise(),
             }
         })
         .collect()

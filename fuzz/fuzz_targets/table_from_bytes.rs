@@ -4,7 +4,7 @@
 //! Input layout:
 //!
 //! * byte 0: flags. Bit 0 set = "repair the CRC": the CRC-32 at `total_len − 4` (as the bytes
-//!   state it) is recomputed before parsing, so that mutations get past the CRC check and reach
+//!   state it) is recomputed before parsing (`estimator_core::testing::reseal`), so that mutations get past the CRC check and reach
 //!   the postcard header, the axis checks, the payload rules and the lookups. Without it the
 //!   bytes are parsed as they are (almost every mutation then stops at the CRC).
 //! * bytes 1..: the table, followed by query bytes (ignored by the parser, which stops at
@@ -18,21 +18,8 @@
 use std::fmt::Write as _;
 
 use estimator_core::table::{Axis, Clamp, FaultKind, LookupError, Table};
+use estimator_core::testing::reseal;
 use libfuzzer_sys::fuzz_target;
-
-/// CRC-32/ISO-HDLC (zlib), the table format's CRC: only used to repair fuzzed inputs.
-const CRC32: crc::Crc<u32> = crc::Crc::<u32>::new(&crc::CRC_32_ISO_HDLC);
-
-/// Recompute the CRC where the stated `total_len` puts it, if that is inside the bytes.
-fn repair_crc(bytes: &mut [u8]) {
-    let Some(len) = bytes.get(6..10) else { return };
-    let total = u32::from_le_bytes([len[0], len[1], len[2], len[3]]) as usize;
-    if total < 14 || total > bytes.len() {
-        return;
-    }
-    let crc = CRC32.checksum(&bytes[..total - 4]);
-    bytes[total - 4..total].copy_from_slice(&crc.to_le_bytes());
-}
 
 /// A value on `axis` chosen by `sel` (special values) and `frac` (position, 10 % beyond each end).
 fn pick(axis: Axis<'_>, sel: u8, frac: u16) -> f64 {
@@ -213,7 +200,7 @@ fuzz_target!(|data: &[u8]| {
     };
     let mut bytes = rest.to_vec();
     if flags & 1 != 0 {
-        repair_crc(&mut bytes);
+        reseal(&mut bytes);
     }
     match Table::from_bytes(&bytes) {
         Ok(table) => {

@@ -9,7 +9,7 @@
 //!   this file, `core`, `compiler_builtins` and the dependencies is linked.
 //!
 //! The program builds an [`Estimator`] over the NU1007 table embedded with `include_bytes!`,
-//! feeds it a synthetic recording from a `static` buffer, reads the estimate, and exits
+//! feeds it a synthetic recording from the test kit in blocks, reads the estimate, and exits
 //! through a raw `exit_group` system call with status 0 if the estimator counted every
 //! sample and captured pulses. On x86_64 Linux it can therefore also be *run*.
 #![no_std]
@@ -21,6 +21,7 @@ mod mem;
 
 use core::panic::PanicInfo;
 use estimator_core::estimator::{BandSelect, Config, Estimator};
+use estimator_core::testing::{DualImpulseTrain, Noise};
 use estimator_core::Table;
 
 /// The calibration table, as firmware would place it in flash.
@@ -28,45 +29,22 @@ static TABLE: &[u8] = include_bytes!("../../tables/NU1007.tbl");
 
 /// Sample rate of the synthetic recording, Hz.
 const FS: f32 = 48_000.0;
-/// Samples in [`SIGNAL`] (1 s).
-const LEN: usize = 48_000;
-/// Times [`SIGNAL`] is fed (5 s in all).
-const REPEAT: usize = 5;
+/// Samples fed in all (5 s).
+const LEN: usize = 5 * 48_000;
+/// Samples per `process` call (10 ms, as firmware would take them from a DMA buffer).
+const BLOCK: usize = 480;
 
-/// A synthetic outer-race recording built at compile time (no libm in a `const fn`): dual
-/// impulses at BPFO (27.71 Hz at 4 Hz shaft speed), 19 samples (≈ 0.4 ms) apart, each
-/// ringing at 3 kHz with τ = 0.2 ms (a resonator recursion), plus LCG noise.
-static SIGNAL: [f32; LEN] = make_signal();
-
-const fn make_signal() -> [f32; LEN] {
-    // Resonator y[n] = 2r·cos(ω)·y[n−1] − r²·y[n−2] + u[n]: ω = 2π·3000/48000,
-    // r = exp(−1/(48000 · 0.2e-3)).
-    const A1: f32 = 1.664_97;
-    const A2: f32 = 0.811_936;
-    const PERIOD: usize = 1732; // 48000 / 27.711
-    const GAP: usize = 19;
-    let mut out = [0.0f32; LEN];
-    let (mut y1, mut y2) = (0.0f32, 0.0f32);
-    let mut seed = 42u32;
-    let mut n = 0;
-    while n < LEN {
-        let phase = n % PERIOD;
-        let u = if phase == 7 {
-            0.8
-        } else if phase == 7 + GAP {
-            1.0
-        } else {
-            0.0
-        };
-        let y = A1 * y1 - A2 * y2 + u;
-        y2 = y1;
-        y1 = y;
-        seed = seed.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
-        let noise = (seed >> 8) as f32 / (1u32 << 24) as f32 - 0.5;
-        out[n] = 0.4 * y + 0.05 * noise;
-        n += 1;
+/// The synthetic outer-race recording, from the test kit (`estimator_core::testing`): dual
+/// impulses at BPFO (27.711 Hz at 4 Hz shaft speed), 0.4 ms apart, each ringing at 3 kHz
+/// with τ = 0.2 ms, plus uniform noise of ±0.025 (LCG seed 42). Generated block by block
+/// into a stack buffer, so the check also links the kit's `libm` calls without `std`.
+fn recording() -> DualImpulseTrain {
+    DualImpulseTrain {
+        ring_hz: 3000.0,
+        noise: Noise::Uniform(0.05),
+        seed: 42,
+        ..DualImpulseTrain::new(f64::from(FS), 1.0 / 27.711, 0.4e-3)
     }
-    out
 }
 
 /// Everything the firmware does with the estimator; returns the process exit status.
@@ -84,12 +62,17 @@ fn run() -> i32 {
     let Ok(mut est) = est else {
         return 3;
     };
-    for _ in 0..REPEAT {
-        est.process(&SIGNAL);
+    let mut samples = recording().samples();
+    let mut block = [0.0f32; BLOCK];
+    for _ in 0..LEN / BLOCK {
+        for (x, s) in block.iter_mut().zip(&mut samples) {
+            *x = s;
+        }
+        est.process(&block);
     }
     // black_box: keep the whole estimate (the table inversion included) in the program.
     let e = core::hint::black_box(est.estimate());
-    if e.counters.samples != (LEN * REPEAT) as u64 {
+    if e.counters.samples != LEN as u64 {
         4
     } else if e.counters.pulses == 0 {
         5

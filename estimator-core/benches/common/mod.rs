@@ -3,11 +3,12 @@
 //!
 //! An outer-race fault on the paper's NU1007 at 4 Hz shaft speed: a dual impulse (entry and
 //! exit, 0.9 ms apart, exit 1.25× stronger) at BPFO ≈ 27.71 Hz, each impulse a 3 kHz
-//! ringing with τ = 0.2 ms, plus white noise of σ = 0.03 (a fixed LCG, sum of 4 uniforms).
+//! ringing with τ = 0.2 ms, plus white noise of σ = 0.03 (the test kit's
+//! [`DualImpulseTrain`] with [`Noise::Gauss`]: a fixed LCG, sum of 4 uniforms).
 
 #![allow(dead_code)]
 
-use core::f64::consts::PI;
+use estimator_core::testing::{DualImpulseTrain, Noise};
 
 /// Sample rate, Hz.
 pub const FS: f32 = 48_000.0;
@@ -27,38 +28,19 @@ pub const FIXED_BAND_HZ: (f32, f32) = (2000.0, 5000.0);
 /// The calibration table the estimator is measured with.
 pub static TABLE: &[u8] = include_bytes!("../../../tables/NU1007.tbl");
 
-fn ring(t: f64, t0: f64) -> f64 {
-    if t < t0 {
-        0.0
-    } else {
-        let d = t - t0;
-        libm::exp(-d / 0.2e-3) * libm::sin(2.0 * PI * RING_HZ * d)
+/// The synthetic recording's dual-impulse train at [`FS`]: the kit's default timing (entry
+/// 0.8 of the exit impact, first entry at 0.37 ms) with a [`RING_HZ`] ring, τ = 0.2 ms, and
+/// Gaussian-like noise of σ = 0.03 from seed 42.
+pub fn train() -> DualImpulseTrain {
+    DualImpulseTrain {
+        ring_hz: RING_HZ,
+        noise: Noise::Gauss(0.03),
+        seed: 42,
+        ..DualImpulseTrain::new(f64::from(FS), 1.0 / BPFO_HZ, INTERVAL_S)
     }
 }
 
 /// `n` samples of the synthetic recording at [`FS`].
 pub fn signal(n: usize) -> Vec<f32> {
-    let fs = f64::from(FS);
-    let period = 1.0 / BPFO_HZ;
-    let mut seed = 42u32;
-    let mut uniform = move || {
-        seed = seed.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
-        f64::from(seed >> 8) / f64::from(1u32 << 24) - 0.5
-    };
-    (0..n)
-        .map(|i| {
-            let t = i as f64 / fs;
-            let k = libm::floor(t / period);
-            let mut x = 0.0;
-            for j in [k - 1.0, k] {
-                if j >= 0.0 {
-                    // Fractional start so pulses do not sit on the sample grid.
-                    let t0 = j * period + 0.37e-3;
-                    x += 0.8 * ring(t, t0) + ring(t, t0 + INTERVAL_S);
-                }
-            }
-            let g = (uniform() + uniform() + uniform() + uniform()) * 1.732;
-            (x + 0.03 * g) as f32
-        })
-        .collect()
+    train().samples().take(n).collect()
 }
