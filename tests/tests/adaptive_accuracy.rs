@@ -4,9 +4,10 @@
 //! element never unloads.
 
 use estimator_core::table::FaultKind;
-use table_gen::bearing::Bearing;
 use table_gen::model::{Integrator, Model, StepCount};
 use table_gen::sweep::{grid, grid_scenario, GridPoint};
+
+use crate::fixtures::bearing;
 
 /// Reference RK4 step, s.
 const REFERENCE_DT_S: f64 = 0.2e-6;
@@ -24,13 +25,7 @@ fn interval(
 }
 
 fn check(def: &str, points: usize) {
-    let b = Bearing::load(
-        std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("../tables")
-            .join(def)
-            .as_ref(),
-    )
-    .unwrap();
+    let b = bearing(def);
     assert!(matches!(b.table_integrator, Integrator::Adaptive(_)));
     let model = Model::new(&b);
     let all = grid(&b);

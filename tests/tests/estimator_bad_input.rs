@@ -1,5 +1,4 @@
 //! The estimator on unusable or inconsistent input: each case gives its own status or error.
-#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
 use estimator_core::biquad::DesignError;
 use estimator_core::estimator::{
@@ -7,23 +6,12 @@ use estimator_core::estimator::{
     DEFAULT_SILENT_S,
 };
 use estimator_core::table::{FaultKind, LookupError, Table, TableError};
-use table_gen::bearing::Bearing;
 use table_gen::model::{Excitation, FaultSpec, Integrator, Model, Scenario};
 use table_gen::signal;
 
+use crate::fixtures::{nu1007, nu1007_table, B6205_TBL};
+
 const FS: f32 = 20_000.0;
-
-fn path(rel: &str) -> String {
-    format!("{}/../{rel}", env!("CARGO_MANIFEST_DIR"))
-}
-
-fn nu1007() -> Bearing {
-    Bearing::load(path("tables/NU1007.toml").as_ref()).unwrap()
-}
-
-fn bytes(name: &str) -> Vec<u8> {
-    std::fs::read(path(&format!("tables/{name}.tbl"))).unwrap()
-}
 
 /// 3.5 s of seat acceleration, outer fault 0.62 mm, 1100 N, 3 Hz, at `FS`.
 fn recording() -> Vec<f32> {
@@ -79,8 +67,7 @@ fn finite(e: &Estimate) -> bool {
 
 #[test]
 fn bad_input_statuses() {
-    let b = bytes("NU1007");
-    let table = Table::from_bytes(&b).unwrap();
+    let table = nu1007_table();
     let x = recording();
     let clean = run(table, config(3.0, 1100.0), &x);
     assert_eq!(clean.status, Status::Ok);
@@ -209,8 +196,7 @@ fn bad_input_statuses() {
 
 #[test]
 fn configuration_errors() {
-    let b = bytes("NU1007");
-    let table = Table::from_bytes(&b).unwrap();
+    let table = nu1007_table();
     // 4 kHz cannot hold the automatic band search (1 kHz … 0.45·fs).
     let cfg = Config::new(4000.0, 3.0, 1100.0);
     assert_eq!(
@@ -233,8 +219,7 @@ fn configuration_errors() {
         Some(ConfigError::BadSampleRate)
     );
     // A table for another bearing (6205) with NU1007 assumptions.
-    let other = bytes("6205");
-    let t6205 = Table::from_bytes(&other).unwrap();
+    let t6205 = Table::from_bytes(B6205_TBL).unwrap();
     let hash = nu1007().definition_hash();
     assert_eq!(table.check_bearing("NU1007", hash), Ok(()));
     assert_eq!(
@@ -257,8 +242,7 @@ fn configuration_errors() {
 fn single_impulses_are_unpaired() {
     // A fault-rate train of single ringing bursts (no second impulse): pulses are captured,
     // none pairs, and the estimate ends as `Unpaired` instead of measuring forever.
-    let b = bytes("NU1007");
-    let table = Table::from_bytes(&b).unwrap();
+    let table = nu1007_table();
     let speed = 3.0f32;
     let bpfo = table.geometry().frequencies(f64::from(speed)).bpfo_hz as f32;
     let mut cfg = config(speed, 1100.0);

@@ -5,23 +5,15 @@
 //!
 //! No parameter is adjusted per case: every case uses `Config::new` with the fault kind
 //! selected (the kind decision is tested elsewhere).
-#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
 use estimator_core::biquad::{butterworth_bandpass4, Cascade};
 use estimator_core::estimator::{BandSelect, Config, Estimate, Estimator, FaultSelect, Status};
 use estimator_core::impulse::Locate;
 use estimator_core::table::{FaultKind, Table};
-use table_gen::bearing::Bearing;
 use table_gen::model::{Excitation, FaultSpec, Integrator, Model, Scenario};
 use table_gen::signal;
 
-fn nu1007() -> Bearing {
-    Bearing::load(concat!(env!("CARGO_MANIFEST_DIR"), "/../tables/NU1007.toml").as_ref()).unwrap()
-}
-
-fn table_bytes() -> Vec<u8> {
-    std::fs::read(concat!(env!("CARGO_MANIFEST_DIR"), "/../tables/NU1007.tbl")).unwrap()
-}
+use crate::fixtures::{nu1007, nu1007_table, NU1007_TBL};
 
 /// Rig variants: the table's model, and a softer, more damped seat (other resonance).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -233,7 +225,6 @@ fn size_within_3_percent_at_48_khz() {
 
 /// Run every case at sample rate `fs`, print the table, and assert the accuracy goals.
 fn accuracy(fs: f64) -> Vec<Outcome> {
-    let bytes = table_bytes();
     let cases = cases(fs);
     let threads = std::thread::available_parallelism()
         .map_or(2, |n| n.get())
@@ -241,13 +232,13 @@ fn accuracy(fs: f64) -> Vec<Outcome> {
     let outcomes: Vec<Outcome> = std::thread::scope(|s| {
         let handles: Vec<_> = (0..threads)
             .map(|t| {
-                let (bytes, cases) = (&bytes, &cases);
+                let cases = &cases;
                 s.spawn(move || {
                     cases
                         .iter()
                         .enumerate()
                         .filter(|(i, _)| i % threads == t)
-                        .map(|(i, c)| (i, evaluate(bytes, c, 1000 + i as u64)))
+                        .map(|(i, c)| (i, evaluate(NU1007_TBL, c, 1000 + i as u64)))
                         .collect::<Vec<_>>()
                 })
             })
@@ -327,8 +318,7 @@ fn short_capture_at_48_khz_gives_no_undersized_fault() {
         .find(|c| c.speed_hz == 1.5 && c.size_mm == 1.27)
         .unwrap();
     let x: Vec<f32> = record(&c).iter().map(|&v| v as f32).collect();
-    let bytes = table_bytes();
-    let table = Table::from_bytes(&bytes).unwrap();
+    let table = nu1007_table();
     let mut cfg = Config::new(c.fs as f32, c.speed_hz as f32, c.load_n as f32);
     cfg.fault = FaultSelect::Outer;
     let mut small: Estimator<'_, 256> = Estimator::new(cfg, table).unwrap();
@@ -364,8 +354,7 @@ fn nominal_speed_is_refined_from_the_signal() {
         duration_s: 8.0,
         fs: 20_000.0,
     };
-    let bytes = table_bytes();
-    let table = Table::from_bytes(&bytes).unwrap();
+    let table = nu1007_table();
     let mut x = record(&c);
     let band = run(table, &c, &x).0.band_hz.unwrap();
     add_band_noise(&mut x, c.fs, band, 10.0, 3);
@@ -411,8 +400,7 @@ fn load_range_bounds_the_size() {
         .into_iter()
         .find(|c| c.kind == FaultKind::Outer && c.size_mm == 0.62 && c.load_n == 1100.0)
         .unwrap();
-    let bytes = table_bytes();
-    let table = Table::from_bytes(&bytes).unwrap();
+    let table = nu1007_table();
     let x: Vec<f32> = record(&c).iter().map(|&v| v as f32).collect();
     let mut cfg = Config::new(c.fs as f32, c.speed_hz as f32, 1000.0);
     cfg.fault = FaultSelect::Outer;

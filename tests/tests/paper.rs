@@ -2,15 +2,12 @@
 //! These are acceptance figures, not tuning targets: no parameter is adjusted per test.
 
 use estimator_core::table::FaultKind;
-use table_gen::bearing::Bearing;
 use table_gen::model::{
     quasistatic, Excitation, FaultPath, FaultSpec, Integrator, Model, Scenario,
 };
 use table_gen::signal;
 
-fn nu1007() -> Bearing {
-    Bearing::load(concat!(env!("CARGO_MANIFEST_DIR"), "/../tables/NU1007.toml").as_ref()).unwrap()
-}
+use crate::fixtures::nu1007;
 
 fn scenario(
     kind: FaultKind,

@@ -14,38 +14,12 @@ use std::sync::OnceLock;
 
 use estimator_core::estimator::{BandSelect, Config, Estimate, Estimator, FaultSelect, Status};
 use estimator_core::table::{Clamp, FaultKind, Table};
-use estimator_core::testing::{DualImpulseTrain, Noise};
+use estimator_core::testing::{reseal, DualImpulseTrain, Noise};
 use proptest::prelude::*;
 
+use crate::fixtures::{nu1007_table as nu1007, TABLES};
+
 const FS: f32 = 20_000.0;
-const NU1007: &[u8] = include_bytes!("../../tables/NU1007.tbl");
-const TABLES: [&[u8]; 4] = [
-    NU1007,
-    include_bytes!("../../tables/6205.tbl"),
-    include_bytes!("../../tables/6203.tbl"),
-    include_bytes!("../../tables/MFPT.tbl"),
-];
-
-fn nu1007() -> Table<'static> {
-    Table::from_bytes(NU1007).unwrap()
-}
-
-/// CRC-32/ISO-HDLC (zlib), the table format's checksum, to re-seal edited tables.
-fn crc32(bytes: &[u8]) -> u32 {
-    crc::Crc::<u32>::new(&crc::CRC_32_ISO_HDLC).checksum(bytes)
-}
-
-/// Recompute the CRC where the stated length puts it (if inside the bytes).
-fn repair_crc(b: &mut [u8]) {
-    if b.len() < 10 {
-        return;
-    }
-    let total = u32::from_le_bytes([b[6], b[7], b[8], b[9]]) as usize;
-    if (14..=b.len()).contains(&total) {
-        let c = crc32(&b[..total - 4]);
-        b[total - 4..total].copy_from_slice(&c.to_le_bytes());
-    }
-}
 
 /// Lookups over a parsed table: no panic, finite results (see the fuzz target for more).
 fn poke(t: &Table<'_>) {
@@ -98,7 +72,7 @@ proptest! {
         b.extend_from_slice(&body);
         b.extend_from_slice(&[0; 4]);
         if repair {
-            repair_crc(&mut b);
+            reseal(&mut b);
         }
         if let Ok(t) = Table::from_bytes(&b) {
             poke(&t);
@@ -123,7 +97,7 @@ proptest! {
         if let Some(c) = cut {
             b.truncate(c.index(b.len() + 1));
         }
-        repair_crc(&mut b);
+        reseal(&mut b);
         if let Ok(t) = Table::from_bytes(&b) {
             poke(&t);
         }

@@ -2,16 +2,11 @@
 //! interpolation within 0.5 % of the simulated interval, and the inverse lookup returning the
 //! simulated size within 0.5 %.
 
-use estimator_core::table::{FaultKind, Table};
-use table_gen::bearing::Bearing;
+use estimator_core::table::FaultKind;
 use table_gen::model::Model;
 use table_gen::sweep::{table_interval, GridPoint};
 
-fn root(p: &str) -> std::path::PathBuf {
-    std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("..")
-        .join(p)
-}
+use crate::fixtures::{nu1007, nu1007_table};
 
 /// Off-grid points: every combination of a few loads, speeds and sizes between the nodes.
 fn off_grid() -> Vec<GridPoint> {
@@ -35,9 +30,8 @@ fn off_grid() -> Vec<GridPoint> {
 
 #[test]
 fn nu1007_table_interpolates_within_half_a_percent() {
-    let b = Bearing::load(&root("tables/NU1007.toml")).unwrap();
-    let bytes = std::fs::read(root("tables/NU1007.tbl")).unwrap();
-    let table = Table::from_bytes(&bytes).unwrap();
+    let b = nu1007();
+    let table = nu1007_table();
     table.check_bearing(&b.name, b.definition_hash()).unwrap();
     let model = Model::new(&b);
     let (mut checked, mut worst_fwd, mut worst_inv, mut worst_short) = (0, 0.0f64, 0.0f64, 0.0f64);

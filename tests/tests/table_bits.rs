@@ -3,12 +3,12 @@
 //! bytes it covers; a flipped CRC fails the comparison; a flipped `total_len` truncates, moves
 //! the CRC or breaks the exact-length check).
 
-use std::path::PathBuf;
-
 use estimator_core::table::{Table, TableError};
 
+use crate::fixtures::root;
+
 fn tables() -> Vec<(String, Vec<u8>)> {
-    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../tables");
+    let dir = root("tables");
     let mut out: Vec<(String, Vec<u8>)> = std::fs::read_dir(&dir)
         .expect("tables/ directory")
         .map(|e| e.expect("dir entry").path())
