@@ -5,15 +5,23 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-use firmware_sim::manifest::recordings_dir_or_skip;
+use firmware_sim::manifest::{recordings_dir, RECORDINGS_ENV};
 use serde_json::Value;
 
 const BIN: &str = env!("CARGO_BIN_EXE_firmware-sim");
+const NU1007: &str = "tables/NU1007.tbl";
 const SAMPLE: &str = "tables/samples/NU1007_outer_0.62mm_1200N_3Hz.wav";
 const TRUE_SIZE_MM: f64 = 0.62;
 
 fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
+}
+
+/// `run --table <table> --recording <recording>`, then `rest`.
+fn run_args<'a>(table: &'a str, recording: &'a str, rest: &[&'a str]) -> Vec<&'a str> {
+    let mut args = vec!["run", "--table", table, "--recording", recording];
+    args.extend_from_slice(rest);
+    args
 }
 
 fn fsim(args: &[&str]) -> Output {
@@ -26,18 +34,11 @@ fn fsim(args: &[&str]) -> Output {
 
 /// `run --json` on the sample recording at `speed_hz` and 1200 N, plus `extra`.
 fn sample_at(speed_hz: &str, extra: &[&str]) -> Output {
-    let mut args = vec![
-        "run",
-        "--table",
-        "tables/NU1007.tbl",
-        "--recording",
+    let mut args = run_args(
+        NU1007,
         SAMPLE,
-        "--speed-hz",
-        speed_hz,
-        "--load-n",
-        "1200",
-        "--json",
-    ];
+        &["--speed-hz", speed_hz, "--load-n", "1200", "--json"],
+    );
     args.extend_from_slice(extra);
     fsim(&args)
 }
@@ -120,16 +121,7 @@ fn block_size_does_not_change_the_estimate() {
 
 #[test]
 fn unknown_load_is_reported_with_a_range() {
-    let out = fsim(&[
-        "run",
-        "--table",
-        "tables/NU1007.tbl",
-        "--recording",
-        SAMPLE,
-        "--speed-rpm",
-        "180",
-        "--json",
-    ]);
+    let out = fsim(&run_args(NU1007, SAMPLE, &["--speed-rpm", "180", "--json"]));
     assert!(out.status.success());
     let v: Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(v["load_source"], "unknown: rig load from table");
@@ -154,11 +146,30 @@ fn plots_are_written() {
     assert_eq!(v["plots"].as_array().unwrap().len(), 3);
 }
 
-/// Run `batch` over the shared manifest with `extra` arguments; `None` (a SKIP) where the
-/// shared recordings are absent, a failure under CI.
-fn batch(test: &str, extra: &[&str]) -> Option<String> {
-    let dir = recordings_dir_or_skip(test)?;
-    let manifest = dir.join("manifest.csv");
+/// The shared recordings folder, for a test that reads it.
+///
+/// Whether such a test runs is decided when the crate is built, by `firmware-sim/build.rs`:
+/// where the folder is absent (and `CI` is not `true`), it sets the cfg
+/// `no_shared_recordings` and the test, marked
+/// `#[cfg_attr(no_shared_recordings, ignore = "needs ../shared/recordings ...")]`, is listed
+/// as ignored with that reason: it never passes without running. (A folder added after such
+/// a build is seen once `firmware-sim/build.rs` reruns: touch it, or set
+/// `$SPALLGAUGE_RECORDINGS`.) Otherwise it runs and this looks the
+/// folder up; absent (under `CI=true`, or removed since the build) it panics, naming the test,
+/// so CI fails instead of passing a test that read nothing.
+fn recordings(test: &str) -> PathBuf {
+    recordings_dir().unwrap_or_else(|| {
+        panic!(
+            "{test}: the shared recordings folder is missing (../shared/recordings from the \
+             workspace, or ${RECORDINGS_ENV}); it is required here because CI is set or the \
+             folder was present when the test was built"
+        )
+    })
+}
+
+/// Run `batch` over the shared manifest with `extra` arguments; its stdout.
+fn batch(test: &str, extra: &[&str]) -> String {
+    let manifest = recordings(test).join("manifest.csv");
     let mut args = vec!["batch", manifest.to_str().unwrap()];
     args.extend_from_slice(extra);
     let out = fsim(&args);
@@ -167,32 +178,32 @@ fn batch(test: &str, extra: &[&str]) -> Option<String> {
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
-    Some(String::from_utf8_lossy(&out.stdout).into_owned())
+    String::from_utf8_lossy(&out.stdout).into_owned()
 }
 
 /// `batch --out results.json` over the shared manifest: (stdout, the JSON). Run once per
 /// test binary (45 recordings) and shared by the tests that read it.
-fn batch_json(test: &str) -> Option<(String, Value)> {
+fn batch_json(test: &str) -> (String, Value) {
     static RESULT: std::sync::OnceLock<(String, Value)> = std::sync::OnceLock::new();
-    recordings_dir_or_skip(test)?;
-    Some(
-        RESULT
-            .get_or_init(|| {
-                let dir = tempfile::tempdir().unwrap();
-                let out_file = dir.path().join("results.json");
-                let stdout = batch(test, &["--out", out_file.to_str().unwrap()]).unwrap();
-                let text = std::fs::read_to_string(&out_file).unwrap();
-                (stdout, serde_json::from_str(&text).unwrap())
-            })
-            .clone(),
-    )
+    recordings(test);
+    RESULT
+        .get_or_init(|| {
+            let dir = tempfile::tempdir().unwrap();
+            let out_file = dir.path().join("results.json");
+            let stdout = batch(test, &["--out", out_file.to_str().unwrap()]);
+            let text = std::fs::read_to_string(&out_file).unwrap();
+            (stdout, serde_json::from_str(&text).unwrap())
+        })
+        .clone()
 }
 
 #[test]
+#[cfg_attr(
+    no_shared_recordings,
+    ignore = "needs ../shared/recordings (see recordings() in this file)"
+)]
 fn batch_over_the_shared_recordings() {
-    let Some((stdout, v)) = batch_json("batch_over_the_shared_recordings") else {
-        return;
-    };
+    let (stdout, v) = batch_json("batch_over_the_shared_recordings");
     assert!(stdout.contains("summary: fault kind right"), "{stdout}");
     assert!(
         stdout.contains("size against the documented size"),
@@ -269,10 +280,12 @@ fn batch_over_the_shared_recordings() {
 /// with status `ok` is more than 30 % off (a size that is given must be right; where it
 /// cannot be, the status must say so instead).
 #[test]
+#[cfg_attr(
+    no_shared_recordings,
+    ignore = "needs ../shared/recordings (see recordings() in this file)"
+)]
 fn no_confident_wrong_size_on_real_recordings() {
-    let Some((_, v)) = batch_json("no_confident_wrong_size_on_real_recordings") else {
-        return;
-    };
+    let (_, v) = batch_json("no_confident_wrong_size_on_real_recordings");
     let rows = v["rows"].as_array().unwrap();
     let mut checked = 0;
     let mut wrong = Vec::new();
@@ -309,12 +322,14 @@ fn no_confident_wrong_size_on_real_recordings() {
 }
 
 #[test]
+#[cfg_attr(
+    no_shared_recordings,
+    ignore = "needs ../shared/recordings (see recordings() in this file)"
+)]
 fn batch_writes_csv() {
     let dir = tempfile::tempdir().unwrap();
     let out_file = dir.path().join("results.csv");
-    if batch("batch_writes_csv", &["--out", out_file.to_str().unwrap()]).is_none() {
-        return;
-    }
+    batch("batch_writes_csv", &["--out", out_file.to_str().unwrap()]);
     let text = std::fs::read_to_string(&out_file).unwrap();
     assert_eq!(text.lines().count(), 46);
     assert!(text.starts_with("file,dataset,table,true_kind,decided_kind"));
@@ -325,13 +340,14 @@ fn batch_writes_csv() {
 }
 
 #[test]
+#[cfg_attr(
+    no_shared_recordings,
+    ignore = "needs ../shared/recordings (see recordings() in this file)"
+)]
 fn batch_plot_is_written() {
     let dir = tempfile::tempdir().unwrap();
     let file = dir.path().join("accuracy.png");
-    let stdout = match batch("batch_plot_is_written", &["--plot", file.to_str().unwrap()]) {
-        Some(s) => s,
-        None => return,
-    };
+    let stdout = batch("batch_plot_is_written", &["--plot", file.to_str().unwrap()]);
     assert!(stdout.contains("plot written to"), "{stdout}");
     let png = |p: &Path| {
         let b = std::fs::read(p).unwrap_or_default();
@@ -344,8 +360,7 @@ fn batch_plot_is_written() {
     batch(
         "batch_plot_is_written",
         &["--plot-dir", sub.to_str().unwrap()],
-    )
-    .unwrap();
+    );
     png(&sub.join("size_accuracy.png"));
 }
 
@@ -362,91 +377,39 @@ fn assert_clean_failure(args: &[&str], needle: &str) {
 
 #[test]
 fn bad_arguments_fail_cleanly() {
-    let t = "tables/NU1007.tbl";
-    assert_clean_failure(&["run", "--table", t, "--recording", SAMPLE], "--speed-hz");
-    assert_clean_failure(
-        &[
-            "run",
-            "--table",
-            t,
-            "--recording",
-            "nope.wav",
-            "--speed-hz",
-            "3",
-        ],
-        "nope.wav",
-    );
-    assert_clean_failure(
-        &[
-            "run",
-            "--table",
-            "nope.tbl",
-            "--recording",
-            SAMPLE,
-            "--speed-hz",
-            "3",
-        ],
-        "cannot read table",
-    );
-    assert_clean_failure(
-        &[
-            "run",
-            "--table",
-            SAMPLE,
-            "--recording",
-            SAMPLE,
-            "--speed-hz",
-            "3",
-        ],
-        "invalid table",
-    );
-    assert_clean_failure(
-        &[
-            "run",
-            "--table",
-            t,
-            "--recording",
-            SAMPLE,
-            "--speed-hz",
-            "3",
-            "--block",
-            "0",
-        ],
-        "at least 1",
-    );
-    assert_clean_failure(
-        &["run", "--table", t, "--recording", SAMPLE, "--speed-hz=-3"],
-        "--speed-hz must be finite and positive",
-    );
-    assert_clean_failure(
-        &[
-            "run",
-            "--table",
-            t,
-            "--recording",
-            SAMPLE,
-            "--speed-hz",
-            "3",
-            "--speed-rpm",
-            "180",
-        ],
-        "cannot be used with",
-    );
-    assert_clean_failure(
-        &[
-            "run",
-            "--table",
-            t,
-            "--recording",
-            SAMPLE,
-            "--speed-hz",
-            "3",
-            "--fault",
-            "ball",
-        ],
-        "invalid value",
-    );
-    assert_clean_failure(&["batch", "no/such/manifest.csv"], "cannot read manifest");
+    let at_3hz = |rest: &[&'static str]| [["--speed-hz", "3"].as_slice(), rest].concat();
+    let cases: [(Vec<&str>, &str); 9] = [
+        (run_args(NU1007, SAMPLE, &[]), "--speed-hz"),
+        (run_args(NU1007, "nope.wav", &at_3hz(&[])), "nope.wav"),
+        (
+            run_args("nope.tbl", SAMPLE, &at_3hz(&[])),
+            "cannot read table",
+        ),
+        (run_args(SAMPLE, SAMPLE, &at_3hz(&[])), "invalid table"),
+        (
+            run_args(NU1007, SAMPLE, &at_3hz(&["--block", "0"])),
+            "at least 1",
+        ),
+        (
+            run_args(NU1007, SAMPLE, &["--speed-hz=-3"]),
+            "--speed-hz must be finite and positive",
+        ),
+        (
+            run_args(NU1007, SAMPLE, &at_3hz(&["--speed-rpm", "180"])),
+            "cannot be used with",
+        ),
+        (
+            run_args(NU1007, SAMPLE, &at_3hz(&["--fault", "ball"])),
+            "invalid value",
+        ),
+        (
+            vec!["batch", "no/such/manifest.csv"],
+            "cannot read manifest",
+        ),
+    ];
+    for (args, needle) in &cases {
+        assert_clean_failure(args, needle);
+    }
 }
 
 #[test]
@@ -459,15 +422,7 @@ fn missing_sample_rate_is_a_clear_error() {
     }
     std::fs::write(&csv, text).unwrap();
     assert_clean_failure(
-        &[
-            "run",
-            "--table",
-            "tables/NU1007.tbl",
-            "--recording",
-            csv.to_str().unwrap(),
-            "--speed-hz",
-            "3",
-        ],
+        &run_args(NU1007, csv.to_str().unwrap(), &["--speed-hz", "3"]),
         "--fs-hz",
     );
 }
@@ -499,10 +454,12 @@ fn regression_speed_outside_the_table_is_outside_table_not_unpaired() {
 /// the dynamic model is worth it: the naive reading L = v·T of the same intervals is
 /// further off.
 #[test]
+#[cfg_attr(
+    no_shared_recordings,
+    ignore = "needs ../shared/recordings (see recordings() in this file)"
+)]
 fn hitsm_sizes_within_15_percent_and_the_rest_explained() {
-    let Some((_, v)) = batch_json("hitsm_sizes_within_15_percent_and_the_rest_explained") else {
-        return;
-    };
+    let (_, v) = batch_json("hitsm_sizes_within_15_percent_and_the_rest_explained");
     let rows: Vec<&Value> = v["rows"]
         .as_array()
         .unwrap()
