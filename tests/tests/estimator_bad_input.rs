@@ -155,7 +155,10 @@ fn bad_input_statuses() {
     assert_eq!(e.interval_s, clean.interval_s);
     assert!(e.pulses_used >= 8);
     cfg.max_interval_cv = 0.0;
-    assert_eq!(new_est(cfg, table).err(), Some(ConfigError::BadParameter));
+    assert_eq!(
+        new_est(cfg, table).err(),
+        Some(ConfigError::BadParameter("max_interval_cv"))
+    );
 
     // A clipped stream: the recording amplified so that 5 % of it sits at the rails.
     let peak = x.iter().fold(0.0f32, |m, v| m.max(v.abs()));
