@@ -35,7 +35,7 @@ impl fmt::Display for EnvelopeError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             Self::BadLength => f.write_str("Hilbert FIR length must be odd and at least 7"),
-            Self::Design(e) => write!(f, "envelope smoothing filter: {e}"),
+            Self::Design(_) => f.write_str("the envelope smoothing filter cannot be designed"),
         }
     }
 }

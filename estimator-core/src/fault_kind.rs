@@ -56,7 +56,7 @@ impl fmt::Display for FaultError {
         match self {
             Self::BadFrequency => f.write_str("sample rate and fault frequencies must be positive"),
             Self::SampleRateTooLow => f.write_str("sample rate too low for the fault harmonics"),
-            Self::Bin(e) => write!(f, "envelope-spectrum bin: {e}"),
+            Self::Bin(_) => f.write_str("an envelope-spectrum bin cannot be set up"),
         }
     }
 }

@@ -37,7 +37,7 @@ impl fmt::Display for BankError {
         match self {
             Self::NoBands => f.write_str("band bank needs at least one band"),
             Self::NoLearning => f.write_str("band selection needs a non-empty learning window"),
-            Self::Design(e) => write!(f, "band filter: {e}"),
+            Self::Design(_) => f.write_str("a band filter cannot be designed"),
         }
     }
 }
