@@ -298,14 +298,16 @@ impl FaultAnalyzer {
         self.mean += self.mean_alpha * (x - self.mean);
         let (w, last) = self.window.advance();
         let v = w * (x - self.mean);
-        // `v` is finite (`e` and the mean are): one plain loop per bank of bins.
+        // `v` is finite (`e` and the mean are): one plain loop per bank of bins, unchecked
+        // (a bin that overflows within the block gives that block no power, and every bin
+        // is read and reset at the block's end).
         for bins in [
             &mut self.outer[..],
             &mut self.inner[..],
             &mut self.noise[..],
         ] {
             for g in bins.iter_mut() {
-                g.push_finite(v);
+                g.push_unchecked(v);
             }
         }
         if last {

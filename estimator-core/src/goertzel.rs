@@ -119,6 +119,17 @@ impl Goertzel {
         }
     }
 
+    /// [`Goertzel::push_finite`] without the state check, for a caller that reads the
+    /// block's [`Goertzel::power`] and resets the bin at the end of every block: an
+    /// overflow within the block then makes that block's power `0.0` (as `power` reads a
+    /// non-finite state) instead of restarting the bin mid-block.
+    #[inline]
+    pub fn push_unchecked(&mut self, x: f32) {
+        let s = x + self.coeff * self.s1 - self.s2;
+        self.s2 = self.s1;
+        self.s1 = s;
+    }
+
     /// `|X(ω)|²` of the samples pushed since the last reset (not normalised).
     pub fn power(&self) -> f32 {
         let p = self.s1 * self.s1 + self.s2 * self.s2 - self.coeff * self.s1 * self.s2;
