@@ -5,32 +5,18 @@
 //! joined to it by a faint line. The `y = x` line, the ±15 % band (right) and the ±30 % lines
 //! (beyond them an `ok` size is *confident wrong*, and labelled with its file) frame them.
 //!
-//! Drawn with plotters and the DejaVu Sans font that `table-gen`'s plots embed (no system
-//! font needed), in the same style.
+//! Drawn with plotters in the look of the chart kit [`spallgauge_plot::style`] (its embedded
+//! DejaVu Sans font, so no system font is needed, palette and grid colours).
 
 use std::path::{Path, PathBuf};
-use std::sync::OnceLock;
 
 use plotters::prelude::*;
-use plotters::style::register_font;
+use spallgauge_plot::style::{
+    bold, ensure_fonts, font, AXIS, GRID_BOLD, GRID_LIGHT, PALETTE, TEXT,
+};
+use spallgauge_plot::PlotError;
 
 use crate::batch::{BatchResults, BatchRow, CONFIDENT_WRONG_PCT, WITHIN_PCT};
-
-/// The fonts `table-gen`'s plots embed (see `table-gen/assets/LICENSE-DejaVu.txt`).
-static FONT_REGULAR: &[u8] = include_bytes!("../../table-gen/assets/DejaVuSans.ttf");
-static FONT_BOLD: &[u8] = include_bytes!("../../table-gen/assets/DejaVuSans-Bold.ttf");
-const FAMILY: &str = "sans-serif";
-
-/// `table-gen`'s palette (tab10, darkest first).
-const PALETTE: [RGBColor; 6] = [
-    RGBColor(31, 119, 180),
-    RGBColor(214, 39, 40),
-    RGBColor(44, 160, 44),
-    RGBColor(255, 127, 14),
-    RGBColor(148, 103, 189),
-    RGBColor(140, 86, 75),
-];
-const TEXT: RGBColor = RGBColor(30, 30, 30);
 
 /// The file name `batch --plot-dir DIR` writes into `DIR`.
 pub const PLOT_FILE: &str = "size_accuracy.png";
@@ -39,9 +25,9 @@ pub const PLOT_FILE: &str = "size_accuracy.png";
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum BatchPlotError {
-    /// The embedded font could not be registered.
-    #[error("the embedded DejaVu Sans font could not be loaded")]
-    Font,
+    /// The chart kit could not be set up (its embedded font could not be registered).
+    #[error(transparent)]
+    Kit(#[from] PlotError),
     /// The folder could not be created.
     #[error("cannot create {}", path.display())]
     Dir {
@@ -59,19 +45,6 @@ pub enum BatchPlotError {
         /// plotters' message.
         message: String,
     },
-}
-
-fn ensure_fonts() -> Result<(), BatchPlotError> {
-    static OK: OnceLock<bool> = OnceLock::new();
-    let ok = *OK.get_or_init(|| {
-        register_font(FAMILY, FontStyle::Normal, FONT_REGULAR).is_ok()
-            && register_font(FAMILY, FontStyle::Bold, FONT_BOLD).is_ok()
-    });
-    ok.then_some(()).ok_or(BatchPlotError::Font)
-}
-
-fn font(size: f64) -> TextStyle<'static> {
-    (FAMILY, size).into_font().color(&TEXT)
 }
 
 #[derive(Clone, Copy)]
@@ -176,10 +149,7 @@ pub fn plot_size_accuracy(path: &Path, results: &BatchResults) -> Result<(), Bat
         )
     };
     let mut chart = ChartBuilder::on(&root)
-        .caption(
-            title,
-            (FAMILY, 22.0, FontStyle::Bold).into_font().color(&TEXT),
-        )
+        .caption(title, bold(22.0))
         .margin(18)
         .margin_right(36)
         .x_label_area_size(64)
@@ -188,10 +158,10 @@ pub fn plot_size_accuracy(path: &Path, results: &BatchResults) -> Result<(), Bat
         .map_err(|e| err(&e))?;
     chart
         .configure_mesh()
-        .bold_line_style(RGBColor(218, 218, 218))
-        .light_line_style(RGBColor(243, 243, 243))
+        .bold_line_style(GRID_BOLD)
+        .light_line_style(GRID_LIGHT)
         .max_light_lines(4)
-        .axis_style(RGBColor(70, 70, 70))
+        .axis_style(AXIS)
         .label_style(font(18.0))
         .axis_desc_style(font(20.0))
         .x_label_formatter(&|v| format!("{v:.1}"))

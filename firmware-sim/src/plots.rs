@@ -1,10 +1,11 @@
-//! Host-side plots of a run (PNG via [`table_gen::plot`]).
+//! Host-side plots of a run (PNG via the chart kit [`spallgauge_plot`]).
 //!
 //! These are computed on the host from the whole recording, for accuracy rather than cost:
 //!
 //! * `envelope_spectrum.png`: FFT band-pass in the estimator's chosen band and analytic
-//!   (Hilbert) envelope in one step, then the Hann-windowed spectrum of the envelope, with
-//!   BPFO/BPFI harmonics and the BPFI ± shaft sidebands marked.
+//!   (Hilbert) envelope in one step, then the kit's amplitude spectrum of the envelope (a
+//!   sinusoid of amplitude A reads A, [`spallgauge_plot::amplitude_spectrum`]), with BPFO/BPFI
+//!   harmonics and the BPFI ± shaft sidebands marked.
 //! * `pulse.png`: the averaged fault pulse: the envelope is cut into fault periods, each
 //!   period's window is aligned on its largest envelope sample, the windows are averaged, and
 //!   the two impulses are timed on the average with the estimator's own
@@ -12,14 +13,13 @@
 //! * `size_over_time.png`: the estimate and its bound after every block.
 
 use std::path::{Path, PathBuf};
-use std::sync::Arc;
 
 use estimator_core::estimator::DEFAULT_PULSE;
 use estimator_core::impulse::{dual_impulse, TimingConfig};
 use estimator_core::table::FaultKind;
 use rustfft::num_complex::Complex;
 use rustfft::FftPlanner;
-use table_gen::plot::{plot_lines, LineChart, PlotError, Series, VLine};
+use spallgauge_plot::{amplitude_spectrum, plot_lines, LineChart, PlotError, Series, VLine};
 
 use crate::run::{RunOutcome, Trace};
 
@@ -127,32 +127,6 @@ pub fn envelope(x: &[f32], fs: f64, (lo, hi): (f64, f64)) -> Vec<f64> {
     buf.iter().map(|c| c.norm() / n as f64).collect()
 }
 
-/// Hann-windowed amplitude spectrum of `x` (mean removed): `(f Hz, amplitude)` up to `f_max`.
-fn amplitude_spectrum(x: &[f64], fs: f64, f_max: f64) -> Vec<(f64, f64)> {
-    let n = x.len();
-    if n < 2 {
-        return Vec::new();
-    }
-    let mean = x.iter().sum::<f64>() / n as f64;
-    let fft: Arc<dyn rustfft::Fft<f64>> = FftPlanner::new().plan_fft_forward(n);
-    let mut buf: Vec<Complex<f64>> = x
-        .iter()
-        .enumerate()
-        .map(|(i, &v)| {
-            let w = 0.5 - 0.5 * (2.0 * std::f64::consts::PI * i as f64 / (n - 1) as f64).cos();
-            Complex::new((v - mean) * w, 0.0)
-        })
-        .collect();
-    fft.process(&mut buf);
-    let scale = 4.0 / n as f64; // Hann coherent gain 0.5, one-sided ×2
-    buf.iter()
-        .take(n / 2)
-        .enumerate()
-        .map(|(k, c)| (k as f64 * fs / n as f64, c.norm() * scale))
-        .take_while(|&(f, _)| f <= f_max)
-        .collect()
-}
-
 fn plot_spectrum(
     path: &Path,
     env: &[f64],
@@ -164,7 +138,11 @@ fn plot_spectrum(
 ) -> Result<(), PlotError> {
     const HARMONICS: usize = 4;
     let f_max = (1.15 * HARMONICS as f64 * bpfo.max(bpfi)).min(0.5 * fs);
-    let spec = amplitude_spectrum(env, fs, f_max);
+    let spec: Vec<(f64, f64)> = amplitude_spectrum(env, fs)
+        .into_iter()
+        .take(env.len() / 2)
+        .take_while(|&(f, _)| f <= f_max)
+        .collect();
     let mut marks: Vec<(f64, String)> = Vec::new();
     for h in 1..=HARMONICS {
         let hf = h as f64;

@@ -3,7 +3,6 @@
 
 use rand::SeedableRng;
 use rand_distr::{Distribution, Normal};
-use rustfft::{num_complex::Complex, FftPlanner};
 
 /// Resample a uniformly stepped signal (`step_s`) at `fs_hz` by linear interpolation: a
 /// record spanning `D` seconds gives `round(D · fs)` samples at `k / fs`.
@@ -44,27 +43,15 @@ pub fn add_noise(x: &mut [f64], snr_db: f64, seed: u64) {
     }
 }
 
-/// Magnitude spectrum of `x` (Hann window), one-sided: `(frequency_hz, magnitude)` pairs.
+/// Amplitude spectrum of `x` sampled at `fs_hz`: `(frequency_hz, amplitude)` pairs up to the
+/// Nyquist frequency, a sinusoid of amplitude A reading A (m/s² peak for an acceleration); see
+/// [`spallgauge_plot::amplitude_spectrum`] for the window and the scaling. Empty for fewer than
+/// four samples.
 pub fn spectrum(x: &[f64], fs_hz: f64) -> Vec<(f64, f64)> {
-    let n = x.len();
-    if n < 4 {
+    if x.len() < 4 {
         return Vec::new();
     }
-    let mean = x.iter().sum::<f64>() / n as f64;
-    let mut buf: Vec<Complex<f64>> = x
-        .iter()
-        .enumerate()
-        .map(|(i, v)| {
-            let w = 0.5 - 0.5 * (2.0 * std::f64::consts::PI * i as f64 / (n - 1) as f64).cos();
-            Complex::new((v - mean) * w, 0.0)
-        })
-        .collect();
-    FftPlanner::new().plan_fft_forward(n).process(&mut buf);
-    buf.iter()
-        .take(n / 2 + 1)
-        .enumerate()
-        .map(|(k, c)| (k as f64 * fs_hz / n as f64, c.norm() * 2.0 / n as f64))
-        .collect()
+    spallgauge_plot::amplitude_spectrum(x, fs_hz)
 }
 
 /// Frequency of the largest spectral peak above `min_hz`, refined by parabolic interpolation
@@ -99,6 +86,20 @@ mod tests {
             .collect();
         let f = dominant_frequency_hz(&x, fs, 10.0).unwrap();
         assert!((f - 2812.0).abs() < 2.0, "{f}");
+    }
+
+    #[test]
+    fn spectrum_reads_the_peak_amplitude() {
+        // 3 m/s² peak at 1 kHz, on a bin of 2000 samples at 20 kHz.
+        let fs = 20_000.0;
+        let x: Vec<f64> = (0..2000)
+            .map(|i| 3.0 * (2.0 * std::f64::consts::PI * 1000.0 * i as f64 / fs).sin())
+            .collect();
+        let s = spectrum(&x, fs);
+        let (f, a) = s.iter().copied().max_by(|p, q| p.1.total_cmp(&q.1)).unwrap();
+        assert_eq!(f, 1000.0);
+        assert!((a - 3.0).abs() < 3e-3, "{a} m/s² peak for 3");
+        assert!(spectrum(&x[..3], fs).is_empty());
     }
 
     #[test]
