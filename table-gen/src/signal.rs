@@ -96,7 +96,11 @@ mod tests {
             .map(|i| 3.0 * (2.0 * std::f64::consts::PI * 1000.0 * i as f64 / fs).sin())
             .collect();
         let s = spectrum(&x, fs);
-        let (f, a) = s.iter().copied().max_by(|p, q| p.1.total_cmp(&q.1)).unwrap();
+        let (f, a) = s
+            .iter()
+            .copied()
+            .max_by(|p, q| p.1.total_cmp(&q.1))
+            .unwrap();
         assert_eq!(f, 1000.0);
         assert!((a - 3.0).abs() < 3e-3, "{a} m/s² peak for 3");
         assert!(spectrum(&x[..3], fs).is_empty());
