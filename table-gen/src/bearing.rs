@@ -4,7 +4,6 @@
 //! Geometry is written in the catalogue's millimetres (`_mm` keys); everything else names its
 //! SI unit in the key. Unknown keys are rejected.
 
-use std::fmt;
 use std::path::Path;
 
 use crate::model::{Integrator, Tolerances};
@@ -211,34 +210,17 @@ impl From<FaultKindName> for FaultKind {
 }
 
 /// Why a bearing definition was rejected.
-#[derive(Debug)]
+#[derive(Debug, thiserror::Error)]
 pub enum BearingError {
     /// The file could not be read.
-    Io(std::io::Error),
+    #[error("cannot read bearing definition: {0}")]
+    Io(#[source] std::io::Error),
     /// TOML syntax, a type error or an unknown key.
-    Parse(toml::de::Error),
+    #[error("bad bearing definition: {0}")]
+    Parse(#[source] toml::de::Error),
     /// A value is out of its physical range.
+    #[error("invalid bearing definition: {0}")]
     Invalid(String),
-}
-
-impl fmt::Display for BearingError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            Self::Io(e) => write!(f, "cannot read bearing definition: {e}"),
-            Self::Parse(e) => write!(f, "bad bearing definition: {e}"),
-            Self::Invalid(m) => write!(f, "invalid bearing definition: {m}"),
-        }
-    }
-}
-
-impl std::error::Error for BearingError {
-    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
-        match self {
-            Self::Io(e) => Some(e),
-            Self::Parse(e) => Some(e),
-            Self::Invalid(_) => None,
-        }
-    }
 }
 
 /// A validated bearing and rig, in SI units: everything the model needs.

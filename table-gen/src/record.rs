@@ -6,8 +6,6 @@
 //! The command line and the Python package both call [`simulate`] and [`summary_json`], so
 //! the two cannot drift apart.
 
-use std::fmt;
-
 use estimator_core::table::FaultKind;
 use serde_json::json;
 
@@ -104,29 +102,14 @@ impl Default for SimulateSpec {
 }
 
 /// Why a simulation was refused or failed.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum SimulateError {
     /// An option is out of range (the message names it).
+    #[error("{0}")]
     Invalid(String),
     /// The model failed.
-    Model(ModelError),
-}
-
-impl fmt::Display for SimulateError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            Self::Invalid(m) => f.write_str(m),
-            Self::Model(e) => write!(f, "{e}"),
-        }
-    }
-}
-
-impl std::error::Error for SimulateError {}
-
-impl From<ModelError> for SimulateError {
-    fn from(e: ModelError) -> Self {
-        Self::Model(e)
-    }
+    #[error(transparent)]
+    Model(#[from] ModelError),
 }
 
 fn invalid<T>(m: String) -> Result<T, SimulateError> {

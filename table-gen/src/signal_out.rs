@@ -8,7 +8,6 @@
 //! | `.csv` | header `time_s,accel_m_s2`, one row per sample, `time_s = i / fs_hz`; both columns printed with full (round-trip) `f64` precision. |
 //! | `.npy` | 1-D `float64` (`<f8`) array of the samples (via `npyz`). **The sample rate is not stored**: keep it alongside (e.g. in the file name or a side-car file). |
 
-use std::fmt;
 use std::fs::File;
 use std::io::{self, BufWriter, Write};
 use std::path::Path;
@@ -17,12 +16,20 @@ use std::path::Path;
 pub const SUPPORTED_EXTENSIONS: [&str; 3] = ["wav", "csv", "npy"];
 
 /// Why a signal could not be written.
-#[derive(Debug)]
+#[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum SignalOutError {
     /// The path's extension is not one of [`SUPPORTED_EXTENSIONS`] (`None`: no extension).
+    #[error(
+        "{}; supported: .wav, .csv, .npy",
+        match .0 {
+            Some(e) => format!("unsupported signal file extension \".{e}\""),
+            None => "signal file name has no extension".to_string(),
+        }
+    )]
     UnsupportedExtension(Option<String>),
     /// The sample rate is not usable for this format.
+    #[error("invalid sample rate {fs_hz} Hz: {reason}")]
     InvalidSampleRate {
         /// The rate given.
         fs_hz: f64,
@@ -30,44 +37,11 @@ pub enum SignalOutError {
         reason: &'static str,
     },
     /// Creating or writing the file failed.
-    Io(io::Error),
+    #[error("writing the signal failed: {0}")]
+    Io(#[from] io::Error),
     /// The WAV encoder failed.
-    Wav(hound::Error),
-}
-
-impl fmt::Display for SignalOutError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            SignalOutError::UnsupportedExtension(ext) => {
-                match ext {
-                    Some(e) => write!(f, "unsupported signal file extension \".{e}\"")?,
-                    None => write!(f, "signal file name has no extension")?,
-                }
-                write!(f, "; supported: .wav, .csv, .npy")
-            }
-            SignalOutError::InvalidSampleRate { fs_hz, reason } => {
-                write!(f, "invalid sample rate {fs_hz} Hz: {reason}")
-            }
-            SignalOutError::Io(e) => write!(f, "writing the signal failed: {e}"),
-            SignalOutError::Wav(e) => write!(f, "writing the WAV file failed: {e}"),
-        }
-    }
-}
-
-impl std::error::Error for SignalOutError {
-    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
-        match self {
-            SignalOutError::Io(e) => Some(e),
-            SignalOutError::Wav(e) => Some(e),
-            _ => None,
-        }
-    }
-}
-
-impl From<io::Error> for SignalOutError {
-    fn from(e: io::Error) -> Self {
-        SignalOutError::Io(e)
-    }
+    #[error("writing the WAV file failed: {0}")]
+    Wav(#[source] hound::Error),
 }
 
 impl From<hound::Error> for SignalOutError {

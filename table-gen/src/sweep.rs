@@ -3,8 +3,6 @@
 //! Every grid point is an independent simulation, so the result (and the table's bytes) is the
 //! same whatever the number of threads or shards.
 
-use std::fmt;
-
 use estimator_core::table::{self, FaultKind, TableSpec};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -91,39 +89,30 @@ pub fn grid_scenario(p: &GridPoint, dt_s: f64, integrator: Integrator) -> Scenar
 }
 
 /// Why a sweep or its table failed.
-#[derive(Debug)]
+#[derive(Debug, thiserror::Error)]
 pub enum SweepError {
     /// The model failed at a grid point.
+    #[error(
+        "model failed at {} {:.3} mm, {} N, {} Hz: {error}",
+        point.kind,
+        point.size_m * 1e3,
+        point.load_n,
+        point.speed_hz
+    )]
     Model {
         /// The point.
         point: GridPoint,
         /// The failure.
+        #[source]
         error: ModelError,
     },
     /// The values could not be encoded.
-    Encode(table::EncodeError),
+    #[error("cannot encode the table: {0}")]
+    Encode(#[source] table::EncodeError),
     /// A shard does not belong to this bearing or the shards do not tile the grid.
+    #[error("{0}")]
     Shards(String),
 }
-
-impl fmt::Display for SweepError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            Self::Model { point, error } => write!(
-                f,
-                "model failed at {} {:.3} mm, {} N, {} Hz: {error}",
-                point.kind,
-                point.size_m * 1e3,
-                point.load_n,
-                point.speed_hz
-            ),
-            Self::Encode(e) => write!(f, "cannot encode the table: {e}"),
-            Self::Shards(m) => write!(f, "{m}"),
-        }
-    }
-}
-
-impl std::error::Error for SweepError {}
 
 /// Simulate `points` on the current rayon pool as the table defines them
 /// (`table_interval`), calling `tick` after each point. Output order is the input order.
@@ -237,4 +226,31 @@ pub fn merge(b: &Bearing, mut shards: Vec<Shard>) -> Result<Vec<Option<f64>>, Sw
         )));
     }
     Ok(values)
+}
+
+#[cfg(test)]
+mod tests {
+    use std::error::Error;
+
+    use super::*;
+
+    #[test]
+    fn a_failed_point_keeps_the_model_error_as_its_source() {
+        let b = Bearing::load("../tables/NU1007.toml".as_ref()).unwrap();
+        let model = Model::new(&b);
+        let bad = GridPoint {
+            kind: FaultKind::Outer,
+            load_n: -1.0,
+            speed_hz: 4.0,
+            size_m: 0.48e-3,
+        };
+        let e = sweep(&model, &[bad], &|| {}).unwrap_err();
+        assert!(matches!(e, SweepError::Model { .. }), "{e}");
+        let source = e.source().expect("the model error is the source");
+        let model_error = source.downcast_ref::<ModelError>().unwrap();
+        assert!(
+            matches!(model_error, ModelError::BadScenario(_)),
+            "{model_error}"
+        );
+    }
 }

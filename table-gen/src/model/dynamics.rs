@@ -151,32 +151,21 @@ pub struct Outcome {
 }
 
 /// Why a simulation could not run.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ModelError {
     /// An operating-point value is out of range.
+    #[error("bad scenario: {0}")]
     BadScenario(String),
     /// The static problem has no solution.
-    Equilibrium(EquilibriumError),
+    #[error(transparent)]
+    Equilibrium(#[from] EquilibriumError),
     /// The state became non-finite (step too large for the stiffness).
+    #[error("integration diverged at t = {t_s} s; use a smaller step")]
     Diverged {
         /// Time at which it happened, s.
         t_s: f64,
     },
 }
-
-impl std::fmt::Display for ModelError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            Self::BadScenario(m) => write!(f, "bad scenario: {m}"),
-            Self::Equilibrium(e) => write!(f, "{e}"),
-            Self::Diverged { t_s } => {
-                write!(f, "integration diverged at t = {t_s} s; use a smaller step")
-            }
-        }
-    }
-}
-
-impl std::error::Error for ModelError {}
 
 /// The bearing-and-rig model, ready to simulate scenarios.
 #[derive(Debug, Clone)]

@@ -19,19 +19,12 @@ pub struct Equilibrium {
 }
 
 /// Why the static problem could not be solved.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
 pub enum EquilibriumError {
     /// Newton did not converge (for example a load too small to close the clearance).
+    #[error("static equilibrium did not converge")]
     NoConvergence,
 }
-
-impl std::fmt::Display for EquilibriumError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str("static equilibrium did not converge")
-    }
-}
-
-impl std::error::Error for EquilibriumError {}
 
 /// The bearing's force on the inner ring direction and its Jacobian, for relative displacement
 /// `e`, elements at angle `theta0 + 2πi/Z`.
