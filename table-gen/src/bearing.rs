@@ -6,6 +6,7 @@
 
 use std::path::Path;
 
+use crate::model::contact::{hertz_ball_series_stiffness, palmgren_series_stiffness};
 use crate::model::{Integrator, Tolerances};
 use estimator_core::kinematics::Geometry;
 use estimator_core::table::FaultKind;
@@ -13,10 +14,6 @@ use serde::Deserialize;
 
 /// Steel density used for element masses when a definition gives none, kg/m³.
 pub const STEEL_DENSITY_KG_M3: f64 = 7850.0;
-/// Young's modulus of bearing steel for Hertz contact, Pa.
-pub const STEEL_E_PA: f64 = 208e9;
-/// Poisson's ratio of bearing steel.
-pub const STEEL_POISSON: f64 = 0.3;
 
 /// Rolling element kind: decides the load-deflection exponent and the stiffness formula.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
@@ -544,37 +541,6 @@ fn check_axis(name: &str, v: &[f64], min_len: usize) -> Result<(), BearingError>
     Ok(())
 }
 
-/// Palmgren line-contact stiffness of one roller, inner and outer contacts in series, N/m^(10/9),
-/// for effective roller length `length_m` (MODEL.md §1.1: δ = 3.84e-5 Q^0.9 / l^0.8 in mm, N).
-pub fn palmgren_series_stiffness(length_m: f64) -> f64 {
-    let l_mm = length_m * 1e3;
-    let n = 10.0 / 9.0;
-    let single_n_per_mm = (1.0 / 3.84e-5_f64).powf(n) * l_mm.powf(8.0 / 9.0);
-    let series = single_n_per_mm / 2f64.powf(n);
-    series * 1000f64.powf(n)
-}
-
-/// Hertz point-contact stiffness of one ball, inner and outer contacts in series, N/m^(3/2),
-/// by the Hamrock-Brewe approximations (MODEL.md §11), for groove conformities `fi`, `fo`.
-pub fn hertz_ball_series_stiffness(g: &Geometry, fi: f64, fo: f64) -> f64 {
-    let d = g.element_diameter_m;
-    let rb = 0.5 * d;
-    let ri = g.inner_race_radius_m();
-    let ro = g.outer_race_radius_m();
-    let e_eff = STEEL_E_PA / (1.0 - STEEL_POISSON * STEEL_POISSON);
-    let contact = |rx: f64, ry: f64| {
-        let r = 1.0 / (1.0 / rx + 1.0 / ry);
-        let a = ry / rx;
-        let k = 1.0339 * a.powf(0.636);
-        let ee = 1.0003 + 0.5968 / a;
-        let ff = 1.5277 + 0.6023 * a.ln();
-        std::f64::consts::PI * k * e_eff * (2.0 * ee * r / 9.0).sqrt() / ff.powf(1.5)
-    };
-    let ki = contact(rb * ri / (rb + ri), fi * d / (2.0 * fi - 1.0));
-    let ko = contact(rb * ro / (ro - rb), fo * d / (2.0 * fo - 1.0));
-    (ki.powf(-2.0 / 3.0) + ko.powf(-2.0 / 3.0)).powf(-1.5)
-}
-
 /// 64-bit FNV-1a, enough to fingerprint a definition (not cryptographic).
 struct Fnv(u64);
 
@@ -609,19 +575,6 @@ mod tests {
         let k = palmgren_series_stiffness(10e-3);
         assert!((k / 6.2263e8 - 1.0).abs() < 1e-3, "K = {k}");
         assert!((b.element_mass_kg - 2.605e-3).abs() < 1e-5);
-    }
-
-    #[test]
-    fn hamrock_brewe_check_values() {
-        for (z, d, dp, want) in [
-            (9, 7.94e-3, 39.04e-3, 9.41e9),
-            (8, 6.746e-3, 28.5e-3, 8.67e9),
-            (8, 5.969e-3, 31.62e-3, 8.16e9),
-        ] {
-            let g = Geometry::new(z, d, dp, 0.0).unwrap();
-            let k = hertz_ball_series_stiffness(&g, 0.52, 0.52);
-            assert!((k / want - 1.0).abs() < 0.01, "K = {k:e}, want {want:e}");
-        }
     }
 
     #[test]

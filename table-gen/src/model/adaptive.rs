@@ -128,7 +128,7 @@ fn fault_sign(kind: FaultKind) -> f64 {
 /// Signed progress of element `i` through the fault at t = 0, wrapped to (−π, π]: −β at the
 /// front edge, +β at the back edge; it grows at `rel_rad_s`.
 fn progress0(run: &Run<'_>, i: usize, sign: f64) -> f64 {
-    super::fault::wrap_angle(sign * (run.delta0(0.0) + run.model.pitch.offset_rad(i)))
+    super::spall_path::wrap_angle(sign * (run.delta0(0.0) + run.model.pitch.offset_rad(i)))
 }
 
 /// A passage in progress.

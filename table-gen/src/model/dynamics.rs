@@ -11,7 +11,7 @@ use super::adaptive;
 use super::contact::{Contact, Pitch};
 use super::dopri::Tolerances;
 use super::equilibrium::{self, EquilibriumError};
-use super::fault::{wrap_angle, Excitation, FaultPath};
+use super::spall_path::{wrap_angle, Excitation, FaultPath};
 use crate::bearing::Bearing;
 
 /// Standard gravity, m/s².

@@ -1,4 +1,4 @@
-//! The bearing local-fault dynamic model of MODEL.md: fault path (`fault`), Hertz contact
+//! The bearing local-fault dynamic model of MODEL.md: the fault path (`spall_path`), Hertz contact
 //! (`contact`), static equilibrium (`equilibrium`), the equations of motion and their
 //! integration with event location (`dynamics`: fixed-step RK4; `dopri` and `adaptive`:
 //! error-controlled Dormand–Prince 5(4) landing on the kinematic events), and the
@@ -9,14 +9,14 @@ pub mod contact;
 pub mod dopri;
 pub mod dynamics;
 pub mod equilibrium;
-pub mod fault;
 pub mod quasistatic;
+pub mod spall_path;
 
 pub use dopri::Tolerances;
 pub use dynamics::{
     Events, FaultSpec, Integrator, Model, ModelError, Outcome, Scenario, StepCount, Trace,
 };
-pub use fault::{Excitation, FaultPath};
+pub use spall_path::{Excitation, FaultPath};
 
 /// Version of the model's physics; stored in every table so that a table built by an older
 /// model is recognised.

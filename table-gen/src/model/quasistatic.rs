@@ -11,7 +11,7 @@ use std::f64::consts::PI;
 use estimator_core::table::FaultKind;
 
 use super::contact::Contact;
-use super::fault::{Excitation, FaultPath};
+use super::spall_path::{Excitation, FaultPath};
 use crate::bearing::Bearing;
 
 /// The compression the element over the fault must lose, `δ′(Q)`, m, for radial load `load_n`

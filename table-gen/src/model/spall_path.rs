@@ -1,5 +1,8 @@
-//! The excitation a local fault imposes on a rolling element: the *additional displacement*
-//! `H(Δ)` of MODEL.md §3 (exact pivot path about the fault edges, limited by the fault depth)
+//! The fault *path*: the excitation a local fault (a spall) imposes on a rolling element as it
+//! rolls over it. (Which kind of fault a signal shows, outer or inner race, is decided in
+//! `estimator_core::fault`; this module is the geometry of the path once the kind is given.)
+//!
+//! The path is the *additional displacement* `H(Δ)` of MODEL.md §3 (exact pivot path about the fault edges, limited by the fault depth)
 //! and the two traditional excitations of §8 (rectangular step, half sine) for comparison.
 
 use std::f64::consts::PI;
