@@ -23,7 +23,8 @@ use std::f64::consts::PI;
 use estimator_core::table::FaultKind;
 
 use super::dopri::{self, Dense, State, Tolerances};
-use super::dynamics::{Events, ModelError, Run, StepCount, Trace, IMPACT_DURATION_S};
+use super::dynamics::{Run, IMPACT_DURATION_S};
+use super::scenario::{Events, ModelError, StepCount, Trace};
 
 /// How far inside a segment the kinematics of a stage at its end are evaluated, s (the angles
 /// move by < 1e-9 rad in that time).

@@ -1,5 +1,5 @@
 //! The bearing local-fault dynamic model of MODEL.md: the fault path (`spall_path`), Hertz contact
-//! (`contact`), static equilibrium (`equilibrium`), the equations of motion and their
+//! (`contact`), static equilibrium (`equilibrium`), what a run takes and gives (`scenario`), the equations of motion and their
 //! integration with event location (`dynamics`: fixed-step RK4; `dopri` and `adaptive`:
 //! error-controlled Dormand–Prince 5(4) landing on the kinematic events), and the
 //! quasi-static closed form (`quasistatic`).
@@ -10,11 +10,13 @@ pub mod dopri;
 pub mod dynamics;
 pub mod equilibrium;
 pub mod quasistatic;
+pub mod scenario;
 pub mod spall_path;
 
 pub use dopri::Tolerances;
-pub use dynamics::{
-    Events, FaultSpec, Integrator, Model, ModelError, Outcome, Scenario, StepCount, Trace,
+pub use dynamics::Model;
+pub use scenario::{
+    Events, FaultSpec, Integrator, ModelError, Outcome, Scenario, StepCount, Trace,
 };
 pub use spall_path::{Excitation, FaultPath};
 
