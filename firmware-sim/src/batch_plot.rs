@@ -11,9 +11,7 @@
 use std::path::{Path, PathBuf};
 
 use plotters::prelude::*;
-use spallgauge_plot::style::{
-    bold, ensure_fonts, font, AXIS, GRID_BOLD, GRID_LIGHT, PALETTE, TEXT,
-};
+use spallgauge_plot::style::{bold, ensure_fonts, font, style_mesh, PALETTE, TEXT};
 use spallgauge_plot::PlotError;
 
 use crate::batch::{BatchResults, BatchRow, CONFIDENT_WRONG_PCT, WITHIN_PCT};
@@ -156,14 +154,7 @@ pub fn plot_size_accuracy(path: &Path, results: &BatchResults) -> Result<(), Bat
         .y_label_area_size(82)
         .build_cartesian_2d(0.0..top, 0.0..top)
         .map_err(|e| err(&e))?;
-    chart
-        .configure_mesh()
-        .bold_line_style(GRID_BOLD)
-        .light_line_style(GRID_LIGHT)
-        .max_light_lines(4)
-        .axis_style(AXIS)
-        .label_style(font(18.0))
-        .axis_desc_style(font(20.0))
+    style_mesh(&mut chart.configure_mesh(), 18.0, 20.0)
         .x_label_formatter(&|v| format!("{v:.1}"))
         .y_label_formatter(&|v| format!("{v:.1}"))
         .x_desc("documented fault size (mm)")

@@ -7,9 +7,7 @@ use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 
 use crate::axes::{finite_bounds, fmt_num, padded, tick_fmt};
-use crate::style::{
-    bold, ensure_fonts, font, legend, line_sample, AXIS, GRID_BOLD, GRID_LIGHT, PALETTE,
-};
+use crate::style::{bold, ensure_fonts, font, legend, line_sample, style_mesh, PALETTE};
 use crate::PlotError;
 
 fn backend<E: std::fmt::Display>(e: E) -> PlotError {
@@ -144,14 +142,7 @@ where
     let xf = tick_fmt(&chart.x_range());
     let y_lin = tick_fmt(&chart.y_range());
     let yf = |v: &f64| if spec.log_y { fmt_num(*v) } else { y_lin(v) };
-    chart
-        .configure_mesh()
-        .bold_line_style(GRID_BOLD)
-        .light_line_style(GRID_LIGHT)
-        .max_light_lines(4)
-        .axis_style(AXIS)
-        .label_style(font(18.0))
-        .axis_desc_style(font(20.0))
+    style_mesh(&mut chart.configure_mesh(), 18.0, 20.0)
         .x_label_formatter(&xf)
         .y_label_formatter(&yf)
         .x_desc(spec.x_label)
@@ -231,7 +222,7 @@ where
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::testing::{assert_png, out_dir};
+    use crate::testing::{assert_png, out_dir, unwritable_png};
 
     #[test]
     fn line_chart_is_a_png() {
@@ -279,8 +270,7 @@ mod tests {
 
     #[test]
     fn line_chart_rejects_empty() {
-        let d = out_dir("lines-empty");
-        let p = d.join("x.png");
+        let p = out_dir("lines-empty").join("x.png");
         assert!(matches!(
             plot_lines(&p, &LineChart::default()),
             Err(PlotError::NoData(_))
@@ -310,10 +300,7 @@ mod tests {
     #[test]
     fn backend_error_is_reported() {
         let pts = [(1.0, 1.0), (2.0, 2.0)];
-        let p = std::env::temp_dir()
-            .join("spallgauge-no-such-dir-xyz")
-            .join("a")
-            .join("x.png");
+        let p = unwritable_png();
         let r = plot_lines(
             &p,
             &LineChart {

@@ -3,6 +3,7 @@
 
 use std::sync::OnceLock;
 
+use plotters::chart::MeshStyle;
 use plotters::prelude::*;
 use plotters::style::register_font;
 
@@ -61,6 +62,26 @@ pub fn font(size: f64) -> TextStyle<'static> {
 /// Bold text of `size` pixels in the text colour (titles, event labels).
 pub fn bold(size: f64) -> TextStyle<'static> {
     (FAMILY, size, FontStyle::Bold).into_font().color(&TEXT)
+}
+
+/// Gives `mesh` the kit's look: grid and axis colours, at most four minor lines between major
+/// ones, tick labels of `label_px` and axis descriptions of `desc_px` pixels.
+pub fn style_mesh<'m, 'a, 'b, X, Y, DB>(
+    mesh: &'m mut MeshStyle<'a, 'b, X, Y, DB>,
+    label_px: f64,
+    desc_px: f64,
+) -> &'m mut MeshStyle<'a, 'b, X, Y, DB>
+where
+    X: Ranged,
+    Y: Ranged,
+    DB: DrawingBackend,
+{
+    mesh.bold_line_style(GRID_BOLD)
+        .light_line_style(GRID_LIGHT)
+        .max_light_lines(4)
+        .axis_style(AXIS)
+        .label_style(font(label_px))
+        .axis_desc_style(font(desc_px))
 }
 
 /// Draws the legend of `chart`'s labelled series at `pos`, in a white box.

@@ -37,3 +37,11 @@ pub fn assert_png(p: &Path) {
     );
     assert_eq!(bytes[..8], PNG_SIGNATURE);
 }
+
+/// A PNG path in a folder that does not exist, so that writing it fails in the backend.
+pub fn unwritable_png() -> PathBuf {
+    std::env::temp_dir()
+        .join("spallgauge-no-such-dir-xyz")
+        .join("a")
+        .join("x.png")
+}

@@ -7,9 +7,7 @@ use std::path::Path;
 use plotters::prelude::*;
 use spallgauge_plot::axes::{finite_bounds, padded, tick_fmt};
 use spallgauge_plot::marker::Marker;
-use spallgauge_plot::style::{
-    bold, ensure_fonts, font, legend, AXIS, GRID_BOLD, GRID_LIGHT, PALETTE,
-};
+use spallgauge_plot::style::{bold, ensure_fonts, legend, style_mesh, PALETTE};
 use spallgauge_plot::{PlotError, Series};
 
 fn backend<E: std::fmt::Display>(e: E) -> PlotError {
@@ -70,14 +68,7 @@ pub fn plot_interval_vs_load_with_reference(
         .y_label_area_size(82)
         .build_cartesian_2d(xr, yr)
         .map_err(backend)?;
-    chart
-        .configure_mesh()
-        .bold_line_style(GRID_BOLD)
-        .light_line_style(GRID_LIGHT)
-        .max_light_lines(4)
-        .axis_style(AXIS)
-        .label_style(font(18.0))
-        .axis_desc_style(font(20.0))
+    style_mesh(&mut chart.configure_mesh(), 18.0, 20.0)
         .x_label_formatter(&xf)
         .y_label_formatter(&yf)
         .x_desc("radial load Q (N)")
@@ -138,7 +129,7 @@ pub fn plot_interval_vs_load_with_reference(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use spallgauge_plot::testing::{assert_png, out_dir};
+    use spallgauge_plot::testing::{assert_png, out_dir, unwritable_png};
 
     #[test]
     fn interval_plot_is_a_png() {
@@ -222,10 +213,7 @@ mod tests {
     #[test]
     fn backend_error_is_reported() {
         let pts = [(1.0, 1.0), (2.0, 2.0)];
-        let p = std::env::temp_dir()
-            .join("spallgauge-no-such-dir-xyz")
-            .join("a")
-            .join("x.png");
+        let p = unwritable_png();
         let r = plot_interval_vs_load(
             &p,
             "t",

@@ -10,9 +10,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 use spallgauge_plot::axes::{finite_bounds, padded, tick_fmt};
-use spallgauge_plot::style::{
-    bold, ensure_fonts, font, legend, line_sample, AXIS, GRID_BOLD, GRID_LIGHT, PALETTE,
-};
+use spallgauge_plot::style::{bold, ensure_fonts, legend, line_sample, style_mesh, AXIS, PALETTE};
 use spallgauge_plot::PlotError;
 
 fn backend<E: std::fmt::Display>(e: E) -> PlotError {
@@ -96,14 +94,7 @@ fn pulse_panel<'a, 'b>(
         .y_label_area_size(82)
         .build_cartesian_2d(x, y)
         .map_err(backend)?;
-    chart
-        .configure_mesh()
-        .bold_line_style(GRID_BOLD)
-        .light_line_style(GRID_LIGHT)
-        .max_light_lines(4)
-        .axis_style(AXIS)
-        .label_style(font(17.0))
-        .axis_desc_style(font(19.0))
+    style_mesh(&mut chart.configure_mesh(), 17.0, 19.0)
         .x_labels(12)
         .y_labels(6)
         .x_label_formatter(&xf)
