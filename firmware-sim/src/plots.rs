@@ -9,7 +9,7 @@
 //! * `pulse.png`: the averaged fault pulse: the envelope is cut into fault periods, each
 //!   period's window is aligned on its largest envelope sample, the windows are averaged, and
 //!   the two impulses are timed on the average with the estimator's own
-//!   [`dual_impulse`](estimator_core::impulse::dual_impulse).
+//!   [`dual_impulse`].
 //! * `size_over_time.png`: the estimate and its bound after every block.
 
 use std::path::{Path, PathBuf};
