@@ -23,7 +23,8 @@ use std::f64::consts::PI;
 use estimator_core::table::FaultKind;
 
 use super::dopri::{self, Dense, State, Tolerances};
-use super::dynamics::{Events, ModelError, Run, StepCount, Trace, IMPACT_DURATION_S};
+use super::dynamics::{Run, IMPACT_DURATION_S};
+use super::scenario::{Events, ModelError, StepCount, Trace};
 
 /// How far inside a segment the kinematics of a stage at its end are evaluated, s (the angles
 /// move by < 1e-9 rad in that time).
@@ -128,7 +129,7 @@ fn fault_sign(kind: FaultKind) -> f64 {
 /// Signed progress of element `i` through the fault at t = 0, wrapped to (−π, π]: −β at the
 /// front edge, +β at the back edge; it grows at `rel_rad_s`.
 fn progress0(run: &Run<'_>, i: usize, sign: f64) -> f64 {
-    super::fault::wrap_angle(sign * (run.delta0(0.0) + run.model.pitch.offset_rad(i)))
+    super::spall_path::wrap_angle(sign * (run.delta0(0.0) + run.model.pitch.offset_rad(i)))
 }
 
 /// A passage in progress.
