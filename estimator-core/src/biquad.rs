@@ -319,6 +319,7 @@ impl<const N: usize> Cascade<N> {
     /// block, e.g. the two sides of a ring's wrap; `src.len()` must be their total, extra
     /// samples on either side are left alone): the same outputs, bit for bit, without a
     /// copy of the input. On overflow both pieces are zeroed.
+    #[inline(always)]
     pub fn process_into(&mut self, src: &[f32], dst: (&mut [f32], &mut [f32])) {
         let c = self.stages.map(|s| s.c);
         let mut st = self.stages.map(|s| (s.s1, s.s2));

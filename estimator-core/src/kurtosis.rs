@@ -266,8 +266,7 @@ impl<const B: usize> BandBank<B> {
                 continue;
             };
             for b in self.bands.iter_mut() {
-                crate::num::copy(y, part);
-                b.filter.process_block(y);
+                b.filter.process_into(part, (&mut *y, &mut []));
                 for &v in y.iter() {
                     b.moments.push_finite(b.env.power_finite(v));
                 }
