@@ -85,7 +85,7 @@ const LANES: usize = 8;
 impl<const N: usize> HilbertEnvelope<N> {
     /// Design the Hamming-windowed Hilbert transformer.
     pub fn new() -> Result<Self, EnvelopeError> {
-        if N < 7 || N % 2 == 0 {
+        if N < 7 || N.is_multiple_of(2) {
             return Err(EnvelopeError::BadLength);
         }
         let m = Self::delay_samples();
@@ -249,7 +249,7 @@ impl<const N: usize> HilbertTaps<N> {
 
     /// Design the Hamming-windowed Hilbert transformer.
     pub fn new() -> Result<Self, EnvelopeError> {
-        if N < 7 || N % 2 == 0 {
+        if N < 7 || N.is_multiple_of(2) {
             return Err(EnvelopeError::BadLength);
         }
         let c = design::<N>();

@@ -378,7 +378,7 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
         // every ENTRY_EVERY-th capture only (it costs ~26 k instructions; a pulse ~50 k).
         let n = self.template.count();
         let min = search.min_count.max(1);
-        if n <= 2 * min || n % ENTRY_EVERY == 0 || self.entry == Entry::NotReady {
+        if n <= 2 * min || n.is_multiple_of(ENTRY_EVERY) || self.entry == Entry::NotReady {
             self.entry = self.template.entry(&search);
         }
         let (level, spread) = self.trigger.level_spread();

@@ -5,7 +5,8 @@ use core::fmt;
 use serde::ser::{Serialize, SerializeSeq, Serializer};
 
 use super::header::{
-    check_axis, check_fields, value_count, CRC32, CRC_LEN, ENCODING_U16_LE, MAX_Q, PREAMBLE_LEN,
+    check_axis, check_fields, value_count, WireHeader, CRC32, CRC_LEN, ENCODING_U16_LE, MAX_Q,
+    PREAMBLE_LEN,
 };
 use super::{AxisName, FaultKind, Table, TableError, FORMAT_VERSION, MAGIC, SENTINEL};
 use crate::kinematics::Geometry;
@@ -117,22 +118,6 @@ impl Serialize for F64Bytes<'_> {
         }
         seq.end()
     }
-}
-
-/// The postcard header as written; field order must match `header::RawHeader`.
-#[derive(serde::Serialize)]
-struct EncHeader<'s> {
-    bearing_name: &'s str,
-    definition_hash: u64,
-    model_version: u32,
-    geometry: Geometry,
-    kinds: u8,
-    rig_load_n: Option<f64>,
-    value_encoding: u8,
-    resolution_m: f64,
-    load_axis_n: F64Bytes<'s>,
-    speed_axis_hz: F64Bytes<'s>,
-    size_axis_m: F64Bytes<'s>,
 }
 
 /// Bytes of a postcard (LEB128) varint for `v`.
@@ -277,7 +262,7 @@ pub fn encode(
         .ok_or(EncodeError::BufferTooSmall { needed, available })?;
     let small = EncodeError::BufferTooSmall { needed, available };
 
-    let header = EncHeader {
+    let header = WireHeader {
         bearing_name: spec.bearing_name,
         definition_hash: spec.definition_hash,
         model_version: spec.model_version,

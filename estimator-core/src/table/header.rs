@@ -23,24 +23,22 @@ pub(crate) const CRC_LEN: usize = 4;
 /// CRC-32/ISO-HDLC (poly 0x04C11DB7 reflected, init and xorout 0xFFFFFFFF), as zlib/PNG.
 pub(crate) const CRC32: Crc<u32> = Crc::<u32>::new(&CRC_32_ISO_HDLC);
 
-/// The postcard header as read: axes stay borrowed byte strings of little-endian `f64`s.
-/// Field order is the wire order; keep in sync with `encode::EncHeader`.
-#[derive(serde::Deserialize)]
-struct RawHeader<'a> {
-    bearing_name: &'a str,
-    definition_hash: u64,
-    model_version: u32,
-    geometry: Geometry,
-    kinds: u8,
-    rig_load_n: Option<f64>,
-    value_encoding: u8,
-    resolution_m: f64,
-    #[serde(borrow)]
-    load_axis_n: &'a [u8],
-    #[serde(borrow)]
-    speed_axis_hz: &'a [u8],
-    #[serde(borrow)]
-    size_axis_m: &'a [u8],
+/// The postcard header in wire order, generic over how an axis is held: as read, a borrowed
+/// byte string of little-endian `f64`s (`&[u8]`); as written, `encode`'s `F64Bytes` (the
+/// same bytes). One struct, so the two sides cannot disagree on the order.
+#[derive(serde::Serialize, serde::Deserialize)]
+pub(crate) struct WireHeader<'a, A> {
+    pub(crate) bearing_name: &'a str,
+    pub(crate) definition_hash: u64,
+    pub(crate) model_version: u32,
+    pub(crate) geometry: Geometry,
+    pub(crate) kinds: u8,
+    pub(crate) rig_load_n: Option<f64>,
+    pub(crate) value_encoding: u8,
+    pub(crate) resolution_m: f64,
+    pub(crate) load_axis_n: A,
+    pub(crate) speed_axis_hz: A,
+    pub(crate) size_axis_m: A,
 }
 
 /// Stored value `index` of a `u16` LE payload.
@@ -124,7 +122,7 @@ pub(crate) fn value_count(kinds: usize, nl: usize, ns: usize, nz: usize) -> Opti
 }
 
 fn axis_bytes(bytes: &[u8]) -> Result<Axis<'_>, TableError> {
-    if bytes.len() % 8 == 0 {
+    if bytes.len().is_multiple_of(8) {
         Ok(Axis::new(bytes))
     } else {
         Err(TableError::MalformedHeader)
@@ -162,7 +160,7 @@ pub(crate) fn parse(bytes: &[u8]) -> Result<Table<'_>, TableError> {
     }
 
     let after_preamble = body.get(PREAMBLE_LEN..).ok_or(TableError::Truncated)?;
-    let (h, payload) = postcard::take_from_bytes::<RawHeader<'_>>(after_preamble)
+    let (h, payload) = postcard::take_from_bytes::<WireHeader<'_, &[u8]>>(after_preamble)
         .map_err(|_| TableError::MalformedHeader)?;
     if h.value_encoding != ENCODING_U16_LE {
         return Err(TableError::UnsupportedEncoding {

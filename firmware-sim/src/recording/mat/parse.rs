@@ -494,7 +494,7 @@ fn numeric(
             ))
         }
     };
-    if el.data.len() % width != 0 || (el.data.len() / width) as u64 != numel {
+    if !el.data.len().is_multiple_of(width) || (el.data.len() / width) as u64 != numel {
         return Err(RecordingError::malformed(
             F,
             format!(
