@@ -280,10 +280,7 @@ impl<const N: usize> Cascade<N> {
     /// is checked once, on the output: a non-finite result (overflow) resets every section.
     #[inline]
     pub fn process(&mut self, x: f32) -> f32 {
-        if !x.is_finite() {
-            return 0.0;
-        }
-        self.process_finite(x)
+        crate::num::finite(x).map_or(0.0, |x| self.process_finite(x))
     }
 
     /// [`Cascade::process`] for an input the caller has already checked to be finite (the

@@ -159,10 +159,7 @@ impl<const N: usize> HilbertEnvelope<N> {
     /// not stored and returns `0.0`.
     #[inline]
     pub fn process(&mut self, x: f32) -> f32 {
-        if !x.is_finite() {
-            return 0.0;
-        }
-        self.process_finite(x)
+        crate::num::finite(x).map_or(0.0, |x| self.process_finite(x))
     }
 
     /// [`HilbertEnvelope::process`] for a sample the caller has already checked to be

@@ -39,6 +39,13 @@ pub fn copy(dst: &mut [f32], src: &[f32]) {
     dst.iter_mut().zip(src).for_each(|(d, s)| *d = *s);
 }
 
+/// `x` if it is finite, else `None`: the gate before a filter's state, which a NaN or an
+/// infinity would never leave.
+#[inline(always)]
+pub fn finite(x: f32) -> Option<f32> {
+    x.is_finite().then_some(x)
+}
+
 /// Square root, correctly rounded: `vsqrt.f32` on ARM with a hardware FPU.
 #[cfg(all(target_arch = "arm", target_abi = "eabihf"))]
 #[inline]
