@@ -436,8 +436,10 @@ mod tests {
         let g = Geometry::new(16, 6.5e-3, 48.5e-3, 0.0).unwrap();
         let bpfo = g.frequencies(4.0).bpfo_hz as f32;
         let every = 10_000; // 0.5 s at 20 kHz
-        let jitter =
-            |n: usize| n.is_multiple_of(every).then(|| 4.0 + 0.002 * ((n / every) % 3) as f64 - 0.002);
+        let jitter = |n: usize| {
+            n.is_multiple_of(every)
+                .then(|| 4.0 + 0.002 * ((n / every) % 3) as f64 - 0.002)
+        };
         let (v, e) = run_with_tachometer(bpfo, 0.0, 0.5, jitter);
         assert_eq!(v, Some(Verdict::Outer), "{e:?}");
         assert!(e.blocks >= 3, "{e:?}");

@@ -237,20 +237,9 @@ pub struct Bearing {
     pub stiffness_computed: bool,
     /// Radial clearance, m.
     pub clearance_m: f64,
-    /// Rotor mass, kg.
-    pub rotor_mass_kg: f64,
-    /// Seat mass, kg.
-    pub seat_mass_kg: f64,
-    /// Rotor support stiffness, N/m.
-    pub rotor_stiffness_n_per_m: f64,
-    /// Seat stiffness, N/m.
-    pub seat_stiffness_n_per_m: f64,
-    /// Rotor damping, N·s/m.
-    pub rotor_damping_n_s_per_m: f64,
-    /// Seat damping, N·s/m.
-    pub seat_damping_n_s_per_m: f64,
-    /// Bearing damping, N·s/m.
-    pub bearing_damping_n_s_per_m: f64,
+    /// The `[rig]` table as the definition gives it (SI units), its masses and stiffnesses
+    /// checked positive and its dampings non-negative.
+    pub rig: RigFile,
     /// Stated rig load, N.
     pub rig_load_n: Option<f64>,
     /// Outer fault angular position, rad.
@@ -420,6 +409,24 @@ impl Bearing {
                 ))
             }
         };
+        for (name, v) in [
+            ("rig.rotor_mass_kg", rig.rotor_mass_kg),
+            ("rig.seat_mass_kg", rig.seat_mass_kg),
+            ("rig.rotor_stiffness_n_per_m", rig.rotor_stiffness_n_per_m),
+            ("rig.seat_stiffness_n_per_m", rig.seat_stiffness_n_per_m),
+        ] {
+            positive(name, v)?;
+        }
+        for (name, v) in [
+            ("rig.rotor_damping_n_s_per_m", rig.rotor_damping_n_s_per_m),
+            ("rig.seat_damping_n_s_per_m", rig.seat_damping_n_s_per_m),
+            (
+                "rig.bearing_damping_n_s_per_m",
+                rig.bearing_damping_n_s_per_m,
+            ),
+        ] {
+            non_negative(name, v)?;
+        }
         Ok(Self {
             name: f.name.trim().to_string(),
             geometry,
@@ -428,28 +435,7 @@ impl Bearing {
             stiffness,
             stiffness_computed: computed,
             clearance_m: clearance_um * 1e-6,
-            rotor_mass_kg: positive("rig.rotor_mass_kg", rig.rotor_mass_kg)?,
-            seat_mass_kg: positive("rig.seat_mass_kg", rig.seat_mass_kg)?,
-            rotor_stiffness_n_per_m: positive(
-                "rig.rotor_stiffness_n_per_m",
-                rig.rotor_stiffness_n_per_m,
-            )?,
-            seat_stiffness_n_per_m: positive(
-                "rig.seat_stiffness_n_per_m",
-                rig.seat_stiffness_n_per_m,
-            )?,
-            rotor_damping_n_s_per_m: non_negative(
-                "rig.rotor_damping_n_s_per_m",
-                rig.rotor_damping_n_s_per_m,
-            )?,
-            seat_damping_n_s_per_m: non_negative(
-                "rig.seat_damping_n_s_per_m",
-                rig.seat_damping_n_s_per_m,
-            )?,
-            bearing_damping_n_s_per_m: non_negative(
-                "rig.bearing_damping_n_s_per_m",
-                rig.bearing_damping_n_s_per_m,
-            )?,
+            rig: rig.clone(),
             rig_load_n: rig.load_n,
             fault_position_rad: rig.fault_position_deg.to_radians(),
             fault_depth_m: depth_m,
@@ -477,13 +463,13 @@ impl Bearing {
             self.exponent,
             self.stiffness,
             self.clearance_m,
-            self.rotor_mass_kg,
-            self.seat_mass_kg,
-            self.rotor_stiffness_n_per_m,
-            self.seat_stiffness_n_per_m,
-            self.rotor_damping_n_s_per_m,
-            self.seat_damping_n_s_per_m,
-            self.bearing_damping_n_s_per_m,
+            self.rig.rotor_mass_kg,
+            self.rig.seat_mass_kg,
+            self.rig.rotor_stiffness_n_per_m,
+            self.rig.seat_stiffness_n_per_m,
+            self.rig.rotor_damping_n_s_per_m,
+            self.rig.seat_damping_n_s_per_m,
+            self.rig.bearing_damping_n_s_per_m,
             self.fault_position_rad,
             self.fault_depth_m,
             self.element_mass_kg,

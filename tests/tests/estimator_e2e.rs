@@ -44,10 +44,10 @@ struct Case {
 fn record(c: &Case) -> Vec<f64> {
     let mut b = nu1007();
     if c.rig == Rig::Soft {
-        b.seat_stiffness_n_per_m *= 0.8;
-        b.seat_damping_n_s_per_m *= 1.5;
-        b.rotor_damping_n_s_per_m *= 1.5;
-        b.bearing_damping_n_s_per_m *= 1.5;
+        b.rig.seat_stiffness_n_per_m *= 0.8;
+        b.rig.seat_damping_n_s_per_m *= 1.5;
+        b.rig.rotor_damping_n_s_per_m *= 1.5;
+        b.rig.bearing_damping_n_s_per_m *= 1.5;
     }
     let model = Model::new(&b);
     let sc = Scenario {

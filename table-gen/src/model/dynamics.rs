@@ -231,7 +231,7 @@ impl Model {
         };
         let mut load = [0.0, sc.load_n];
         if b.gravity {
-            load[1] += b.rotor_mass_kg * G_M_S2;
+            load[1] += b.rig.rotor_mass_kg * G_M_S2;
         }
         let run = Run {
             model: self,
@@ -248,8 +248,8 @@ impl Model {
             &self.contact,
             &self.pitch,
             theta0,
-            b.rotor_stiffness_n_per_m,
-            b.seat_stiffness_n_per_m,
+            b.rig.rotor_stiffness_n_per_m,
+            b.rig.seat_stiffness_n_per_m,
             load,
         )
         .map_err(ModelError::Equilibrium)?;
@@ -261,8 +261,8 @@ impl Model {
                 &self.contact,
                 &self.pitch,
                 theta_f,
-                b.rotor_stiffness_n_per_m,
-                b.seat_stiffness_n_per_m,
+                b.rig.rotor_stiffness_n_per_m,
+                b.rig.seat_stiffness_n_per_m,
                 load,
             )
             .map_err(ModelError::Equilibrium)?;
@@ -518,12 +518,12 @@ impl Run<'_> {
         }
         let fx = c0 * fa - s0 * fb;
         let fy = s0 * fa + c0 * fb;
-        let (ms, mh) = (b.rotor_mass_kg, b.seat_mass_kg);
-        let (ks, kh) = (b.rotor_stiffness_n_per_m, b.seat_stiffness_n_per_m);
+        let (ms, mh) = (b.rig.rotor_mass_kg, b.rig.seat_mass_kg);
+        let (ks, kh) = (b.rig.rotor_stiffness_n_per_m, b.rig.seat_stiffness_n_per_m);
         let (cs, ch, cb) = (
-            b.rotor_damping_n_s_per_m,
-            b.seat_damping_n_s_per_m,
-            b.bearing_damping_n_s_per_m,
+            b.rig.rotor_damping_n_s_per_m,
+            b.rig.seat_damping_n_s_per_m,
+            b.rig.bearing_damping_n_s_per_m,
         );
         let rvx = y[4] - y[6];
         let rvy = y[5] - y[7];
