@@ -55,7 +55,7 @@ fn bracket(axis: Axis<'_>, x: f64) -> Option<Bracket> {
     if n == 1 {
         return Some(Bracket(0, 0, 0.0));
     }
-    let j = (0..n - 1).find(|&j| x <= axis.at(j + 1)).unwrap_or(n - 2);
+    let j = first_true(0, n - 1, 0, |j| x <= axis.at(j + 1)).unwrap_or(n - 2);
     let (a, b) = (axis.at(j), axis.at(j + 1));
     Some(Bracket(j, j + 1, ((x - a) / (b - a)).clamp(0.0, 1.0)))
 }
@@ -205,23 +205,6 @@ impl<'t, 'a> Curve<'t, 'a> {
         }
     }
 
-    /// The first `i` in `0..n` for which `pred(i)` holds, for a `pred` that is false and
-    /// then true over the range (the curve's sizes and `e` are non-decreasing): what
-    /// `(0..n).find(pred)` gives, with `⌈log₂ n⌉` evaluations instead of up to `n`. Each
-    /// evaluation of `e` blends up to four grid columns, in `f64` (software on an M4F).
-    fn first(n: usize, pred: impl Fn(usize) -> bool) -> Option<usize> {
-        let (mut lo, mut hi) = (0, n);
-        while lo < hi {
-            let mid = lo + (hi - lo) / 2;
-            if pred(mid) {
-                hi = mid;
-            } else {
-                lo = mid + 1;
-            }
-        }
-        (lo < n).then_some(lo)
-    }
-
     /// Detection limit as the table can measure it: max(first point, smallest size), m.
     fn limit(&self) -> f64 {
         self.size_at(0).max(self.table.size_axis_m.at(0))
@@ -233,7 +216,7 @@ impl<'t, 'a> Curve<'t, 'a> {
         if n == 1 {
             return Some(self.point(0).1);
         }
-        let i = Self::first(n - 1, |i| x <= self.size_at(i + 1))?;
+        let i = first_true(0, n - 1, 0, |i| x <= self.size_at(i + 1))?;
         let ((la, ea), (lb, eb)) = (self.point(i), self.point(i + 1));
         Some(ea + (eb - ea) * ((x - la) / (lb - la)))
     }
@@ -253,10 +236,13 @@ impl<'t, 'a> Curve<'t, 'a> {
             }
         };
         let m = n.saturating_sub(1);
-        let lo = Self::first(m, |i| self.point(i + 1).1 >= e)
-            .map_or(self.size_at(0), |i| cross(i, false));
-        // The last `i` with `e_i ≤ e`: one before the first with `e_i > e`.
-        let hi = match Self::first(m, |i| self.point(i).1 > e) {
+        let first_at_least = first_true(0, m, 0, |i| self.point(i + 1).1 >= e);
+        let lo = first_at_least.map_or(self.size_at(0), |i| cross(i, false));
+        // The last `i` with `e_i ≤ e`: one before the first with `e_i > e`. Up to the first
+        // point at least `e` every point is at most `e` (`e_0 ≤ e` is the caller's), so the
+        // search starts there, where plateaus from quantisation ties are short.
+        let from = first_at_least.map_or(0, |i| i + 1);
+        let hi = match first_true(from, m, 2, |i| self.point(i).1 > e) {
             Some(0) => None,
             Some(j) => Some(j - 1),
             None => m.checked_sub(1),
@@ -264,6 +250,31 @@ impl<'t, 'a> Curve<'t, 'a> {
         .map_or(self.size_at(0), |i| cross(i, true));
         0.5 * (lo + hi)
     }
+}
+
+/// The first `i` in `from..n` for which `pred(i)` holds, for a `pred` that is false and then
+/// true over the range (axes, the curve's sizes and its `e` are non-decreasing): what
+/// `(from..n).find(pred)` gives. It looks at the first `probe` indices in turn, then bisects
+/// the rest: `⌈log₂ n⌉` evaluations, or one or two for a search that starts next to its
+/// answer. Each evaluation of `e` blends up to four grid columns.
+fn first_true(from: usize, n: usize, probe: usize, pred: impl Fn(usize) -> bool) -> Option<usize> {
+    let mut lo = from;
+    while lo < n && lo < from + probe {
+        if pred(lo) {
+            return Some(lo);
+        }
+        lo += 1;
+    }
+    let mut hi = n;
+    while lo < hi {
+        let mid = lo + (hi - lo) / 2;
+        if pred(mid) {
+            hi = mid;
+        } else {
+            lo = mid + 1;
+        }
+    }
+    (lo < n).then_some(lo)
 }
 
 const NO_SIZE: LookupError = LookupError::BelowDetectionLimit {
@@ -426,6 +437,22 @@ impl Table<'_> {
 mod tests {
     use super::*;
     use crate::testing::Lcg;
+
+    /// `first_true` finds what a linear search finds, for every start, probe and step.
+    #[test]
+    fn first_true_is_the_linear_search() {
+        for n in 0..40 {
+            for step in 0..=n {
+                let pred = |i: usize| i >= step;
+                for from in 0..=n.min(step) {
+                    for probe in [0, 1, 2, 5] {
+                        let want = (from..n).find(|&i| pred(i));
+                        assert_eq!(first_true(from, n, probe, pred), want, "{n} {step} {from}");
+                    }
+                }
+            }
+        }
+    }
 
     /// `e_node`'s `f32` blend against the same blend in `f64`, at every size node of
     /// 2000 random loads and speeds of every shipped table: within 1/50 of a stored unit
