@@ -46,40 +46,46 @@ fn recordings_candidate() -> (PathBuf, bool) {
     }
 }
 
-/// Whether this is a CI run: the environment variable `CI` is `true` (any case) or `1`.
-/// There the shared recordings are required: a test that would skip without them fails.
-pub fn on_ci() -> bool {
-    std::env::var("CI").is_ok_and(|v| {
-        let v = v.trim();
-        v.eq_ignore_ascii_case("true") || v == "1"
-    })
-}
-
-/// The shared recordings folder for the test `test`; where it is absent, prints a `SKIP`
-/// line and gives `None`, except under CI ([`on_ci`]), where a missing folder is a failure:
-/// it panics with a message naming the test and where the folder was looked for.
+/// The shared recordings folder for the test `test`, which needs it; panics, naming the test
+/// and where the folder was looked for, where it is absent.
 ///
-/// Every test that reads `../shared/recordings` starts with this (or
-/// [`recording_or_skip`]), so no such test can pass on CI without running.
-pub fn recordings_dir_or_skip(test: &str) -> Option<PathBuf> {
-    match recordings_dir() {
-        Some(d) => Some(d),
-        None => skip_or_fail(test, &missing_dir_message(), on_ci()),
-    }
+/// Whether such a test runs is decided when the crate is built, by `firmware-sim/build.rs`:
+/// where the folder is absent and `CI` is not `true`/`1`, the cfg `no_shared_recordings` is
+/// set and the test, marked `#[cfg_attr(no_shared_recordings, ignore = "...")]`, is listed as
+/// ignored with its reason; it never passes without running. Otherwise it runs and this
+/// looks the folder up, so under `CI=true` (or where the folder was removed after the build)
+/// it fails rather than passing on nothing.
+#[cfg(test)]
+pub(crate) fn required_recordings_dir(test: &str) -> PathBuf {
+    required(test, recordings_dir(), missing_dir_message)
 }
 
 /// One file of the shared recordings (`rel`, relative to the folder, e.g.
-/// `cwru/normal_0_97.mat`) for the test `test`: as [`recordings_dir_or_skip`], and the file
-/// itself missing from a present folder is treated the same way (a `SKIP`, a failure on CI).
-pub fn recording_or_skip(test: &str, rel: &str) -> Option<PathBuf> {
-    let p = recordings_dir_or_skip(test)?.join(rel);
-    if p.is_file() {
-        Some(p)
-    } else {
-        skip_or_fail(test, &format!("{} is missing", p.display()), on_ci())
-    }
+/// `cwru/normal_0_97.mat`) for the test `test`: as [`required_recordings_dir`], and panics
+/// as well where the folder is present but the file is not.
+#[cfg(test)]
+pub(crate) fn required_recording(test: &str, rel: &str) -> PathBuf {
+    let p = required_recordings_dir(test).join(rel);
+    let found = p.is_file().then(|| p.clone());
+    required(test, found, || format!("{} is missing", p.display()))
 }
 
+/// `found`, or a panic naming `test` and saying `why` (called only when `found` is `None`).
+#[cfg(test)]
+fn required(test: &str, found: Option<PathBuf>, why: impl FnOnce() -> String) -> PathBuf {
+    found.unwrap_or_else(|| {
+        #[allow(clippy::panic)]
+        {
+            panic!(
+                "{test}: {}; this test needs the shared recordings (it is ignored only where \
+                 they were absent when it was built and CI is not set)",
+                why()
+            )
+        }
+    })
+}
+
+#[cfg(test)]
 fn missing_dir_message() -> String {
     match recordings_candidate() {
         (d, true) => format!(
@@ -91,18 +97,6 @@ fn missing_dir_message() -> String {
             d.display()
         ),
     }
-}
-
-/// `None` after a `SKIP` line, or (on CI) a panic.
-fn skip_or_fail(test: &str, why: &str, ci: bool) -> Option<PathBuf> {
-    if ci {
-        #[allow(clippy::panic)]
-        {
-            panic!("{test}: {why}; CI is set, so the shared recordings are required and this test fails instead of skipping");
-        }
-    }
-    eprintln!("SKIP {test}: {why}");
-    None
 }
 
 /// Kind of fault in a recording.
@@ -271,7 +265,28 @@ pub enum ManifestError {
         column: &'static str,
         /// The field's text.
         value: String,
+        /// What is wrong with it.
+        #[source]
+        reason: BadValue,
     },
+}
+
+/// What is wrong with a manifest field ([`ManifestError::BadField`]'s source).
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[non_exhaustive]
+pub enum BadValue {
+    /// A required text field is empty.
+    #[error("the field is empty")]
+    Empty,
+    /// A number field does not parse as a number.
+    #[error("not a number")]
+    NotANumber(#[source] std::num::ParseFloatError),
+    /// A number field parses but is not finite and above zero.
+    #[error("not a finite number above zero")]
+    NotPositive,
+    /// A count field does not parse as a whole number.
+    #[error("not a whole number")]
+    NotACount(#[source] std::num::ParseIntError),
 }
 
 const COLUMNS: [&str; 13] = [
@@ -328,15 +343,16 @@ pub fn parse(text: &str) -> Result<Vec<ManifestRow>, ManifestError> {
                 .and_then(|&i| fields.get(i))
                 .map_or("", |s| s.trim())
         };
-        let bad = |column: &'static str| ManifestError::BadField {
+        let bad = |column: &'static str, reason: BadValue| ManifestError::BadField {
             line,
             column,
             value: get(column).to_string(),
+            reason,
         };
         let required = |col: &'static str| -> Result<String, ManifestError> {
             let v = get(col);
             if v.is_empty() {
-                Err(bad(col))
+                Err(bad(col, BadValue::Empty))
             } else {
                 Ok(v.to_string())
             }
@@ -346,11 +362,14 @@ pub fn parse(text: &str) -> Result<Vec<ManifestRow>, ManifestError> {
         let optional_number =
             |col: &'static str| get(col).parse::<f64>().ok().filter(|v| v.is_finite());
         let positive = |col: &'static str| -> Result<f64, ManifestError> {
-            get(col)
+            let v = get(col)
                 .parse::<f64>()
-                .ok()
-                .filter(|v| v.is_finite() && *v > 0.0)
-                .ok_or_else(|| bad(col))
+                .map_err(|e| bad(col, BadValue::NotANumber(e)))?;
+            if v.is_finite() && v > 0.0 {
+                Ok(v)
+            } else {
+                Err(bad(col, BadValue::NotPositive))
+            }
         };
         rows.push(ManifestRow {
             path: PathBuf::from(required("path")?),
@@ -364,7 +383,9 @@ pub fn parse(text: &str) -> Result<Vec<ManifestRow>, ManifestError> {
             rpm_variable: optional_text("rpm_variable"),
             fs_hz: positive("fs_hz")?,
             signal_variable: required("signal_variable")?,
-            samples: get("samples").parse::<u64>().map_err(|_| bad("samples"))?,
+            samples: get("samples")
+                .parse::<u64>()
+                .map_err(|e| bad("samples", BadValue::NotACount(e)))?,
             sha256: required("sha256")?.to_ascii_lowercase(),
         });
     }
@@ -433,13 +454,32 @@ mfpt/OuterRaceFault_vload_1.mat,MFPT,NICE (8 rollers),outer,not documented,111,,
             }
         ));
         assert!(e.to_string().contains("fast"));
+        let reason = std::error::Error::source(&e).map(ToString::to_string);
+        assert_eq!(reason.as_deref(), Some("not a number"));
+        assert!(matches!(
+            parse(&SAMPLE.replace(",12000,", ",-1,")),
+            Err(ManifestError::BadField {
+                reason: BadValue::NotPositive,
+                ..
+            })
+        ));
+        assert!(matches!(
+            parse(&SAMPLE.replace(",122426,", ",many,")),
+            Err(ManifestError::BadField {
+                column: "samples",
+                reason: BadValue::NotACount(_),
+                ..
+            })
+        ));
     }
 
     #[test]
+    #[cfg_attr(
+        no_shared_recordings,
+        ignore = "needs ../shared/recordings or $SPALLGAUGE_RECORDINGS (see firmware-sim/build.rs)"
+    )]
     fn reads_the_shared_manifest() {
-        let Some(dir) = recordings_dir_or_skip("reads_the_shared_manifest") else {
-            return;
-        };
+        let dir = required_recordings_dir("reads_the_shared_manifest");
         let m = Manifest::read(dir.join("manifest.csv")).unwrap();
         assert_eq!(m.rows.len(), 45);
         let count = |d: &str| m.rows.iter().filter(|r| r.dataset == d).count();
@@ -482,16 +522,14 @@ mfpt/OuterRaceFault_vload_1.mat,MFPT,NICE (8 rollers),outer,not documented,111,,
     }
 
     #[test]
-    fn ci_helpers_skip_off_ci() {
-        assert_eq!(
-            skip_or_fail("ci_helpers_skip_off_ci", "a deliberate skip", false),
-            None
-        );
+    fn required_gives_what_was_found() {
+        let p = PathBuf::from("somewhere");
+        assert_eq!(required("t", Some(p.clone()), || unreachable!()), p);
     }
 
     #[test]
-    #[should_panic(expected = "t: because; CI is set")]
-    fn ci_helpers_fail_on_ci() {
-        let _ = skip_or_fail("t", "because", true);
+    #[should_panic(expected = "t: because; this test needs the shared recordings")]
+    fn required_panics_where_absent() {
+        let _ = required("t", None, || "because".to_string());
     }
 }

@@ -2,17 +2,15 @@
 //! sample for sample, and every manifest row as the manifest describes it.
 
 use super::*;
-use crate::manifest::{recording_or_skip, recordings_dir_or_skip, Manifest};
-
-fn shared(test: &str, rel: &str) -> Option<PathBuf> {
-    recording_or_skip(test, rel)
-}
+use crate::manifest::{required_recording, required_recordings_dir, Manifest};
 
 #[test]
+#[cfg_attr(
+    no_shared_recordings,
+    ignore = "needs ../shared/recordings or $SPALLGAUGE_RECORDINGS (see firmware-sim/build.rs)"
+)]
 fn real_cwru_file() {
-    let Some(p) = shared("real_cwru_file", "cwru/12k_Drive_End_OR021@6_0_234.mat") else {
-        return;
-    };
+    let p = required_recording("real_cwru_file", "cwru/12k_Drive_End_OR021@6_0_234.mat");
     let e = open(&p, &OpenOptions::default()).unwrap_err();
     assert!(matches!(e, RecordingError::MissingSampleRate), "{e}");
     let mut r = open(&p, &opts(None, Some(12000.0))).unwrap();
@@ -40,10 +38,12 @@ fn real_cwru_file() {
 }
 
 #[test]
+#[cfg_attr(
+    no_shared_recordings,
+    ignore = "needs ../shared/recordings or $SPALLGAUGE_RECORDINGS (see firmware-sim/build.rs)"
+)]
 fn real_mfpt_file() {
-    let Some(p) = shared("real_mfpt_file", "mfpt/OuterRaceFault_vload_1.mat") else {
-        return;
-    };
+    let p = required_recording("real_mfpt_file", "mfpt/OuterRaceFault_vload_1.mat");
     let mut r = open(&p, &OpenOptions::default()).unwrap();
     let rec = r.recording().clone();
     assert_eq!(rec.signal_name, "bearing.gs");
@@ -62,10 +62,12 @@ fn real_mfpt_file() {
 }
 
 #[test]
+#[cfg_attr(
+    no_shared_recordings,
+    ignore = "needs ../shared/recordings or $SPALLGAUGE_RECORDINGS (see firmware-sim/build.rs)"
+)]
 fn every_manifest_row_reads_as_described() {
-    let Some(dir) = recordings_dir_or_skip("every_manifest_row_reads_as_described") else {
-        return;
-    };
+    let dir = required_recordings_dir("every_manifest_row_reads_as_described");
     let m = Manifest::read(dir.join("manifest.csv")).unwrap();
     assert_eq!(m.rows.len(), 45);
     let mut speeds = [0_usize; 3]; // CWRU rpm variable, MFPT bearing.rate, HIT-SM none
