@@ -85,6 +85,8 @@ fn required(test: &str, found: Option<PathBuf>, why: impl FnOnce() -> String) ->
     })
 }
 
+/// Why [`recordings_dir`] found no folder: where it looked, and whether
+/// `$SPALLGAUGE_RECORDINGS` said so.
 #[cfg(test)]
 fn missing_dir_message() -> String {
     match recordings_candidate() {
