@@ -4,7 +4,7 @@
 //!
 //! Each dual impulse is an *entry* event (the element drops into the spall and loses
 //! compression) followed `interval_s` later by an *exit* impact (it strikes the far edge and
-//! regains compression). The exit impact is the stronger event (MODEL.md §6, and on real
+//! regains compression). The exit impact is the stronger event (docs/model.md §6, and on real
 //! rigs): [`DualImpulseTrain::new`] makes the entry 0.8 of it. Both excite the same housing
 //! resonance, by default NU1007's 2.8 kHz mode with τ = 0.2 ms.
 //!

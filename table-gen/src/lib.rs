@@ -1,6 +1,6 @@
 //! # table-gen
 //!
-//! The host side of spallgauge: the bearing local-fault dynamic model (MODEL.md), the
+//! The host side of spallgauge: the bearing local-fault dynamic model (docs/model.md), the
 //! `simulate` command that shows it, and the sweeps that turn it into calibration tables.
 //!
 //! ```

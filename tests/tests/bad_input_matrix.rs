@@ -18,7 +18,7 @@ const FS: f32 = 20_000.0;
 /// Dual impulses (the kit's default NU1007 ring, 2.8 kHz, τ = 0.2 ms) at the outer-race
 /// rate for `speed_hz`, interval of an outer spall of `size_m` at `load_n` from the table,
 /// plus white noise; `start_s` offsets the time base. The exit impact is the stronger of
-/// the two, as in the model (MODEL.md §6) and on real rigs: the entry 0.8 of it.
+/// the two, as in the model (docs/model.md §6) and on real rigs: the entry 0.8 of it.
 fn outer_train(seconds: f64, speed_hz: f64, load_n: f64, size_m: f64, start_s: f64) -> Vec<f32> {
     let t = nu1007_table();
     let interval = t

@@ -1,4 +1,4 @@
-//! Reproduction of the paper's figures with the default NU1007 parameters (MODEL.md §9).
+//! Reproduction of the paper's figures with the default NU1007 parameters (docs/model.md §9).
 //! These are acceptance figures, not tuning targets: no parameter is adjusted per test.
 
 use estimator_core::table::FaultKind;
@@ -117,7 +117,7 @@ fn step_baseline_is_load_independent() {
 
 #[test]
 fn half_sine_baseline_with_12_um_amplitude() {
-    // MODEL.md §8: A = 12 µm reproduces the paper's 1.41 ms (88 % error) at 1000 N.
+    // docs/model.md §8: A = 12 µm reproduces the paper's 1.41 ms (88 % error) at 1000 N.
     let model = Model::new(&nu1007());
     let hs = Excitation::HalfSine { amplitude_m: 12e-6 };
     let t = interval(&model, &scenario(FaultKind::Outer, 0.48, 1000.0, 4.0, hs));
@@ -199,7 +199,7 @@ fn small_fault_under_heavy_load_never_unloads() {
 
 #[test]
 fn back_edge_impact_adds_a_mid_pulse_at_light_load() {
-    // MODEL.md §9 row 13: at 10 N / 1 Hz the impact is visible between the two impulses.
+    // docs/model.md §9 row 13: at 10 N / 1 Hz the impact is visible between the two impulses.
     let model = Model::new(&nu1007());
     let peak_between = |impact: bool| {
         let mut sc = scenario(FaultKind::Outer, 0.48, 10.0, 1.0, Excitation::Paper);

@@ -179,7 +179,7 @@ proptest! {
 // ---------------------------------------------------------------------------------------
 
 /// 1 s of an outer 0.8 mm spall at 4 Hz, 1000 N (intervals from the table), light noise.
-/// The exit impact is the stronger event (MODEL.md §6), the entry 0.8 of it.
+/// The exit impact is the stronger event (docs/model.md §6), the entry 0.8 of it.
 fn signal() -> &'static [f32] {
     static S: OnceLock<Vec<f32>> = OnceLock::new();
     S.get_or_init(|| {

@@ -15,7 +15,7 @@ pub const MAX_DECIMATION: u32 = 8;
 /// Default systematic timing uncertainty of the envelope-peak interval, s: the largest
 /// |envelope-peak interval − event interval| seen on model recordings (`tests/tests/
 /// estimator_e2e.rs`: −25…+24 µs, largest for intervals below 1 ms where the two ringing
-/// responses overlap; MODEL.md §6 quotes ≤ 40 µs for the reference model).
+/// responses overlap; docs/model.md §6 quotes ≤ 40 µs for the reference model).
 pub const DEFAULT_TIMING_TOLERANCE_S: f32 = 30e-6;
 /// Fraction of the samples that may be non-finite or clipped before the input is flagged.
 pub const INPUT_PROBLEM_FRACTION: f32 = 0.01;

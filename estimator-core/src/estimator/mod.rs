@@ -9,7 +9,7 @@
 //! pulse: the full-rate envelope of the capture (up to `PULSE` samples, anchored on the
 //! impact and reaching [`Estimator::max_interval_s`] + [`CAPTURE_MARGIN_S`] before it), the
 //! impact-aligned template and the entry it shows ([`crate::template`]), this pulse's
-//! dual-impulse timing (§6 of MODEL.md) and the robust interval history. Per
+//! dual-impulse timing (docs/model.md §6) and the robust interval history. Per
 //! [`Estimator::estimate`] call: median/MAD and the table inversion (§7). Cost and RAM:
 //! `docs/cost.md`; `size_of` 10.2 KiB at default capacities, 15.9 KiB with `PULSE` 1024.
 //!
@@ -17,7 +17,7 @@
 //!   ([`crate::kurtosis::BandBank`]) over `[1 kHz, 0.45·fs]` picks the band; nothing else
 //!   runs then (cost ≈ 400 instructions/sample during learning only). A window that ends
 //!   without a usable band (a silent start) is learnt again.
-//! * **Intervals** are stored speed-normalised (`T·f_shaft`, constant in speed by MODEL.md
+//! * **Intervals** are stored speed-normalised (`T·f_shaft`, constant in speed by docs/model.md
 //!   §7.2) so the history survives [`Estimator::set_speed_hz`]; they are converted back at
 //!   the current speed.
 //! * **Outer faults** use every pulse. **Inner faults** use, per shaft revolution, only the

@@ -26,7 +26,8 @@ fn sizes() -> Vec<f64> {
     (2..=14).map(|i| f64::from(i) * 0.1e-3).collect()
 }
 
-/// MODEL.md §3.2-like law: `T = (L − offset(Q)) / v(n)`, `None` if the roller never unloads.
+/// The law of docs/model.md §3.2: `T = (L − offset(Q)) / v(n)`, `None` if the roller never
+/// unloads.
 fn law(kind: FaultKind, load_n: f64, speed_hz: f64, size_m: f64) -> Option<f64> {
     let base = match kind {
         FaultKind::Outer => 0.2618e-3,

@@ -52,7 +52,7 @@ pub const DEFAULT_MAX_VALLEY: f32 = 0.7;
 pub struct TimingConfig {
     /// Envelope sample rate, Hz.
     pub fs_hz: f32,
-    /// The two maxima must be more than this apart, s (MODEL.md §6: 0.15 ms).
+    /// The two maxima must be more than this apart, s (docs/model.md §6: 0.15 ms).
     pub min_gap_s: f32,
     /// … and at most this apart, s.
     pub max_gap_s: f32,
@@ -69,7 +69,7 @@ pub struct TimingConfig {
 /// Which feature of each impulse's envelope is timed.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Locate {
-    /// The envelope maximum (MODEL.md §6), refined by [`TimingConfig::refine`].
+    /// The envelope maximum (docs/model.md §6), refined by [`TimingConfig::refine`].
     Peak,
     /// The rising edge: the last crossing before the maximum of
     /// `base + fraction·(peak − base)`, linearly interpolated. `base` is the envelope minimum

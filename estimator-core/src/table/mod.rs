@@ -4,8 +4,8 @@
 //!
 //! Values are stored speed-normalised as the *effective arc length* `e = T · v(n)`, m, where
 //! `v(n)` is [`Geometry::surface_speed_m_s`]. Within the model `e ≈ L − offset(Q)`: nearly
-//! independent of speed and linear in the fault size `L` with slope 1 (MODEL.md §3.2, §7), which
-//! makes linear interpolation nearly exact. Grid points where the rolling element never
+//! independent of speed and linear in the fault size `L` with slope 1 (docs/model.md §3.2,
+//! §7), which makes linear interpolation nearly exact. Grid points where the rolling element never
 //! unloads (fault below the detection limit) hold a sentinel instead of a number.
 //! Inner-ring faults are tabulated with the fault at the load-zone centre.
 //!

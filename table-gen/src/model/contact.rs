@@ -1,4 +1,4 @@
-//! Hertz contact of the rolling elements with clearance (MODEL.md §4), and the bearing force
+//! Hertz contact of the rolling elements with clearance (docs/model.md §4), and the bearing force
 //! it puts on the rings; and the contact stiffness K of a bearing's geometry when its
 //! definition gives none (Palmgren for rollers, Hertz by Hamrock-Brewe for balls).
 
@@ -9,8 +9,9 @@ pub const STEEL_E_PA: f64 = 208e9;
 /// Poisson's ratio of bearing steel.
 pub const STEEL_POISSON: f64 = 0.3;
 
-/// Palmgren line-contact stiffness of one roller, inner and outer contacts in series, N/m^(10/9),
-/// for effective roller length `length_m` (MODEL.md §1.1: δ = 3.84e-5 Q^0.9 / l^0.8 in mm, N).
+/// Palmgren line-contact stiffness of one roller, inner and outer contacts in series,
+/// N/m^(10/9), for effective roller length `length_m` (docs/model.md §1.1: δ = 3.84e-5 Q^0.9 /
+/// l^0.8 in mm, N).
 pub fn palmgren_series_stiffness(length_m: f64) -> f64 {
     let l_mm = length_m * 1e3;
     let n = 10.0 / 9.0;
@@ -20,7 +21,7 @@ pub fn palmgren_series_stiffness(length_m: f64) -> f64 {
 }
 
 /// Hertz point-contact stiffness of one ball, inner and outer contacts in series, N/m^(3/2),
-/// by the Hamrock-Brewe approximations (MODEL.md §11), for groove conformities `fi`, `fo`.
+/// by the Hamrock-Brewe approximations (docs/model.md §11), for groove conformities `fi`, `fo`.
 pub fn hertz_ball_series_stiffness(g: &Geometry, fi: f64, fo: f64) -> f64 {
     let d = g.element_diameter_m;
     let rb = 0.5 * d;

@@ -1,4 +1,4 @@
-//! The 4-DOF equations of motion of rotor and seat (MODEL.md §5) and their integration: by
+//! The 4-DOF equations of motion of rotor and seat (docs/model.md §5) and their integration: by
 //! default error-controlled Dormand–Prince 5(4) with exact events (`adaptive.rs`), or the
 //! paper's fixed-step RK4 (§6) with sub-step location of the four events of a passage over the
 //! fault (§3.1), kept as the reference. What a run takes and gives (scenario, events, trace,
@@ -17,7 +17,7 @@ use crate::bearing::Bearing;
 
 /// Standard gravity, m/s².
 const G_M_S2: f64 = 9.80665;
-/// Duration of the back-edge impact force pulse, s (MODEL.md §4.1).
+/// Duration of the back-edge impact force pulse, s (docs/model.md §4.1).
 pub const IMPACT_DURATION_S: f64 = 2e-5;
 /// Lead-in and tail of `Model::passage_events` with the adaptive integrator, s: the run starts
 /// from static equilibrium this long before the element enters the fault.
@@ -113,7 +113,7 @@ impl Model {
         }
     }
 
-    /// Simulate the window around one passage of element 0 over the fault (MODEL.md §6):
+    /// Simulate the window around one passage of element 0 over the fault (docs/model.md §6):
     /// element 0 meets the front edge after a short lead-in, and the run ends a few ms after it
     /// leaves. Inner faults meet the element at the load-zone centre.
     pub fn passage(&self, sc: &Scenario, record: bool) -> Result<Outcome, ModelError> {
@@ -215,7 +215,7 @@ impl Model {
             .fault
             .map(|fs| FaultPath::new(g, fs.kind, fs.size_m, b.fault_depth_m, fs.excitation));
         let beta = fault.map_or(0.0, |f| f.half_angle_rad);
-        // Placement (MODEL.md §6): element 0 reaches the front edge at t1 = lead_s.
+        // Placement (docs/model.md §6): element 0 reaches the front edge at t1 = lead_s.
         let (theta0, fault_phase0) = match kind {
             Some(FaultKind::Inner) => {
                 let tm = lead_s + beta / rel;

@@ -1,4 +1,4 @@
-//! Static equilibrium of the rotor and seat under the radial load (MODEL.md §5), by Newton
+//! Static equilibrium of the rotor and seat under the radial load (docs/model.md §5), by Newton
 //! iteration on the ring-to-ring displacement with nalgebra.
 
 use nalgebra::{Matrix2, Vector2};
@@ -59,7 +59,7 @@ pub fn solve(
     load_n: [f64; 2],
 ) -> Result<Equilibrium, EquilibriumError> {
     let q = Vector2::new(load_n[0], load_n[1]);
-    // Start from the rigid-ring estimate along the load (MODEL.md §5).
+    // Start from the rigid-ring estimate along the load (docs/model.md §5).
     let qn = q.norm().max(1e-9);
     let s_sum: f64 = {
         let (s0, c0) = theta0.sin_cos();

@@ -1,6 +1,7 @@
-//! The bearing local-fault dynamic model of MODEL.md: the fault path (`spall_path`), Hertz contact
-//! (`contact`), static equilibrium (`equilibrium`), what a run takes and gives (`scenario`), the equations of motion and their
-//! integration with event location (`dynamics`: fixed-step RK4; `dopri` and `adaptive`:
+//! The bearing local-fault dynamic model of docs/model.md: the fault path (`spall_path`),
+//! Hertz contact (`contact`), static equilibrium (`equilibrium`), what a run takes and gives
+//! (`scenario`), the equations of motion and their integration with event location
+//! (`dynamics`: fixed-step RK4; `dopri` and `adaptive`:
 //! error-controlled Dormand–Prince 5(4) landing on the kinematic events), and the
 //! quasi-static closed form (`quasistatic`).
 

@@ -1,4 +1,4 @@
-//! The quasi-static closed form of the dual-impulse interval (MODEL.md §3.2): an independent
+//! The quasi-static closed form of the dual-impulse interval (docs/model.md §3.2): an independent
 //! check of the dynamic model, and a fast first guess.
 //!
 //! As the element over the fault unloads, the others take its share, so it must drop by

@@ -29,7 +29,7 @@ pub struct Scenario {
     pub load_n: f64,
     /// Shaft speed, Hz.
     pub speed_hz: f64,
-    /// Add the back-edge impact force (MODEL.md §4.1).
+    /// Add the back-edge impact force (docs/model.md §4.1).
     pub impact: bool,
     /// `Integrator::Rk4`: the step, s. `Integrator::Adaptive`: the step of a recorded trace
     /// (the integrator chooses its own steps), s.

@@ -2,8 +2,9 @@
 //! rolls over it. (Which kind of fault a signal shows, outer or inner race, is decided in
 //! `estimator_core::fault`; this module is the geometry of the path once the kind is given.)
 //!
-//! The path is the *additional displacement* `H(Δ)` of MODEL.md §3 (exact pivot path about the fault edges, limited by the fault depth)
-//! and the two traditional excitations of §8 (rectangular step, half sine) for comparison.
+//! The path is the *additional displacement* `H(Δ)` of docs/model.md §3 (exact pivot path
+//! about the fault edges, limited by the fault depth) and the two traditional excitations of §8
+//! (rectangular step, half sine) for comparison.
 
 use std::f64::consts::PI;
 
@@ -76,7 +77,7 @@ impl FaultPath {
     }
 
     /// Radial position of the element centre while pivoting on an edge, as a function of the
-    /// angle `γ` between the element centre and the edge (MODEL.md §3), m.
+    /// angle `γ` between the element centre and the edge (docs/model.md §3), m.
     #[inline]
     fn pivot_rho(&self, gamma: f64) -> f64 {
         let (r, rr) = (self.element_radius_m, self.race_radius_m);
@@ -144,7 +145,7 @@ impl FaultPath {
     }
 
     /// Radial speed of the element centre just before it meets the back edge, per unit of
-    /// relative angular speed: `|dρ/dγ|` at `γ = β`, m/rad (MODEL.md §4.1).
+    /// relative angular speed: `|dρ/dγ|` at `γ = β`, m/rad (docs/model.md §4.1).
     pub fn edge_slope_m_per_rad(&self) -> f64 {
         let h = 1e-7 * self.half_angle_rad.max(1e-9);
         let b = self.half_angle_rad;
@@ -241,7 +242,8 @@ mod tests {
 
     #[test]
     fn impact_slope_gives_model_md_impulse() {
-        // MODEL.md §4.1: J = 2.55e-5 N s at 1 Hz for 0.48 mm outer (radial speed jump 9.8 mm/s).
+        // docs/model.md §4.1: J = 2.55e-5 N s at 1 Hz for 0.48 mm outer (radial speed jump
+        // 9.8 mm/s).
         let g = nu1007();
         let f = FaultPath::new(&g, FaultKind::Outer, 0.48e-3, 1e-4, Excitation::Paper);
         let dv = 2.0 * g.cage_rad_s(1.0) * f.edge_slope_m_per_rad();

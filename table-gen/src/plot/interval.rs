@@ -1,4 +1,4 @@
-//! The dual-impulse interval against radial load (MODEL.md §9, like the paper's Figure
+//! The dual-impulse interval against radial load (docs/model.md §9, like the paper's Figure
 //! 14(d)): one line with markers per model series, and reference values as large hollow
 //! markers.
 

@@ -1,4 +1,4 @@
-//! The pulse figure of one roller passage over the fault (MODEL.md §3.1, like the paper's
+//! The pulse figure of one roller passage over the fault (docs/model.md §3.1, like the paper's
 //! Figure 5(b)): seat acceleration with the four events labelled and the dual-impulse interval
 //! annotated, and below it the additional displacement H and the faulted roller's compression δ.
 
@@ -362,7 +362,7 @@ mod tests {
     use super::*;
     use spallgauge_plot::testing::{assert_png, out_dir};
 
-    /// A roller passage shaped like MODEL.md §3 (outer fault 0.48 mm, 1000 N): enter 0.2 ms,
+    /// A roller passage shaped like docs/model.md §3 (outer fault 0.48 mm, 1000 N): enter 0.2 ms,
     /// leave 1.804 ms, lose/regain where H exceeds δ′ = 2.326 µm, 2.8 kHz ringing after each.
     struct Synthetic {
         t: Vec<f64>,
