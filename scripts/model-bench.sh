@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Cost of the model (issue 13), measured side by side in one run (docs/cost.md, "The model"):
+# Cost of the model, measured side by side in one run (docs/cost.md, "The model"):
 #   - `table-gen simulate` of 1 s (NU1007, outer 0.48 mm, 1000 N, 4 Hz) written to a WAV, as a
 #     whole process, best of N, against the NumPy reference model's seconds per simulated second;
 #   - `table-gen build tables/NU1007.toml` on 1 and 2 threads, best of N, bytes compared with the

@@ -1,6 +1,6 @@
-//! The committed ball-bearing tables against direct simulation at off-grid points (issue 10):
-//! the HIT-SM table over its whole grid, and the sizes from 2 to 4 mm that the CWRU and MFPT
-//! tables gained. The criterion is that of `tests/tests/table_accuracy.rs` (0.5 %, inverse and
+//! The committed ball-bearing tables against direct simulation at off-grid points:
+//! the HIT-SM table over its whole grid, and the sizes from 2 to 4 mm of the CWRU and MFPT
+//! tables. The criterion is that of `tests/tests/table_accuracy.rs` (0.5 %, inverse and
 //! forward), with the forward error measured against the time the ball takes to cross the
 //! fault (`L / v`), i.e. as the size error it makes: near the detection limit at heavy load
 //! the interval is a small part of the crossing and its own relative error, reported, is
@@ -161,10 +161,10 @@ fn hitsm_table_interpolates_within_half_a_percent() {
     );
 }
 
-/// The CWRU and MFPT grids (their load and speed axes are those of the first tables) are not
-/// held to 0.5 % anywhere: between their load and speed nodes their 0.1-2 mm sizes already
-/// interpolate to about 0.6 %. The 2-4 mm sizes that issue 10 added (0.25 mm steps) must be
-/// no worse than that: within the old range's worst error at the same loads and speeds, or
+/// The CWRU and MFPT grids are not held to 0.5 % anywhere: between their load and speed nodes
+/// their 0.1-2 mm sizes already interpolate to about 0.6 %. The 2-4 mm sizes (0.25 mm steps)
+/// must be no worse than that: within the 0.1-2 mm range's worst error at the same loads and
+/// speeds, or
 /// 0.5 %, whichever is larger. (Below 20 Hz their speed axis, 10 then 20 Hz, is coarser still:
 /// not tested here, reported in docs/fault-depth.md.)
 #[test]

@@ -1,4 +1,4 @@
-//! The table's integrator (error-controlled Dormand–Prince 5(4) with exact events, issue 13)
+//! The table's integrator (error-controlled Dormand–Prince 5(4) with exact events)
 //! against the fixed-step RK4 reference at dt = 0.2 µs, over a spread of NU1007 grid points:
 //! every interval within 0.1 % or 0.5 µs (whichever is larger), and the same points where the
 //! element never unloads.

@@ -338,8 +338,8 @@ fn speed_outside_table() {
         e.process(&x);
         let est = e.estimate();
         // Said as soon as the kind is known, naming the axis and the value, whatever the
-        // pulses show (it used to wait for 8 intervals, and read `unpaired` where the
-        // captures could not pair at the wrong speed).
+        // pulses show: not after 8 intervals, and not as `unpaired` where the captures cannot
+        // pair at the wrong speed.
         assert_eq!(est.status, Status::OutsideTable, "{speed} Hz: {est:?}");
         assert!(
             matches!(est.lookup_error, Some(LookupError::SpeedOutOfRange { speed_hz, .. }) if speed_hz == speed),
@@ -415,10 +415,10 @@ fn regression_subnormal_shaft_speed_is_rejected() {
     }
 }
 
-/// Regression (fuzz target `table_from_bytes`): validation used to accept any finite positive
-/// speed node and resolution, so `e = q · resolution` and `T = e / v(n)` overflowed: a
-/// resolution of 8.2e301 m with a speed node of 1.24e-23 Hz made `interval_s` return
-/// `Ok(inf)`. The reader now bounds both to physical ranges.
+/// Regression (fuzz target `table_from_bytes`): the reader bounds the speed nodes and the
+/// resolution to physical ranges. With any finite positive ones, `e = q · resolution` and
+/// `T = e / v(n)` overflow: a resolution of 8.2e301 m with a speed node of 1.24e-23 Hz makes
+/// `interval_s` return `Ok(inf)`.
 #[test]
 fn regression_table_with_absurd_resolution_or_speed_is_rejected() {
     let mut b = MFPT_TBL.to_vec();
@@ -445,10 +445,10 @@ fn regression_table_with_absurd_resolution_or_speed_is_rejected() {
     ));
 }
 
-/// Regression (fuzzing): with a capture shorter than the envelope decimation allows for,
-/// the template's length was computed as `pre − d − 1` and underflowed (a panic with debug
-/// assertions, a wrapped length in release). A tiny capture with a narrow band and a large
-/// decimation now builds, runs and reports without a size.
+/// Regression (fuzzing): with a capture shorter than the envelope decimation allows for, a
+/// template length of `pre − d − 1` underflows (a panic with debug assertions, a wrapped
+/// length in release). A tiny capture with a narrow band and a large decimation builds, runs
+/// and reports without a size.
 #[test]
 fn regression_small_capture_with_large_decimation_does_not_underflow() {
     let mut cfg = config(4.0, 1000.0);

@@ -1,4 +1,4 @@
-//! The committed NU1007 table against direct simulation at off-grid points (issue 3): forward
+//! The committed NU1007 table against direct simulation at off-grid points: forward
 //! interpolation within 0.5 % of the simulated interval, and the inverse lookup returning the
 //! simulated size within 0.5 %.
 

@@ -1,4 +1,4 @@
-//! Error-controlled integration of the equations of motion with exact events (issue 13).
+//! Error-controlled integration of the equations of motion with exact events.
 //!
 //! The right-hand side is smooth except at a few instants. The *kinematic* ones are known in
 //! advance from the prescribed cage and shaft angles: an element enters the fault (Δ = −β),
