@@ -396,9 +396,9 @@ fn speed_change_not_told_is_wrong_size_not_a_crash() {
 // Bugs found by fuzzing, fixed; each test reproduces the input that found it.
 // ---------------------------------------------------------------------------------------
 
-/// Regression (fuzz target `estimator`): `set_speed_hz` accepted any positive finite speed, and
-/// at a subnormal one the median interval `g / f_shaft` overflowed to `Some(inf)`. Speeds are
-/// now bounded to the table format's domain (1 mHz to 10 kHz) and the estimate is untouched.
+/// Regression (fuzz target `estimator`): `set_speed_hz` bounds speeds to the table format's
+/// domain (1 mHz to 10 kHz), since at a subnormal speed the median interval `g / f_shaft`
+/// overflows to `Some(inf)`; a speed outside it leaves the estimate untouched.
 #[test]
 fn regression_subnormal_shaft_speed_is_rejected() {
     let mut e = measuring_the_spall();

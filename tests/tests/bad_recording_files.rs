@@ -285,8 +285,8 @@ fn mat_in_memory_parse_rejects_garbage() {
 }
 
 /// Regression (fuzz target `recordings`, timeout): a struct array with no fields and forged
-/// dimensions 1x1677721600 made `mat::parse` build 1.6e9 empty element lists (minutes, tens
-/// of GB). It is now refused as unsupported.
+/// dimensions 1x1677721600 would make `mat::parse` build 1.6e9 empty element lists (minutes,
+/// tens of GB); it is refused as unsupported.
 #[test]
 fn mat_fieldless_struct_with_huge_dims_does_not_hang() {
     use firmware_sim::recording::mat;

@@ -307,9 +307,9 @@ fn accuracy(fs: f64) -> Vec<Outcome> {
 }
 
 /// Regression: at 48 kHz a 256-sample capture holds 3.96 ms, but a 1.27 mm outer fault at
-/// 1.5 Hz takes 8.9 ms; its pulses paired with ringing and the estimator reported `Ok`
-/// 0.319 mm (−75 %). The capture cannot hold the table's largest interval at this speed,
-/// so the status is now `CaptureTooShort` and no size is given, for the default capture
+/// 1.5 Hz takes 8.9 ms; its pulses pair with ringing and would read 0.319 mm (−75 %). The
+/// capture cannot hold the table's largest interval at this speed, so the status is
+/// `CaptureTooShort` and no size is given, for the default capture
 /// too (7.96 ms at 48 kHz); 1024 samples measure it.
 #[test]
 fn short_capture_at_48_khz_gives_no_undersized_fault() {

@@ -159,7 +159,7 @@ impl MatVar {
 /// struct fields as `struct.field`.
 pub fn signal_names(vars: &[MatVar]) -> Vec<String> {
     // `prefix` is `None` at the top level: a struct whose own name is empty still prefixes
-    // its fields (`.gs`), as `lookup` resolves them (fuzzing: `gs` was listed but not found).
+    // its fields (`.gs`), as `lookup` resolves them (every listed name must be one it finds).
     fn walk(prefix: Option<&str>, vars: &[MatVar], out: &mut Vec<String>) {
         for v in vars {
             let name = match prefix {
