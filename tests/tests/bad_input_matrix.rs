@@ -18,7 +18,7 @@ const FS: f32 = 20_000.0;
 /// Dual impulses (the kit's default NU1007 ring, 2.8 kHz, τ = 0.2 ms) at the outer-race
 /// rate for `speed_hz`, interval of an outer spall of `size_m` at `load_n` from the table,
 /// plus white noise; `start_s` offsets the time base. The exit impact is the stronger of
-/// the two, as in the model (MODEL.md §6) and on real rigs: the entry 0.8 of it.
+/// the two, as in the model (docs/model.md §6) and on real rigs: the entry 0.8 of it.
 fn outer_train(seconds: f64, speed_hz: f64, load_n: f64, size_m: f64, start_s: f64) -> Vec<f32> {
     let t = nu1007_table();
     let interval = t
@@ -338,8 +338,8 @@ fn speed_outside_table() {
         e.process(&x);
         let est = e.estimate();
         // Said as soon as the kind is known, naming the axis and the value, whatever the
-        // pulses show (it used to wait for 8 intervals, and read `unpaired` where the
-        // captures could not pair at the wrong speed).
+        // pulses show: not after 8 intervals, and not as `unpaired` where the captures cannot
+        // pair at the wrong speed.
         assert_eq!(est.status, Status::OutsideTable, "{speed} Hz: {est:?}");
         assert!(
             matches!(est.lookup_error, Some(LookupError::SpeedOutOfRange { speed_hz, .. }) if speed_hz == speed),
@@ -396,9 +396,9 @@ fn speed_change_not_told_is_wrong_size_not_a_crash() {
 // Bugs found by fuzzing, fixed; each test reproduces the input that found it.
 // ---------------------------------------------------------------------------------------
 
-/// Regression (fuzz target `estimator`): `set_speed_hz` accepted any positive finite speed, and
-/// at a subnormal one the median interval `g / f_shaft` overflowed to `Some(inf)`. Speeds are
-/// now bounded to the table format's domain (1 mHz to 10 kHz) and the estimate is untouched.
+/// Regression (fuzz target `estimator`): `set_speed_hz` bounds speeds to the table format's
+/// domain (1 mHz to 10 kHz), since at a subnormal speed the median interval `g / f_shaft`
+/// overflows to `Some(inf)`; a speed outside it leaves the estimate untouched.
 #[test]
 fn regression_subnormal_shaft_speed_is_rejected() {
     let mut e = measuring_the_spall();
@@ -415,10 +415,10 @@ fn regression_subnormal_shaft_speed_is_rejected() {
     }
 }
 
-/// Regression (fuzz target `table_from_bytes`): validation used to accept any finite positive
-/// speed node and resolution, so `e = q · resolution` and `T = e / v(n)` overflowed: a
-/// resolution of 8.2e301 m with a speed node of 1.24e-23 Hz made `interval_s` return
-/// `Ok(inf)`. The reader now bounds both to physical ranges.
+/// Regression (fuzz target `table_from_bytes`): the reader bounds the speed nodes and the
+/// resolution to physical ranges. With any finite positive ones, `e = q · resolution` and
+/// `T = e / v(n)` overflow: a resolution of 8.2e301 m with a speed node of 1.24e-23 Hz makes
+/// `interval_s` return `Ok(inf)`.
 #[test]
 fn regression_table_with_absurd_resolution_or_speed_is_rejected() {
     let mut b = MFPT_TBL.to_vec();
@@ -445,10 +445,10 @@ fn regression_table_with_absurd_resolution_or_speed_is_rejected() {
     ));
 }
 
-/// Regression (fuzzing): with a capture shorter than the envelope decimation allows for,
-/// the template's length was computed as `pre − d − 1` and underflowed (a panic with debug
-/// assertions, a wrapped length in release). A tiny capture with a narrow band and a large
-/// decimation now builds, runs and reports without a size.
+/// Regression (fuzzing): with a capture shorter than the envelope decimation allows for, a
+/// template length of `pre − d − 1` underflows (a panic with debug assertions, a wrapped
+/// length in release). A tiny capture with a narrow band and a large decimation builds, runs
+/// and reports without a size.
 #[test]
 fn regression_small_capture_with_large_decimation_does_not_underflow() {
     let mut cfg = config(4.0, 1000.0);
