@@ -23,7 +23,7 @@ fn nu1007() -> Geometry {
     Geometry::new(16, 6.5e-3, 48.5e-3, 0.0).unwrap()
 }
 
-/// Synthetic model: e = L − offset(Q) (MODEL.md §3.2 scaling, 0.2618 mm at 1000 N), with a
+/// Synthetic model: e = L − offset(Q) (docs/model.md §3.2 scaling, 0.2618 mm at 1000 N), with a
 /// small speed dependence so interpolation in speed is exercised; inner offsets 12 % smaller.
 fn model_e(kind: FaultKind, load_n: f64, speed_hz: f64, size_m: f64) -> f64 {
     let k = if kind == FaultKind::Inner { 0.88 } else { 1.0 };

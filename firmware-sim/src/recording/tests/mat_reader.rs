@@ -76,7 +76,7 @@ fn mat_struct_fields_mfpt_like() {
 
 /// Regression (noticed while fuzzing the readers): a variable whose name contains a dot
 /// was listed by its name but could not be selected, because the lookup split every name at
-/// its dots into struct fields. Both it and a real struct field now resolve.
+/// its dots into struct fields. Both it and a real struct field must resolve.
 #[test]
 fn mat_variable_names_with_dots_are_selectable() {
     let dir = tempfile::tempdir().unwrap();
@@ -101,7 +101,7 @@ fn mat_variable_names_with_dots_are_selectable() {
 }
 
 /// Regression (fuzzing): a struct whose own name is empty listed its field `gs` as `gs`,
-/// which no lookup could find (every listed signal must be selectable). It is `.gs` now.
+/// which no lookup could find (every listed signal must be selectable): it is `.gs`.
 #[test]
 fn mat_struct_with_an_empty_name_lists_selectable_fields() {
     let dir = tempfile::tempdir().unwrap();
