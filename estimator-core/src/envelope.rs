@@ -527,10 +527,9 @@ mod tests {
             let taps = (N + 1) / 4;
             let c: [f64; 64] = core::array::from_fn(|i| f64::from(h.coeff(i)));
             let mut x = [0.0f64; 2000];
-            let mut seed = 99u32;
+            let mut lcg = crate::testing::Lcg(99);
             for v in x.iter_mut() {
-                seed = seed.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
-                *v = f64::from(seed >> 8) / f64::from(1u32 << 24) - 0.5;
+                *v = lcg.uniform();
             }
             let at = |n: usize, d: usize| if n >= d { x[n - d] } else { 0.0 };
             for (n, &xn) in x.iter().enumerate() {
@@ -560,10 +559,9 @@ mod tests {
             let mut h = HilbertEnvelope::<N>::new().unwrap();
             let t = HilbertTaps::<N>::new().unwrap();
             let mut x = [0.0f32; 700];
-            let mut seed = 7u32;
+            let mut lcg = crate::testing::Lcg(7);
             for v in x.iter_mut() {
-                seed = seed.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
-                *v = (seed >> 8) as f32 / (1u32 << 24) as f32 - 0.5;
+                *v = lcg.uniform() as f32;
             }
             let streamed: [f32; 700] = core::array::from_fn(|n| h.process(x[n]));
             let mut blocked = [f32::NAN; 700];

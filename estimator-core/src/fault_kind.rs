@@ -373,8 +373,10 @@ mod tests {
     use core::f32::consts::PI;
 
     fn lcg(seed: &mut u32) -> f32 {
-        *seed = seed.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
-        (*seed >> 8) as f32 / (1u32 << 24) as f32 - 0.5
+        let mut g = crate::testing::Lcg(*seed);
+        let u = g.uniform() as f32;
+        *seed = g.0;
+        u
     }
 
     /// Synthetic envelope: exponential pulses at `rate_hz`, amplitude-modulated at the shaft

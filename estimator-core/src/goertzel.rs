@@ -255,10 +255,9 @@ mod tests {
 
     fn signal(n: usize, fs: f64) -> [f32; 1250] {
         let mut x = [0.0f32; 1250];
-        let mut seed = 12345u32;
+        let mut lcg = crate::testing::Lcg(12345);
         for (i, v) in x.iter_mut().enumerate().take(n) {
-            seed = seed.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
-            let noise = (seed >> 8) as f32 / (1u32 << 24) as f32 - 0.5;
+            let noise = lcg.uniform() as f32;
             let t = i as f64 / fs;
             *v = (0.8 * libm::sin(2.0 * PI * 27.711 * t)
                 + 0.3 * libm::cos(2.0 * PI * 36.289 * t + 1.0)

@@ -338,12 +338,11 @@ mod tests {
     use super::*;
     use core::f32::consts::PI;
 
-    /// Uniform noise in [-0.5, 0.5) from a fixed LCG.
-    struct Lcg(u32);
+    /// Uniform noise in [-0.5, 0.5) from the test kit's LCG, summed in `f32`.
+    struct Lcg(crate::testing::Lcg);
     impl Lcg {
         fn next(&mut self) -> f32 {
-            self.0 = self.0.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
-            (self.0 >> 8) as f32 / (1u32 << 24) as f32 - 0.5
+            self.0.uniform() as f32
         }
         /// Roughly Gaussian (sum of 4 uniforms), unit variance.
         fn gauss(&mut self) -> f32 {
@@ -355,7 +354,7 @@ mod tests {
     fn picks_the_band_of_the_3_khz_ringing() {
         let fs = 20_000.0f32;
         let mut bank = BandBank::<6>::new(fs, 1000.0, 0.45 * fs, (2.0 * fs) as u32).unwrap();
-        let mut rng = Lcg(7);
+        let mut rng = Lcg(crate::testing::Lcg(7));
         let period = (fs / 27.7) as usize;
         let mut sel = None;
         for n in 0..(2.0 * fs) as usize {
@@ -390,7 +389,7 @@ mod tests {
         let n = 5_000u32;
         let mut a = BandBank::<5>::new(fs, 1000.0, 0.45 * fs, n).unwrap();
         let mut b = a;
-        let mut rng = Lcg(3);
+        let mut rng = Lcg(crate::testing::Lcg(3));
         let x: [f32; 6_000] = core::array::from_fn(|_| rng.gauss());
         let mut want = None;
         for &v in &x {
@@ -426,7 +425,7 @@ mod tests {
     fn tone_and_noise_have_low_kurtosis() {
         let fs = 48_000.0f32;
         let mut bank = BandBank::<4>::new(fs, 1000.0, 0.45 * fs, 48_000).unwrap();
-        let mut rng = Lcg(3);
+        let mut rng = Lcg(crate::testing::Lcg(3));
         for n in 0..48_000 {
             let x = libm::sinf(2.0 * PI * 2000.0 * n as f32 / fs) + 0.1 * rng.gauss();
             bank.process(x);

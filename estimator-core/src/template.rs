@@ -403,10 +403,9 @@ mod tests {
     /// impact of height 1 at `impact`, its ringing after, and a floor with pseudo-noise.
     fn capture(n: usize, impact: usize, gap: f32, entry: f32, seed: u32) -> [f32; 600] {
         let mut out = [0.0f32; 600];
-        let mut s = seed.wrapping_mul(2_654_435_761).wrapping_add(1);
+        let mut lcg = crate::testing::Lcg(seed.wrapping_mul(2_654_435_761).wrapping_add(1));
         for (k, o) in out.iter_mut().enumerate().take(n) {
-            s = s.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
-            let noise = 0.05 + 0.04 * ((s >> 8) as f32 / (1u32 << 24) as f32);
+            let noise = 0.05 + 0.04 * (lcg.uniform() + 0.5) as f32;
             let t = k as f32;
             let e = entry * libm::expf(-((t - (impact as f32 - gap)) / 6.0).powi(2));
             let i = libm::expf(-((t - impact as f32) / 2.0).powi(2));

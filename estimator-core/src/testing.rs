@@ -52,6 +52,35 @@ pub fn ring(t_s: f64, t0_s: f64, freq_hz: f64, tau_s: f64) -> f64 {
     }
 }
 
+/// Deterministic noise of spectral quality: Knuth's 64-bit MMIX linear congruential
+/// generator (`s ← 6364136223846793005·s + 1442695040888963407 mod 2⁶⁴`), for tests that read
+/// a spectrum of the noise (the speed search), where the 32-bit [`Lcg`]'s short period and
+/// weak low bits would show as structure.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Lcg64(pub u64);
+
+impl Lcg64 {
+    const A: u64 = 6_364_136_223_846_793_005;
+    const C: u64 = 1_442_695_040_888_963_407;
+
+    /// Advance and return the new state.
+    pub fn next_u64(&mut self) -> u64 {
+        self.0 = self.0.wrapping_mul(Self::A).wrapping_add(Self::C);
+        self.0
+    }
+
+    /// Uniform in [0, 1), from the top 53 bits of one step.
+    pub fn uniform(&mut self) -> f64 {
+        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    /// Approximately normal, zero mean, unit variance: the sum of four
+    /// [`uniform`](Self::uniform) draws, centred and scaled by √3.
+    pub fn normal(&mut self) -> f64 {
+        (0..4).map(|_| self.uniform()).sum::<f64>() * libm::sqrt(3.0) - 2.0 * libm::sqrt(3.0)
+    }
+}
+
 /// Deterministic noise: the 32-bit linear congruential generator of *Numerical Recipes*
 /// (`s ← 1664525·s + 1013904223 mod 2³²`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -6,6 +6,7 @@ use estimator_core::estimator::{
     DEFAULT_SILENT_S,
 };
 use estimator_core::table::{FaultKind, LookupError, Table, TableError};
+use estimator_core::testing::Lcg;
 use table_gen::model::{Excitation, FaultSpec, Integrator, Model, Scenario};
 use table_gen::signal;
 
@@ -253,12 +254,11 @@ fn single_impulses_are_unpaired() {
         low_hz: 2000.0,
         high_hz: 4000.0,
     };
-    let mut seed = 3u32;
+    let mut lcg = Lcg(3);
     let period = FS / bpfo;
     let x: Vec<f32> = (0..(6.0 * FS) as usize)
         .map(|n| {
-            seed = seed.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
-            let noise = 0.01 * ((seed >> 8) as f32 / (1u32 << 24) as f32 - 0.5);
+            let noise = 0.01 * lcg.uniform() as f32;
             let t = (n as f32 % period) / FS;
             noise + (2.0 * std::f32::consts::PI * 3000.0 * t).sin() * (-t / 0.3e-3).exp()
         })

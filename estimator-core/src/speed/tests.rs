@@ -2,6 +2,7 @@
 #![allow(clippy::unwrap_used, clippy::indexing_slicing, clippy::panic)]
 
 use super::*;
+use crate::testing::Lcg64;
 extern crate std;
 use core::f64::consts::PI;
 use std::println;
@@ -13,21 +14,6 @@ fn ratios() -> FaultRatios {
 
 /// 51.2 kHz accelerometer, envelope every D = 8 samples.
 const ENV_FS: f64 = 51_200.0 / 8.0;
-
-struct Rng(u64);
-impl Rng {
-    fn uniform(&mut self) -> f64 {
-        self.0 = self
-            .0
-            .wrapping_mul(6_364_136_223_846_793_005)
-            .wrapping_add(1_442_695_040_888_963_407);
-        (self.0 >> 11) as f64 / (1u64 << 53) as f64
-    }
-    /// Approximately normal (sum of 4 uniforms), unit variance.
-    fn normal(&mut self) -> f64 {
-        (0..4).map(|_| self.uniform()).sum::<f64>() * 3.0f64.sqrt() - 2.0 * 3.0f64.sqrt()
-    }
-}
 
 /// A synthetic envelope at `ENV_FS`.
 #[derive(Clone, Copy)]
@@ -68,7 +54,7 @@ impl Signal {
 
     /// Feed `seconds` of it to `s`.
     fn feed<const C: usize>(&self, s: &mut SpeedSearch<C>, seconds: f64) {
-        let mut rng = Rng(self.seed);
+        let mut rng = Lcg64(self.seed);
         let rate = self.rate_ratio * self.shaft_hz;
         let period = if rate > 0.0 {
             1.0 / rate
@@ -230,7 +216,7 @@ fn one_tone_cannot_move_the_speed() {
 #[test]
 fn garbage_input_does_not_panic() {
     let mut s = search(20.0);
-    let mut rng = Rng(11);
+    let mut rng = Lcg64(11);
     let specials = [
         f32::NAN,
         f32::INFINITY,

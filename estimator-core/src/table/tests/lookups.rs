@@ -30,7 +30,7 @@ fn golden_lookups() {
 fn forward_then_inverse_recovers_size() {
     let bytes = sample();
     let t = Table::from_bytes(&bytes).unwrap();
-    let mut rng = Rng(0x5EED);
+    let mut rng = Rng(crate::testing::Lcg64(0x5EED));
     let mut checked = 0;
     for _ in 0..20_000 {
         let kind = FaultKind::ALL[(rng.next() % 2) as usize];

@@ -78,20 +78,14 @@ fn sample() -> Vec<u8> {
     build(&spec(&[FaultKind::Outer, FaultKind::Inner]))
 }
 
-/// xorshift64*, deterministic.
-struct Rng(u64);
+/// The test kit's 64-bit generator, with a uniform draw in `[lo, hi)`.
+struct Rng(crate::testing::Lcg64);
 impl Rng {
     fn next(&mut self) -> u64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        self.0.wrapping_mul(0x2545_F491_4F6C_DD1D)
-    }
-    fn unit(&mut self) -> f64 {
-        (self.next() >> 11) as f64 / (1u64 << 53) as f64
+        self.0.next_u64()
     }
     fn range(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.unit()
+        lo + (hi - lo) * self.0.uniform()
     }
 }
 

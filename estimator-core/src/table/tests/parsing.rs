@@ -143,7 +143,7 @@ fn specific_header_errors() {
 
 #[test]
 fn no_panics_on_garbage() {
-    let mut rng = Rng(42);
+    let mut rng = Rng(crate::testing::Lcg64(42));
     let sample = sample();
     for round in 0..3000 {
         let len = (rng.next() % 300) as usize;

@@ -64,17 +64,9 @@ fn approx(a: &[f32], b: &[f64], tol: f64) {
 
 /// Deterministic pseudo-random bytes.
 fn garbage(seed: u64, n: usize) -> Vec<u8> {
-    let mut s = seed
-        .wrapping_mul(6364136223846793005)
-        .wrapping_add(1442695040888963407);
-    (0..n)
-        .map(|_| {
-            s = s
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (s >> 33) as u8
-        })
-        .collect()
+    let mut rng = estimator_core::testing::Lcg64(seed);
+    rng.next_u64();
+    (0..n).map(|_| (rng.next_u64() >> 33) as u8).collect()
 }
 
 /// Open and read a file whole.
