@@ -40,7 +40,7 @@ done
 unset RUSTFLAGS CARGO_ENCODED_RUSTFLAGS
 export CARGO_TARGET_DIR=${FIRMWARE_TARGET_DIR:-$root/firmware/target}
 
-echo "building the image (thumbv7em-none-eabihf, opt-level 3, LTO)"
+echo "building the image (thumbv7em-none-eabihf, opt-level 2, LTO)"
 RUSTC=$deb_rustc RUSTC_BOOTSTRAP=1 "$deb_cargo" build --release --locked -q \
   -Zbuild-std=core,compiler_builtins -Zbuild-std-features=compiler-builtins-mem
 bin=$CARGO_TARGET_DIR/thumbv7em-none-eabihf/release/spallgauge-firmware
