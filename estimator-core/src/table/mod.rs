@@ -37,6 +37,7 @@ mod encode;
 mod error;
 mod header;
 mod lookup;
+mod real;
 #[cfg(test)]
 mod tests;
 
@@ -47,6 +48,7 @@ pub use encode::{encode, encoded_len, EncodeError, TableSpec};
 pub use error::{AxisName, LookupError, TableError};
 pub use header::{FORMAT_VERSION, MAGIC, SENTINEL};
 pub use lookup::{Clamp, SizeCurve, SizeEstimate};
+pub use real::Real;
 
 use crate::kinematics::Geometry;
 
