@@ -315,6 +315,9 @@ impl FaultAnalyzer {
         }
     }
 
+    /// The block's end: its powers, the evidence, the verdict (once per block: not inlined
+    /// into the per-sample `push`).
+    #[inline(never)]
     fn close_block(&mut self) {
         let sum = |gs: &mut [Goertzel]| {
             gs.iter_mut().fold(0.0f32, |acc, g| {

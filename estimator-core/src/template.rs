@@ -210,6 +210,68 @@ impl<const N: usize> ImpactTemplate<N> {
 
     /// Search the template for the entry (see the module docs).
     pub fn entry(&self, cfg: &EntrySearch) -> Entry {
+        Cells {
+            sum: &self.sum,
+            len: self.len,
+            stride: self.stride,
+            count: self.count,
+        }
+        .entry(cfg)
+    }
+}
+
+/// The entry of one capture near where the template puts it: the largest local maximum of
+/// `env` at a gap in `gap ± window` samples before the impact at `impact`, at or above
+/// `min_amp`, with the envelope dipping between it and the impact to at most `max_valley` of
+/// its height. Returns its index and height.
+pub fn entry_near(
+    env: &[f32],
+    impact: usize,
+    gap: f32,
+    window: f32,
+    min_amp: f32,
+    max_valley: f32,
+) -> Option<(usize, f32)> {
+    let at = |k: usize| env.get(k).copied().unwrap_or(0.0);
+    let lo = libm::floorf(gap - window).max(1.0) as usize;
+    let hi = libm::ceilf(gap + window).max(1.0) as usize;
+    let mut best: Option<(usize, f32)> = None;
+    // Walk from the impact back, keeping the valley as a running minimum.
+    let mut valley = at(impact);
+    for g in 1..=hi {
+        let Some(k) = impact.checked_sub(g) else {
+            break;
+        };
+        if k == 0 {
+            break;
+        }
+        let v = at(k);
+        valley = valley.min(v);
+        if g < lo {
+            continue;
+        }
+        let is_max = v > at(k - 1) && v >= at(k + 1);
+        if is_max && v >= min_amp && valley <= max_valley * v && best.is_none_or(|(_, b)| v > b) {
+            best = Some((k, v));
+        }
+    }
+    best
+}
+
+/// The template's cells, whatever its capacity `N`: the entry search is written over them,
+/// not over [`ImpactTemplate<N>`], so it is compiled once, in this crate (a firmware build
+/// optimises it for size: it runs once per pulse), and never inlined.
+struct Cells<'t> {
+    sum: &'t [f32],
+    len: usize,
+    stride: usize,
+    count: u32,
+}
+
+impl Cells<'_> {
+    /// [`ImpactTemplate::entry`].
+    #[inline(never)]
+    fn entry(&self, cfg: &EntrySearch) -> Entry {
         if self.count < cfg.min_count.max(1) {
             return Entry::NotReady;
         }
@@ -354,44 +416,6 @@ impl<const N: usize> ImpactTemplate<N> {
             snr,
         }
     }
-}
-
-/// The entry of one capture near where the template puts it: the largest local maximum of
-/// `env` at a gap in `gap ± window` samples before the impact at `impact`, at or above
-/// `min_amp`, with the envelope dipping between it and the impact to at most `max_valley` of
-/// its height. Returns its index and height.
-pub fn entry_near(
-    env: &[f32],
-    impact: usize,
-    gap: f32,
-    window: f32,
-    min_amp: f32,
-    max_valley: f32,
-) -> Option<(usize, f32)> {
-    let at = |k: usize| env.get(k).copied().unwrap_or(0.0);
-    let lo = libm::floorf(gap - window).max(1.0) as usize;
-    let hi = libm::ceilf(gap + window).max(1.0) as usize;
-    let mut best: Option<(usize, f32)> = None;
-    // Walk from the impact back, keeping the valley as a running minimum.
-    let mut valley = at(impact);
-    for g in 1..=hi {
-        let Some(k) = impact.checked_sub(g) else {
-            break;
-        };
-        if k == 0 {
-            break;
-        }
-        let v = at(k);
-        valley = valley.min(v);
-        if g < lo {
-            continue;
-        }
-        let is_max = v > at(k - 1) && v >= at(k + 1);
-        if is_max && v >= min_amp && valley <= max_valley * v && best.is_none_or(|(_, b)| v > b) {
-            best = Some((k, v));
-        }
-    }
-    best
 }
 
 #[cfg(test)]

@@ -111,10 +111,8 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
             FaultKind::Inner => &self.inner,
         };
         let c = self.counters;
-        // The table at this load and speed, read by every lookup below (in `f32`, the
-        // firmware's FPU precision: `table::Real`).
-        let (q, n_hz) = (self.cfg.load_n, self.cfg.shaft_hz);
-        let here = self.table.at(kind, q, n_hz);
+        // The table at this load and speed, read by every lookup below.
+        let here = sizing::here(&self.table, &self.cfg, kind);
         // Load or speed outside the table: said as such, whatever the pulses show.
         if let Err(e @ (LookupError::LoadOutOfRange { .. } | LookupError::SpeedOutOfRange { .. })) =
             here
@@ -127,7 +125,10 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
         // the entry of a fault that large, and something inside the spall then passes for
         // it (model, 1.27 mm at 1.5 Hz in a 7.5 ms capture: an event 1.15 ms before the
         // impact, −68 %): no size, whatever the pulses show.
-        if here.as_ref().is_ok_and(|h| self.capture_too_short(h)) {
+        if here
+            .as_ref()
+            .is_ok_and(|h| sizing::capture_too_short(&self.table, h, self.capture_room_s))
+        {
             est.status = Status::CaptureTooShort;
             return est;
         }
@@ -167,105 +168,20 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
             est.status = Status::Inconsistent;
             return est;
         }
-        match here.and_then(|h| h.size_m(t)) {
-            Ok(s) => {
-                est.size_m = Some(s.size_m);
-                est.status = match s.clamped {
-                    Clamp::None => Status::Ok,
-                    Clamp::Low => Status::BelowDetectionLimit,
-                    Clamp::High => Status::OutsideTable,
-                };
+        match sizing::size(&self.table, &self.cfg, kind, here, t, spread, summary.used) {
+            Ok(sized) => {
+                est.size_m = Some(sized.size_m);
+                est.status = sized.status;
+                est.size_low_m = sized.low_m;
+                est.size_high_m = sized.high_m;
+                est.size_range_m = sized.range_m;
             }
             Err(e) => {
                 est.status = lookup_status(e);
                 est.lookup_error = Some(e);
-                return est;
             }
-        }
-        let (lo, hi) = self.bounds(kind, t, spread, summary.used);
-        est.size_low_m = lo;
-        est.size_high_m = hi;
-        if let Some((q_lo, q_hi)) = self.cfg.load_range_n {
-            let at = |q: f32| {
-                let q = clamp_to(self.table.load_axis_n(), q);
-                let s = self.table.at(kind, q, n_hz).and_then(|h| h.size_m(t));
-                s.ok().map(|s| s.size_m)
-            };
-            est.size_range_m = at(q_lo).zip(at(q_hi));
         }
         est
-    }
-
-    /// True if the capture cannot hold 1.05× the interval of the table's largest size at
-    /// the current load and speed, `here` (false if the table cannot say: the lookup then
-    /// reports).
-    fn capture_too_short(&self, here: &SizeCurve<'_, '_, f32>) -> bool {
-        let Some(largest) = self.table.size_axis_m().last() else {
-            return false;
-        };
-        // The largest node rounded to `f32` may sit a hair above the node itself: the
-        // lookup reads the axis rounded the same way, so it stays inside.
-        here.interval_s(largest as f32)
-            .is_ok_and(|t| 1.05 * t > self.capture_room_s)
-    }
-
-    /// Size bounds: the extreme sizes over the corners of `interval ± u`, `load ± tol`,
-    /// `speed ± tol` (load and speed clamped to the table), with
-    /// `u = 2·1.2533·σ/√n + timing_tolerance_s` (≈ 95 % interval of the median of `n`
-    /// intervals of per-pulse spread `σ`, plus the systematic timing uncertainty). A corner
-    /// whose interval is below the detection limit contributes the detection limit.
-    fn bounds(
-        &self,
-        kind: FaultKind,
-        t: f32,
-        spread: f32,
-        used: usize,
-    ) -> (Option<f32>, Option<f32>) {
-        let c = &self.cfg;
-        let n = used.max(1) as f32;
-        let u = 2.0 * 1.2533 * spread / crate::num::sqrtf(n) + c.timing_tolerance_s;
-        let axis = clamp_to;
-        let (q, f) = (c.load_n, c.shaft_hz);
-        let (tq, tf) = (c.load_tolerance, c.speed_tolerance);
-        // The load's corners: the given range, or the load ± its tolerance.
-        let (q_lo, q_hi) = c.load_range_n.unwrap_or((q * (1.0 - tq), q * (1.0 + tq)));
-        let (mut lo, mut hi) = (f32::INFINITY, f32::NEG_INFINITY);
-        let mut take =
-            |at: &Result<SizeCurve<'_, '_, f32>, LookupError>, tt: f32, shorter: bool| {
-                let Ok(at) = at else {
-                    return;
-                };
-                let size = match at.size_m(tt) {
-                    Ok(s) => Some(s.size_m),
-                    Err(_) if shorter => Some(at.detection_limit_m()),
-                    Err(_) => None,
-                };
-                if let Some(s) = size.filter(|s| s.is_finite()) {
-                    lo = lo.min(s);
-                    hi = hi.max(s);
-                }
-            };
-        // Loads: both ends of the range and, for a range, the table's load nodes inside it
-        // (at the light end of a wide range the element may not unload at all: that load
-        // then says nothing, the lightest one that does bounds the size).
-        let nodes = self
-            .table
-            .load_axis_n()
-            .iter()
-            .map(|x| x as f32)
-            .filter(|&x| c.load_range_n.is_some() && x > q_lo && x < q_hi);
-        let ends = [q_lo, q_hi];
-        for qq in ends.into_iter().chain(nodes) {
-            let qq = axis(self.table.load_axis_n(), qq);
-            for df in [-1.0, 1.0] {
-                let ff = axis(self.table.speed_axis_hz(), f * (1.0 + df * tf));
-                let at = self.table.at(kind, qq, ff);
-                take(&at, t - u, true);
-                take(&at, t + u, false);
-            }
-        }
-        let fin = |x: f32| x.is_finite().then_some(x);
-        (fin(lo), fin(hi))
     }
 
     /// The paper's Step-4 size from the current median interval, for reference size `l0_m`
@@ -282,13 +198,6 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
         )
         .ok()
     }
-}
-
-/// `x` clamped to the range of `axis` (its ends rounded to `f32`, as the lookup reads them).
-fn clamp_to(axis: crate::table::Axis<'_>, x: f32) -> f32 {
-    let end = |e: Option<f64>| e.map_or(x, |e| e as f32);
-    let (lo, hi) = (end(axis.first()), end(axis.last()));
-    crate::num::clamp(x, lo.min(hi), hi.max(lo))
 }
 
 /// The status a failed table lookup stands for.

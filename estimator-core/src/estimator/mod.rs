@@ -57,12 +57,13 @@ use crate::kinematics::Frequencies;
 use crate::kurtosis::{BandBank, Selection};
 use crate::speed::{FaultRatios, SpeedConfig, SpeedFix, SpeedSearch, SpeedSource};
 use crate::stats::{History, MAD_TO_SIGMA};
-use crate::table::{Clamp, FaultKind, LookupError, SizeCurve, Table};
+use crate::table::{FaultKind, LookupError, Table};
 use crate::template::{entry_near, Entry, EntrySearch, ImpactTemplate};
 
 mod assess;
 mod config;
 mod output;
+mod sizing;
 mod stream;
 
 pub use config::{

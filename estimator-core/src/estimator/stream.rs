@@ -205,7 +205,7 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
         sc.span = span;
         let ratios = FaultRatios::from_frequencies(freqs);
         let fs = self.cfg.fs_hz / self.decimation as f32;
-        if let Ok(search) = SpeedSearch::new(sc, fs, ratios) {
+        if let Ok(search) = SpeedSearch::start(sc, fs, ratios) {
             self.work = Work::Speed(search);
             self.pending = None;
         }
@@ -247,7 +247,7 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
             };
             self.spectrum.push(e);
             if let Work::Speed(search) = &mut self.work {
-                search.push(e);
+                search.feed(e);
                 if search.is_done() {
                     self.apply_speed_fix();
                 }
@@ -451,7 +451,9 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
     }
 
     /// Take the completed speed search's result: use the refined speed (the interval
-    /// history, stored as `T·f`, is rescaled to it), and drop the search.
+    /// history, stored as `T·f`, is rescaled to it), and drop the search. Once per search:
+    /// not inlined into the hot loop.
+    #[inline(never)]
     fn apply_speed_fix(&mut self) {
         let fix = match &self.work {
             Work::Speed(search) => search.fix(),

@@ -95,6 +95,29 @@ pub struct SpeedSearch<const C: usize = DEFAULT_CANDIDATES> {
     fix: Option<SpeedFix>,
 }
 
+/// The estimator's search (the default `C`), reached through entry points that are not
+/// generic and not inlined: they are compiled once, in this crate, whatever capacities the
+/// estimator is built with, so a firmware build optimises the search for size (it runs for
+/// the first seconds only) while the estimator's generic hot path is optimised for speed
+/// (`firmware/Cargo.toml`).
+impl SpeedSearch<DEFAULT_CANDIDATES> {
+    /// [`SpeedSearch::new`].
+    #[inline(never)]
+    pub(crate) fn start(
+        cfg: SpeedConfig,
+        env_fs_hz: f32,
+        ratios: FaultRatios,
+    ) -> Result<Self, SpeedError> {
+        Self::new(cfg, env_fs_hz, ratios)
+    }
+
+    /// [`SpeedSearch::push`].
+    #[inline(never)]
+    pub(crate) fn feed(&mut self, e: f32) {
+        self.push(e);
+    }
+}
+
 impl<const C: usize> SpeedSearch<C> {
     /// A search for `cfg`, fed an envelope sampled at `env_fs_hz` (the estimator's
     /// `fs / D`), for a bearing with fault-frequency ratios `ratios`.
@@ -273,7 +296,9 @@ impl<const C: usize> SpeedSearch<C> {
         }
     }
 
-    /// One internal-rate sample.
+    /// One internal-rate sample. Not inlined: `push` is, at every envelope sample, and
+    /// this runs once per decimation (one copy in flash, out of the hot loop).
+    #[inline(never)]
     fn step(&mut self, x: f32) {
         self.mean_n = self.mean_n.saturating_add(1);
         let alpha = (1.0 / self.mean_n as f32).max(self.mean_alpha);

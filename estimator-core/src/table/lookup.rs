@@ -87,9 +87,8 @@ fn bracket<R: Real>(axis: Axis<'_>, x: R) -> Option<Bracket<R>> {
 /// The query point's curve `e(L)` (rule 4): points are the optional head, then nodes `k*..`.
 struct Curve<'t, 'a, R> {
     table: &'t Table<'a>,
-    kind: usize,
-    /// (load index, speed index, weight), `n` of them used.
-    corners: [(usize, usize, R); 4],
+    /// (payload index of the column's size node 0, weight), `n` of them used.
+    corners: [(usize, R); 4],
     /// The corners' weights in `f32`, for [`Curve::e_node`].
     weights: [f32; 4],
     n: usize,
@@ -100,12 +99,14 @@ struct Curve<'t, 'a, R> {
 }
 
 impl<'t, 'a, R: Real> Curve<'t, 'a, R> {
-    fn corners(&self) -> impl Iterator<Item = (usize, usize, R)> + '_ {
+    fn corners(&self) -> impl Iterator<Item = (usize, R)> + '_ {
         self.corners.iter().take(self.n).copied()
     }
 
-    fn raw(&self, c: (usize, usize, R), z: usize) -> u16 {
-        self.table.raw(self.kind, c.0, c.1, z)
+    /// Corner `c`'s stored value at size node `z`.
+    #[inline]
+    fn raw(&self, c: (usize, R), z: usize) -> u16 {
+        self.table.stored(c.0 + z)
     }
 
     /// Size node `k`, m.
@@ -127,7 +128,7 @@ impl<'t, 'a, R: Real> Curve<'t, 'a, R> {
     }
 
     /// Rule 3 for one corner whose first number is at `kc`.
-    fn corner_limit(&self, c: (usize, usize, R), kc: usize) -> R {
+    fn corner_limit(&self, c: (usize, R), kc: usize) -> R {
         let res = self.res;
         let (l1, e1) = (self.size(kc), R::from_f32(f32::from(self.raw(c, kc))) * res);
         let slope = match self.table.size_axis_m.get(kc + 1).map(R::from_f64) {
@@ -180,8 +181,7 @@ impl<'t, 'a, R: Real> Curve<'t, 'a, R> {
         })?;
         let mut curve = Curve {
             table,
-            kind: ki,
-            corners: [(0, 0, R::ZERO); 4],
+            corners: [(0, R::ZERO); 4],
             weights: [0.0; 4],
             n: 0,
             kstar: 0,
@@ -196,7 +196,7 @@ impl<'t, 'a, R: Real> Curve<'t, 'a, R> {
                         curve.corners.get_mut(curve.n),
                         curve.weights.get_mut(curve.n),
                     ) {
-                        *slot = (li, si, w);
+                        *slot = (table.column(ki, li, si), w);
                         *wf = w.to_f32();
                         curve.n += 1;
                     }
@@ -211,7 +211,7 @@ impl<'t, 'a, R: Real> Curve<'t, 'a, R> {
                 return Ok(None);
             };
             curve.kstar = curve.kstar.max(kc);
-            limit = limit + c.2 * curve.corner_limit(c, kc);
+            limit = limit + c.1 * curve.corner_limit(c, kc);
         }
         let lk = curve.size(curve.kstar);
         if curve.kstar > 0 && limit < lk {
@@ -621,7 +621,7 @@ mod tests {
                     for z in 0..table.size_axis_m().len() {
                         let exact: f64 = curve
                             .corners()
-                            .map(|c| c.2 * f64::from(curve.raw(c, z)))
+                            .map(|c| c.1 * f64::from(curve.raw(c, z)))
                             .sum();
                         let got = curve.e_node(z) / table.resolution_m;
                         worst = worst.max((got - exact).abs());

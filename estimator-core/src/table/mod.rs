@@ -165,6 +165,8 @@ impl<'a> Table<'a> {
     /// (geometry, finite strictly increasing axes, kinds, value encoding), payload length and
     /// the payload's sentinel/monotonicity rules. Bytes after the table's stated length are
     /// ignored (so a table can be read from a larger flash region); see [`Table::len_bytes`].
+    // Once per table: not inlined, so a firmware build keeps it optimised for size.
+    #[inline(never)]
     pub fn from_bytes(bytes: &'a [u8]) -> Result<Table<'a>, TableError> {
         header::parse(bytes)
     }
@@ -262,15 +264,21 @@ impl<'a> Table<'a> {
         self.kinds().position(|k| k == kind)
     }
 
-    /// Raw stored value at grid indices; [`SENTINEL`] if out of bounds (cannot happen for
-    /// indices derived from the axes, since the payload length is validated).
-    fn raw(&self, kind: usize, load: usize, speed: usize, size: usize) -> u16 {
+    /// Payload index of size node 0 of the grid column at (kind, load, speed) indices: the
+    /// column's size nodes follow it (§5 of docs/table-format.md).
+    fn column(&self, kind: usize, load: usize, speed: usize) -> usize {
         let (nl, ns, nz) = (
             self.load_axis_n.len(),
             self.speed_axis_hz.len(),
             self.size_axis_m.len(),
         );
-        let flat = ((kind * nl + load) * ns + speed) * nz + size;
+        ((kind * nl + load) * ns + speed) * nz
+    }
+
+    /// Stored value at payload index `flat`; [`SENTINEL`] past the end (cannot happen for
+    /// indices derived from the axes, since the payload length is validated).
+    #[inline]
+    fn stored(&self, flat: usize) -> u16 {
         header::read_u16(self.payload, flat).unwrap_or(SENTINEL)
     }
 }

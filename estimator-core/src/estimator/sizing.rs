@@ -1,0 +1,151 @@
+//! The table inversion of a median interval: the size, its status, its bounds and, for a
+//! load range, the sizes at the range's ends (docs/model.md §7), in `f32` (`table::Real`).
+//!
+//! Apart from the generic estimator, and not generic itself, so it is compiled once, in this
+//! crate, whatever capacities the estimator is built with: a firmware build can optimise it
+//! for size while the generic hot path is optimised for speed (`firmware/Cargo.toml`). The
+//! entry points are not inlined, so they keep that optimisation in a link-time-optimised
+//! image.
+
+use super::{Config, Status};
+use crate::table::{Axis, Clamp, FaultKind, LookupError, SizeCurve, Table};
+
+/// A size read from the table, with what the estimate reports beside it.
+pub(super) struct Sized {
+    /// The size, m.
+    pub size_m: f32,
+    /// `Ok`, or where the size was clamped to an end of the table.
+    pub status: Status,
+    /// The bounds ([`bounds`]), m.
+    pub low_m: Option<f32>,
+    pub high_m: Option<f32>,
+    /// The sizes at the ends of [`Config::load_range_n`], m.
+    pub range_m: Option<(f32, f32)>,
+}
+
+/// The table at the configured load and speed, for `kind`.
+#[inline(never)]
+pub(super) fn here<'t>(
+    table: &'t Table<'_>,
+    cfg: &Config,
+    kind: FaultKind,
+) -> Result<SizeCurve<'t, 't, f32>, LookupError> {
+    table.at(kind, cfg.load_n, cfg.shaft_hz)
+}
+
+/// True if a capture of `capture_room_s` (s) cannot hold 1.05× the interval of the table's
+/// largest size at the current load and speed, `here` (false if the table cannot say: the
+/// lookup then reports).
+#[inline(never)]
+pub(super) fn capture_too_short(
+    table: &Table<'_>,
+    here: &SizeCurve<'_, '_, f32>,
+    capture_room_s: f32,
+) -> bool {
+    let Some(largest) = table.size_axis_m().last() else {
+        return false;
+    };
+    // The largest node rounded to `f32` may sit a hair above the node itself: the lookup
+    // reads the axis rounded the same way, so it stays inside.
+    here.interval_s(largest as f32)
+        .is_ok_and(|t| 1.05 * t > capture_room_s)
+}
+
+/// The size of median interval `t` (s) at `here`, with its bounds from the interval's
+/// per-pulse `spread` (s) over `used` pulses and the configured load and speed tolerances.
+#[inline(never)]
+pub(super) fn size(
+    table: &Table<'_>,
+    cfg: &Config,
+    kind: FaultKind,
+    here: Result<SizeCurve<'_, '_, f32>, LookupError>,
+    t: f32,
+    spread: f32,
+    used: usize,
+) -> Result<Sized, LookupError> {
+    let s = here.and_then(|h| h.size_m(t))?;
+    let status = match s.clamped {
+        Clamp::None => Status::Ok,
+        Clamp::Low => Status::BelowDetectionLimit,
+        Clamp::High => Status::OutsideTable,
+    };
+    let (low_m, high_m) = bounds(table, cfg, kind, t, spread, used);
+    let range_m = cfg.load_range_n.and_then(|(q_lo, q_hi)| {
+        let at = |q: f32| {
+            let q = clamp_to(table.load_axis_n(), q);
+            let s = table.at(kind, q, cfg.shaft_hz).and_then(|h| h.size_m(t));
+            s.ok().map(|s| s.size_m)
+        };
+        at(q_lo).zip(at(q_hi))
+    });
+    Ok(Sized {
+        size_m: s.size_m,
+        status,
+        low_m,
+        high_m,
+        range_m,
+    })
+}
+
+/// Size bounds: the extreme sizes over the corners of `interval ± u`, `load ± tol`,
+/// `speed ± tol` (load and speed clamped to the table), with
+/// `u = 2·1.2533·σ/√n + timing_tolerance_s` (≈ 95 % interval of the median of `n`
+/// intervals of per-pulse spread `σ`, plus the systematic timing uncertainty). A corner
+/// whose interval is below the detection limit contributes the detection limit.
+fn bounds(
+    table: &Table<'_>,
+    c: &Config,
+    kind: FaultKind,
+    t: f32,
+    spread: f32,
+    used: usize,
+) -> (Option<f32>, Option<f32>) {
+    let n = used.max(1) as f32;
+    let u = 2.0 * 1.2533 * spread / crate::num::sqrtf(n) + c.timing_tolerance_s;
+    let (q, f) = (c.load_n, c.shaft_hz);
+    let (tq, tf) = (c.load_tolerance, c.speed_tolerance);
+    // The load's corners: the given range, or the load ± its tolerance.
+    let (q_lo, q_hi) = c.load_range_n.unwrap_or((q * (1.0 - tq), q * (1.0 + tq)));
+    let (mut lo, mut hi) = (f32::INFINITY, f32::NEG_INFINITY);
+    let mut take = |at: &Result<SizeCurve<'_, '_, f32>, LookupError>, tt: f32, shorter: bool| {
+        let Ok(at) = at else {
+            return;
+        };
+        let size = match at.size_m(tt) {
+            Ok(s) => Some(s.size_m),
+            Err(_) if shorter => Some(at.detection_limit_m()),
+            Err(_) => None,
+        };
+        if let Some(s) = size.filter(|s| s.is_finite()) {
+            lo = lo.min(s);
+            hi = hi.max(s);
+        }
+    };
+    // Loads: both ends of the range and, for a range, the table's load nodes inside it
+    // (at the light end of a wide range the element may not unload at all: that load
+    // then says nothing, the lightest one that does bounds the size).
+    let nodes = table
+        .load_axis_n()
+        .iter()
+        .map(|x| x as f32)
+        .filter(|&x| c.load_range_n.is_some() && x > q_lo && x < q_hi);
+    let ends = [q_lo, q_hi];
+    for qq in ends.into_iter().chain(nodes) {
+        let qq = clamp_to(table.load_axis_n(), qq);
+        for df in [-1.0, 1.0] {
+            let ff = clamp_to(table.speed_axis_hz(), f * (1.0 + df * tf));
+            let at = table.at(kind, qq, ff);
+            take(&at, t - u, true);
+            take(&at, t + u, false);
+        }
+    }
+    let fin = |x: f32| x.is_finite().then_some(x);
+    (fin(lo), fin(hi))
+}
+
+/// `x` clamped to the range of `axis` (its ends rounded to `f32`, as the lookup reads them).
+fn clamp_to(axis: Axis<'_>, x: f32) -> f32 {
+    let end = |e: Option<f64>| e.map_or(x, |e| e as f32);
+    let (lo, hi) = (end(axis.first()), end(axis.last()));
+    crate::num::clamp(x, lo.min(hi), hi.max(lo))
+}
