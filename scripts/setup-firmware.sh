@@ -3,9 +3,10 @@
 # sudo): rustup ships no thumbv7em standard library here, so the image is built by Debian's
 # rustc/cargo 1.96 (rustc-web, cargo-web) from the library sources (rust-web-src) with
 # -Zbuild-std and linked by rust-lld (rust-web-llvm links it to lld-22's binary but does not
-# depend on it); it runs under qemu-system-arm and is measured with arm-none-eabi binutils.
+# depend on it); it runs under qemu-system-arm and is measured with arm-none-eabi binutils
+# (and python3, firmware/flash.py).
 set -euo pipefail
-packages=(rustc-web cargo-web rust-web-src rust-web-llvm lld-22 qemu-system-arm binutils-arm-none-eabi)
+packages=(rustc-web cargo-web rust-web-src rust-web-llvm lld-22 qemu-system-arm binutils-arm-none-eabi python3)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
