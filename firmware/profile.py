@@ -84,9 +84,10 @@ def estimate_split(runs):
             caller = symbol
         if "stack" in name and "deepest" in name:
             continue  # the harness's stack measurement
-        if any(k in name for k in ("Table2at", "bracket", "Curve3new")):
+        if any(k in name for k in ("Table2at", "bracket", "Curve3new", "corner_limit", "5gamma")):
             groups["building the curves (Table::at)"] += n
-        elif any(k in name for k in ("SizeCurve", "Curve5point", "Curve6invert")):
+        elif any(k in name for k in ("SizeCurve", "Curve5point", "Curve6invert", "e_node",
+                                     "size_at", "e_point")):
             groups["inversions and curve points"] += n
         elif "stats" in name:
             groups["interval statistics"] += n

@@ -122,6 +122,45 @@ fn lookups(table: &Table<'_>, kind: FaultKind, q: f64, n: f64, l: f64, t_extra: 
     }
 }
 
+/// The same lookups in `f32` (the estimator's precision, `table::Real`): any size,
+/// interval and limit it gives is finite (or an infinite limit) and inside the table's
+/// ranges, to `f32`'s rounding of the axis (nodes closer than `f32` resolves round to one
+/// value: a zero-width step, never a division by zero).
+fn lookups_f32(table: &Table<'_>, kind: FaultKind, q: f64, n: f64, l: f64, t_extra: f64) {
+    let top = table.size_axis_m().last().unwrap() as f32;
+    let slack = top * (1.0 + 1e-6);
+    let here = match table.at(kind, q as f32, n as f32) {
+        Ok(h) => h,
+        Err(e) => return check_lookup_error(table, e),
+    };
+    let limit = here.detection_limit_m();
+    assert!(
+        limit == f32::INFINITY || (limit.is_finite() && limit >= 0.0 && limit <= slack),
+        "f32 detection limit {limit}, top size {top}"
+    );
+    let forward = match here.interval_s(l as f32) {
+        Ok(t) => {
+            assert!(t.is_finite() && t >= 0.0, "f32 interval {t}");
+            Some(t)
+        }
+        Err(e) => {
+            check_lookup_error(table, e);
+            None
+        }
+    };
+    for t in [forward, Some(t_extra as f32)].into_iter().flatten() {
+        for t in [t, t * 0.5, t * 2.0, -t] {
+            match here.size_m(t) {
+                Ok(s) => assert!(
+                    s.size_m.is_finite() && s.size_m >= 0.0 && s.size_m <= slack,
+                    "f32 size {s:?} outside [0, {top}]"
+                ),
+                Err(e) => check_lookup_error(table, e),
+            }
+        }
+    }
+}
+
 fn exercise(table: &Table<'_>, data: &[u8], queries: &[u8]) {
     assert!(table.len_bytes() <= data.len());
     assert_eq!(table.as_bytes().len(), table.len_bytes());
@@ -170,6 +209,7 @@ fn exercise(table: &Table<'_>, data: &[u8], queries: &[u8]) {
             (loads.last().unwrap(), speeds.last().unwrap()),
         ] {
             lookups(table, kind, q, n, mid(sizes), 1e-3);
+            lookups_f32(table, kind, q, n, mid(sizes), 1e-3);
             if !table.has_kind(kind) {
                 assert_eq!(
                     table.detection_limit_m(kind, q, n),
@@ -191,6 +231,7 @@ fn exercise(table: &Table<'_>, data: &[u8], queries: &[u8]) {
         let l = pick(sizes, c[7] >> 2, u16::from_le_bytes([c[5], c[6]]));
         let t_extra = f64::from(u16::from_le_bytes([c[5], c[7]])) * 1e-7;
         lookups(table, kind, q, n, l, t_extra);
+        lookups_f32(table, kind, q, n, l, t_extra);
     }
 }
 
