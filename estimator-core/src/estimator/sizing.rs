@@ -11,7 +11,7 @@ use super::{Config, Status};
 use crate::table::{Axis, Clamp, FaultKind, LookupError, SizeCurve, Table};
 
 /// A size read from the table, with what the estimate reports beside it.
-pub(super) struct Sized {
+pub(super) struct Reading {
     /// The size, m.
     pub size_m: f32,
     /// `Ok`, or where the size was clamped to an end of the table.
@@ -62,7 +62,7 @@ pub(super) fn size(
     t: f32,
     spread: f32,
     used: usize,
-) -> Result<Sized, LookupError> {
+) -> Result<Reading, LookupError> {
     let s = here.and_then(|h| h.size_m(t))?;
     let status = match s.clamped {
         Clamp::None => Status::Ok,
@@ -78,7 +78,7 @@ pub(super) fn size(
         };
         at(q_lo).zip(at(q_hi))
     });
-    Ok(Sized {
+    Ok(Reading {
         size_m: s.size_m,
         status,
         low_m,

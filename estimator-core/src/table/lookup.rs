@@ -1,6 +1,6 @@
 //! Interpolation: forward (size → interval), inverse (interval → size), detection limit.
 //!
-//! Rules (also in `docs/table-format.md` §6):
+//! Rules (also in `docs/table-format.md` §8):
 //!
 //! 1. Load and speed are bracketed on their axes (no extrapolation; a single-node axis accepts
 //!    only its node). The up-to-four surrounding grid columns with non-zero bilinear weight
