@@ -375,13 +375,6 @@ mod tests {
     use crate::kinematics::Geometry;
     use core::f32::consts::PI;
 
-    fn lcg(seed: &mut u32) -> f32 {
-        let mut g = crate::testing::Lcg(*seed);
-        let u = g.uniform() as f32;
-        *seed = g.0;
-        u
-    }
-
     /// Synthetic envelope: exponential pulses at `rate_hz`, amplitude-modulated at the shaft
     /// rate by `1 + m cos(2π f_r t)`, on a noisy floor.
     fn run(rate_hz: f32, modulation: f32, pulse_amp: f32) -> (Option<Verdict>, Evidence) {
@@ -399,7 +392,7 @@ mod tests {
         let g = Geometry::new(16, 6.5e-3, 48.5e-3, 0.0).unwrap();
         let f = g.frequencies(4.0);
         let mut a = FaultAnalyzer::new(fs, &f, DEFAULT_SNR_THRESHOLD_DB).unwrap();
-        let mut seed = 99u32;
+        let mut rng = crate::testing::Lcg(99);
         let period = fs / rate_hz;
         for n in 0..(4.0 * fs) as usize {
             if let Some(hz) = tach(n) {
@@ -409,7 +402,7 @@ mod tests {
             let since = (n as f32 - k * period) / fs;
             let m = 1.0 + modulation * libm::cosf(2.0 * PI * 4.0 * k * period / fs);
             let pulse = pulse_amp * m * libm::expf(-since / 1e-3);
-            a.push(1.0 + pulse + 0.3 * lcg(&mut seed));
+            a.push(1.0 + pulse + 0.3 * rng.uniform() as f32);
         }
         extern crate std;
         std::println!(

@@ -168,9 +168,9 @@ fn hitsm_table_interpolates_within_half_a_percent() {
 /// 0.5 %, whichever is larger. (Below 20 Hz their speed axis, 10 then 20 Hz, is coarser still:
 /// not tested here, reported in docs/fault-depth.md.)
 #[test]
-fn cwru_and_mfpt_large_sizes_interpolate_as_well_as_the_old_ones() {
-    let old = [0.65, 0.95, 1.3, 1.7, 1.9];
-    let new = [2.1, 2.6, 3.1, 3.6, 3.9];
+fn cwru_and_mfpt_sizes_beyond_2_mm_interpolate_as_well_as_those_below() {
+    let below = [0.65, 0.95, 1.3, 1.7, 1.9];
+    let beyond = [2.1, 2.6, 3.1, 3.6, 3.9];
     for (name, loads, speeds) in [
         (
             "6205",
@@ -180,17 +180,25 @@ fn cwru_and_mfpt_large_sizes_interpolate_as_well_as_the_old_ones() {
         ("6203", &[35.0, 175.0, 600.0, 1750.0], &[22.5, 27.5, 32.5]),
         ("MFPT", &[30.0, 370.0, 700.0, 1100.0], &[17.5, 22.5, 27.5]),
     ] {
-        let w_old = check(name, "0.65-1.9 mm", &grid(loads, speeds, &old), 1.0, |_| {
-            true
-        });
-        let tol = w_old.fwd.max(w_old.inv).max(5e-3) + 1e-9;
-        let w_new = check(name, "2.1-3.9 mm", &grid(loads, speeds, &new), tol, |_| {
-            true
-        });
+        let w_below = check(
+            name,
+            "0.65-1.9 mm",
+            &grid(loads, speeds, &below),
+            1.0,
+            |_| true,
+        );
+        let tol = w_below.fwd.max(w_below.inv).max(5e-3) + 1e-9;
+        let w_beyond = check(
+            name,
+            "2.1-3.9 mm",
+            &grid(loads, speeds, &beyond),
+            tol,
+            |_| true,
+        );
         assert!(
-            w_new.checked > 80,
+            w_beyond.checked > 80,
             "{name}: only {} points were measurable",
-            w_new.checked
+            w_beyond.checked
         );
     }
 }
