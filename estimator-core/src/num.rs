@@ -21,18 +21,6 @@ pub fn clamp(x: f32, lo: f32, hi: f32) -> f32 {
     }
 }
 
-/// [`clamp`] for `f64`.
-#[inline]
-pub fn clamp64(x: f64, lo: f64, hi: f64) -> f64 {
-    if x < lo {
-        lo
-    } else if x > hi {
-        hi
-    } else {
-        x
-    }
-}
-
 /// Copy `src` into the start of `dst`, as far as both reach (no length assertion).
 #[inline]
 pub fn copy(dst: &mut [f32], src: &[f32]) {
@@ -94,10 +82,6 @@ mod tests {
             f32::NEG_INFINITY,
         ] {
             assert_eq!(clamp(x, -0.5, 0.5).to_bits(), x.clamp(-0.5, 0.5).to_bits());
-            assert_eq!(
-                clamp64(f64::from(x), -0.5, 0.5),
-                f64::from(x).clamp(-0.5, 0.5)
-            );
         }
         assert!(clamp(f32::NAN, 0.0, 1.0).is_nan());
         // Where the standard one panics, this one answers.

@@ -169,12 +169,12 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
             return est;
         }
         match sizing::size(&self.table, &self.cfg, kind, here, t, spread, summary.used) {
-            Ok(sized) => {
-                est.size_m = Some(sized.size_m);
-                est.status = sized.status;
-                est.size_low_m = sized.low_m;
-                est.size_high_m = sized.high_m;
-                est.size_range_m = sized.range_m;
+            Ok(reading) => {
+                est.size_m = Some(reading.size_m);
+                est.status = reading.status;
+                est.size_low_m = reading.low_m;
+                est.size_high_m = reading.high_m;
+                est.size_range_m = reading.range_m;
             }
             Err(e) => {
                 est.status = lookup_status(e);

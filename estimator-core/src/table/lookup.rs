@@ -49,13 +49,14 @@ fn node<R: Real>(axis: Axis<'_>, i: usize) -> R {
     R::from_f64(axis.at(i))
 }
 
-/// `x` limited to `[0, 1]` (a NaN stays NaN).
+/// `x` limited to `[lo, hi]` (a NaN stays NaN), as `f64::clamp` where that does not panic
+/// (`crate::num::clamp`).
 #[inline]
-fn unit<R: Real>(x: R) -> R {
-    if x < R::ZERO {
-        R::ZERO
-    } else if x > R::ONE {
-        R::ONE
+fn clamp<R: Real>(x: R, lo: R, hi: R) -> R {
+    if x < lo {
+        lo
+    } else if x > hi {
+        hi
     } else {
         x
     }
@@ -77,7 +78,7 @@ fn bracket<R: Real>(axis: Axis<'_>, x: R) -> Option<Bracket<R>> {
     let j = first_true(0, n - 1, 0, |j| x <= node(axis, j + 1)).unwrap_or(n - 2);
     let (a, b): (R, R) = (node(axis, j), node(axis, j + 1));
     let w = if b > a {
-        unit((x - a) / (b - a))
+        clamp((x - a) / (b - a), R::ZERO, R::ONE)
     } else {
         R::ZERO
     };
@@ -146,14 +147,7 @@ impl<'t, 'a, R: Real> Curve<'t, 'a, R> {
             Some(k) => self.size(k),
             None => (R::TWO * l1 - self.size(1)).max(R::ZERO),
         };
-        let x = l1 - e1 / slope;
-        if x < below {
-            below
-        } else if x > l1 {
-            l1
-        } else {
-            x
-        }
+        clamp(l1 - e1 / slope, below, l1)
     }
 
     fn new(
