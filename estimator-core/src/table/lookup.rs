@@ -115,6 +115,11 @@ impl<'t, 'a, R: Real> Curve<'t, 'a, R> {
         node(self.table.size_axis_m, k)
     }
 
+    /// Corner `c`'s `e` at size node `z`, m.
+    fn e_corner(&self, c: (usize, R), z: usize) -> R {
+        R::from_f32(f32::from(self.raw(c, z))) * self.res
+    }
+
     /// `e` at size node `z`, m: the corners' stored values blended with their weights.
     /// The blend is in `f32` (hardware on an M4F, where `f64` is software and this is the
     /// inner loop of every lookup): a sum of at most four stored values (`u16`) times
@@ -130,11 +135,10 @@ impl<'t, 'a, R: Real> Curve<'t, 'a, R> {
 
     /// Rule 3 for one corner whose first number is at `kc`.
     fn corner_limit(&self, c: (usize, R), kc: usize) -> R {
-        let res = self.res;
-        let (l1, e1) = (self.size(kc), R::from_f32(f32::from(self.raw(c, kc))) * res);
+        let (l1, e1) = (self.size(kc), self.e_corner(c, kc));
         let slope = match self.table.size_axis_m.get(kc + 1).map(R::from_f64) {
             Some(l2) if l2 > l1 => {
-                let s = (R::from_f32(f32::from(self.raw(c, kc + 1))) * res - e1) / (l2 - l1);
+                let s = (self.e_corner(c, kc + 1) - e1) / (l2 - l1);
                 if s > R::ZERO {
                     s
                 } else {
@@ -590,17 +594,9 @@ mod tests {
     /// (the table itself rounds to half a unit).
     #[test]
     fn f32_blend_is_within_a_fiftieth_of_a_unit() {
-        let tables: [&[u8]; 5] = [
-            include_bytes!("../../../tables/NU1007.tbl"),
-            include_bytes!("../../../tables/6205.tbl"),
-            include_bytes!("../../../tables/6203.tbl"),
-            include_bytes!("../../../tables/MFPT.tbl"),
-            include_bytes!("../../../tables/HIT-SM.tbl"),
-        ];
         let mut rng = Lcg(3);
         let mut worst = 0.0f64;
-        for bytes in tables {
-            let table = Table::from_bytes(bytes).unwrap();
+        for table in shipped() {
             let (la, sa) = (table.load_axis_n(), table.speed_axis_hz());
             let span = |a: Axis<'_>, u: f64| {
                 let (lo, hi) = (a.first().unwrap(), a.last().unwrap());
