@@ -1,0 +1,61 @@
+//! The model-recording accuracy suite over every shipped table, printed per table and per
+//! case: `cargo run --release -p spallgauge-tests --example model_accuracy [TABLE] [SEED]`.
+#![allow(clippy::unwrap_used)]
+
+use spallgauge_tests::model_suite::{benches, run_bench};
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    let only = args.get(1).cloned();
+    let seed: u64 = args.get(2).map_or(1000, |s| s.parse().unwrap());
+    let snrs = [None, Some(20.0), Some(10.0)];
+    for b in benches() {
+        if only.as_deref().is_some_and(|o| o != b.name && o != "all") {
+            continue;
+        }
+        let out = run_bench(&b, 4.0, &snrs, seed);
+        println!("== {} at {} Hz, {} Hz shaft", b.name, b.fs_hz, b.speed_hz);
+        for o in &out {
+            let e = &o.est;
+            println!(
+                "{:>5} {:5.2}mm {:6.0}N snr {:>4} | T {:7.3} ms ({:5.1} samp) | {:>22} kind {:?} T {:>7} size {:>7} err {:>7} band {:?} pulses {}/{} used {}",
+                format!("{:?}", o.case.kind),
+                o.case.size_mm,
+                o.case.load_n,
+                o.snr_db.map_or("inf".into(), |s| format!("{s:.0}")),
+                o.true_interval_s.unwrap_or(f64::NAN) * 1e3,
+                o.true_interval_s.unwrap_or(f64::NAN) * o.case.fs_hz,
+                e.status.as_str(),
+                e.kind,
+                e.interval_s.map_or("-".into(), |t| format!("{:.3}", t * 1e3)),
+                e.size_m.map_or("-".into(), |s| format!("{:.3}", s * 1e3)),
+                o.ok_error().map_or("-".into(), |x| format!("{:+.1}%", x * 100.0)),
+                e.band_hz.map(|(a, b)| (a as i32, b as i32)),
+                e.counters.pulses - e.counters.unpaired_pulses,
+                e.counters.pulses,
+                e.pulses_used,
+            );
+        }
+        for snr in snrs {
+            let s: Vec<_> = out.iter().filter(|o| o.snr_db == snr).collect();
+            let ok: Vec<f64> = s.iter().filter_map(|o| o.ok_error()).map(f64::abs).collect();
+            let res: Vec<_> = s.iter().filter(|o| o.resolved()).collect();
+            let res_ok = res
+                .iter()
+                .filter(|o| o.ok_error().is_some_and(|e| e.abs() <= 0.05))
+                .count();
+            println!(
+                "   snr {:>4}: ok {}/{}, within 5% {}, >10% {}, max {:.1}%; resolved {} within 5% {}; wrong kind {}",
+                snr.map_or("inf".into(), |s| format!("{s:.0}")),
+                ok.len(),
+                s.len(),
+                ok.iter().filter(|e| **e <= 0.05).count(),
+                ok.iter().filter(|e| **e > 0.10).count(),
+                ok.iter().cloned().fold(0.0, f64::max) * 100.0,
+                res.len(),
+                res_ok,
+                s.iter().filter(|o| o.wrong_kind()).count()
+            );
+        }
+    }
+}

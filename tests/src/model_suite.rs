@@ -1,0 +1,238 @@
+//! The model-recording accuracy suite: every shipped table's own model, simulated at the
+//! sampling rate of the data set the table was made for, streamed through the estimator as a
+//! user would (automatic band and fault kind, the true load and speed), each estimate
+//! compared with the size simulated.
+//!
+//! A [`Bench`] is one table with its data-set rate, speed, loads and sizes; [`Bench::cases`]
+//! crosses kinds × sizes × loads, [`record`] simulates a case once without noise, and
+//! [`run`] adds white noise at an SNR (over the whole record, as `table-gen simulate
+//! --noise-snr-db` does) from a seed and streams the result through
+//! `Estimator<'_, 1024>` (the harness's instance). [`Summary`] counts what the issue's
+//! acceptance asks for: `ok` sizes by error, confident wrong sizes, and the well-resolved
+//! cases (interval ≥ 20 samples and ≥ 3 ringing periods).
+
+use std::path::PathBuf;
+
+use estimator_core::estimator::{Config, Estimate, Estimator, Status};
+use estimator_core::table::{FaultKind, Table};
+use table_gen::bearing::Bearing;
+use table_gen::record::{self, SimulateSpec};
+
+/// One shipped table and the operating points its suite runs at.
+#[derive(Debug, Clone)]
+pub struct Bench {
+    /// Table name (`tables/<name>.toml`, `.tbl`).
+    pub name: &'static str,
+    /// Sampling rate of the data set the table is for, Hz.
+    pub fs_hz: f64,
+    /// Shaft speed, Hz.
+    pub speed_hz: f64,
+    /// The two loads, N.
+    pub loads_n: [f64; 2],
+    /// Sizes across the table's size axis, mm.
+    pub sizes_mm: &'static [f64],
+    /// The seat mode the table's rig rings at, Hz (the ringing period of the criterion).
+    pub seat_mode_hz: f64,
+}
+
+/// The five shipped tables at their data sets' rates.
+pub fn benches() -> Vec<Bench> {
+    vec![
+        Bench {
+            name: "NU1007",
+            fs_hz: 20_000.0,
+            speed_hz: 4.0,
+            loads_n: [500.0, 1500.0],
+            sizes_mm: &[0.3, 0.62, 1.0, 1.4],
+            seat_mode_hz: 2800.0,
+        },
+        Bench {
+            name: "HIT-SM",
+            fs_hz: 51_200.0,
+            speed_hz: 15.0,
+            loads_n: [60.0, 200.0],
+            sizes_mm: &[0.5, 1.36, 3.0, 6.0],
+            seat_mode_hz: 18_000.0,
+        },
+        Bench {
+            name: "6205",
+            fs_hz: 48_000.0,
+            speed_hz: 25.0,
+            loads_n: [200.0, 1000.0],
+            sizes_mm: &[0.5, 1.0, 2.0, 3.0],
+            seat_mode_hz: 2900.0,
+        },
+        Bench {
+            name: "6203",
+            fs_hz: 64_000.0,
+            speed_hz: 25.0,
+            loads_n: [200.0, 1000.0],
+            sizes_mm: &[0.5, 1.0, 2.0, 3.0],
+            seat_mode_hz: 2900.0,
+        },
+        Bench {
+            name: "MFPT",
+            fs_hz: 48_828.0,
+            speed_hz: 25.0,
+            loads_n: [200.0, 800.0],
+            sizes_mm: &[0.5, 1.0, 2.0, 3.0],
+            seat_mode_hz: 3500.0,
+        },
+    ]
+}
+
+/// One recording of a bench.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Case {
+    /// Fault kind simulated.
+    pub kind: FaultKind,
+    /// Fault size, mm.
+    pub size_mm: f64,
+    /// Radial load, N.
+    pub load_n: f64,
+    /// Shaft speed, Hz.
+    pub speed_hz: f64,
+    /// Sampling rate, Hz.
+    pub fs_hz: f64,
+    /// Record length, s.
+    pub duration_s: f64,
+}
+
+impl Bench {
+    /// `tables/<name>.toml`.
+    pub fn toml(&self) -> PathBuf {
+        root().join("tables").join(format!("{}.toml", self.name))
+    }
+
+    /// The table's bytes (`tables/<name>.tbl`).
+    pub fn table_bytes(&self) -> Vec<u8> {
+        std::fs::read(root().join("tables").join(format!("{}.tbl", self.name))).unwrap()
+    }
+
+    /// Kinds × sizes × loads, `duration_s` long.
+    pub fn cases(&self, duration_s: f64) -> Vec<Case> {
+        let mut v = Vec::new();
+        for kind in [FaultKind::Outer, FaultKind::Inner] {
+            for &size_mm in self.sizes_mm {
+                for &load_n in &self.loads_n {
+                    v.push(Case {
+                        kind,
+                        size_mm,
+                        load_n,
+                        speed_hz: self.speed_hz,
+                        fs_hz: self.fs_hz,
+                        duration_s,
+                    });
+                }
+            }
+        }
+        v
+    }
+}
+
+/// The workspace root.
+pub fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..")
+}
+
+/// The noiseless seat acceleration of `case` on the bearing `toml`.
+pub fn record(toml: &std::path::Path, case: &Case) -> Vec<f64> {
+    let b = Bearing::load(toml).unwrap();
+    let spec = SimulateSpec {
+        fault: Some(case.kind),
+        size_m: case.size_mm * 1e-3,
+        load_n: Some(case.load_n),
+        speed_hz: case.speed_hz,
+        duration_s: Some(case.duration_s),
+        fs_hz: case.fs_hz,
+        noise_snr_db: None,
+        ..SimulateSpec::default()
+    };
+    record::simulate(b, &spec, true).unwrap().signal.unwrap()
+}
+
+/// `x` with white noise `snr_db` below its power (none for `None`), from `seed`.
+pub fn noisy(x: &[f64], snr_db: Option<f64>, seed: u64) -> Vec<f32> {
+    let mut y = x.to_vec();
+    if let Some(snr) = snr_db {
+        table_gen::signal::add_noise(&mut y, snr, seed);
+    }
+    y.iter().map(|&v| v as f32).collect()
+}
+
+/// The estimate after streaming `x` through the harness's estimator in 512-sample blocks.
+pub fn run(table: Table<'_>, case: &Case, x: &[f32]) -> Estimate {
+    let cfg = Config::new(case.fs_hz as f32, case.speed_hz as f32, case.load_n as f32);
+    let mut est: Estimator<'_, 1024> = Estimator::new(cfg, table).unwrap();
+    for block in x.chunks(512) {
+        est.process(block);
+    }
+    est.estimate()
+}
+
+/// One estimate against its truth.
+#[derive(Debug, Clone, Copy)]
+pub struct Outcome {
+    /// The case.
+    pub case: Case,
+    /// Noise level, dB (`None`: none).
+    pub snr_db: Option<f64>,
+    /// The table's interval at the truth, s.
+    pub true_interval_s: Option<f64>,
+    /// The estimate.
+    pub est: Estimate,
+    /// The seat mode's period, s.
+    pub ring_period_s: f64,
+}
+
+impl Outcome {
+    /// Relative size error of an `ok` estimate.
+    pub fn ok_error(&self) -> Option<f64> {
+        if self.est.status != Status::Ok {
+            return None;
+        }
+        let s = f64::from(self.est.size_m?) * 1e3;
+        Some(s / self.case.size_mm - 1.0)
+    }
+
+    /// Whether the case is well resolved: interval ≥ 20 samples and ≥ 3 ringing periods.
+    pub fn resolved(&self) -> bool {
+        self.true_interval_s.is_some_and(|t| {
+            t * self.case.fs_hz >= 20.0 && t >= 3.0 * self.ring_period_s
+        })
+    }
+
+    /// The kind reported is wrong.
+    pub fn wrong_kind(&self) -> bool {
+        self.est.kind.is_some_and(|k| k != self.case.kind)
+    }
+}
+
+/// Run every case of `bench` at every SNR, seeds from `seed0`.
+pub fn run_bench(bench: &Bench, duration_s: f64, snrs: &[Option<f64>], seed0: u64) -> Vec<Outcome> {
+    let bytes = bench.table_bytes();
+    let table = Table::from_bytes(&bytes).unwrap();
+    let cases = bench.cases(duration_s);
+    let toml = bench.toml();
+    let records: Vec<Vec<f64>> = {
+        use rayon::prelude::*;
+        cases.par_iter().map(|c| record(&toml, c)).collect()
+    };
+    let mut out = Vec::new();
+    for (i, (c, x)) in cases.iter().zip(&records).enumerate() {
+        let t = table
+            .interval_s(c.kind, c.load_n, c.speed_hz, c.size_mm * 1e-3)
+            .ok();
+        for (j, &snr) in snrs.iter().enumerate() {
+            let xs = noisy(x, snr, seed0 + (i * snrs.len() + j) as u64);
+            out.push(Outcome {
+                case: *c,
+                snr_db: snr,
+                true_interval_s: t,
+                est: run(table, c, &xs),
+                ring_period_s: 1.0 / bench.seat_mode_hz,
+            });
+        }
+    }
+    out
+}
