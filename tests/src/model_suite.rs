@@ -162,7 +162,18 @@ pub fn noisy(x: &[f64], snr_db: Option<f64>, seed: u64) -> Vec<f32> {
 
 /// The estimate after streaming `x` through the harness's estimator in 512-sample blocks.
 pub fn run(table: Table<'_>, case: &Case, x: &[f32]) -> Estimate {
-    let cfg = Config::new(case.fs_hz as f32, case.speed_hz as f32, case.load_n as f32);
+    run_with(table, case, x, |_| {})
+}
+
+/// [`run`] with the configuration adjusted by `adjust` first.
+pub fn run_with(
+    table: Table<'_>,
+    case: &Case,
+    x: &[f32],
+    adjust: impl FnOnce(&mut Config),
+) -> Estimate {
+    let mut cfg = Config::new(case.fs_hz as f32, case.speed_hz as f32, case.load_n as f32);
+    adjust(&mut cfg);
     let mut est: Estimator<'_, 1024> = Estimator::new(cfg, table).unwrap();
     for block in x.chunks(512) {
         est.process(block);
