@@ -15,11 +15,14 @@ use crate::run::MIN_RESOLVED_SAMPLES;
 /// * `outside_table`, `below_detection_limit`: the table lookup's own message (it names the
 ///   axis and the value), else what the bound means;
 /// * `ambiguous`: two candidate entry events;
+/// * `below_resolution`, `band_limited`: the band's own resolution or timing bias, measured
+///   on the captured impacts;
 /// * `capture_too_short`, `measuring`, `no_fault_found`, `input_problem`: what is missing.
 pub fn explain(r: &RunReport) -> Option<String> {
     let fs = r.fs_hz;
     let mm = |v: Option<f64>| v.map_or_else(|| "-".to_string(), |x| format!("{x:.3} mm"));
     let db = |v: Option<f64>| v.map_or_else(|| "-".to_string(), |x| format!("{x:.1} dB"));
+    let ms = |v: Option<f64>| v.map_or_else(|| "-".to_string(), |x| format!("{:.3} ms", x * 1e3));
     let s = match r.status {
         RunStatus::Estimator(Status::Ok) => return None,
         RunStatus::IntervalUnresolved => {
@@ -80,6 +83,20 @@ pub fn explain(r: &RunReport) -> Option<String> {
         RunStatus::Estimator(Status::Ambiguous) => "the averaged pulse shows two candidate entry events of similar prominence \
                         before the impact: which one is the fault's entry is not clear, so no size is given"
             .to_string(),
+        RunStatus::Estimator(Status::BelowResolution) => format!(
+            "the pairs are no further apart than the impact's own envelope is wide (resolution {}): \
+             the dual impulse is not resolved in this band, the fault is at most {}",
+            ms(r.band_resolution_s),
+            mm(r.size_high_mm)
+        ),
+        RunStatus::Estimator(Status::BandLimited) => format!(
+            "the band's impacts rise over {}: the entry's timing in this band may read early by that \
+             much, which moves the size by more than {:.0} %; the size lies within {} – {}",
+            ms(r.timing_bias_s),
+            100.0 * r.max_band_bias,
+            mm(r.size_low_mm),
+            mm(r.size_high_mm)
+        ),
         RunStatus::Estimator(Status::CaptureTooShort) => format!(
             "the pulse capture is too short for the dual impulse of the table's largest size at {:.2} Hz \
              and {fs:.0} Hz sampling: such a fault would pair with ringing, so no size is given",
@@ -158,6 +175,9 @@ mod tests {
             interval_spread_s: Some(0.26e-3),
             interval_samples: Some(12.0),
             resolution_s: 5.0 / 12_000.0,
+            band_resolution_s: Some(0.2e-3),
+            timing_bias_s: Some(0.05e-3),
+            max_band_bias: 0.1,
             size_mm: None,
             size_low_mm: None,
             size_high_mm: None,

@@ -263,7 +263,8 @@ pub struct RunReport {
     pub fault_kind: FaultFinding,
     /// Final status, stable snake_case ([`RunStatus`]): `measuring`, `ok`, `no_fault_found`,
     /// `below_detection_limit`, `outside_table`, `input_problem`, `inconsistent`,
-    /// `capture_too_short`, `unpaired`, `ambiguous` (the estimator's) or
+    /// `capture_too_short`, `unpaired`, `ambiguous`, `below_resolution`, `band_limited` (the
+    /// estimator's) or
     /// `interval_unresolved` (the harness's resolution check).
     pub status: RunStatus,
     /// The estimator's own status (before the harness's resolution check): any of `status`'s
@@ -281,6 +282,14 @@ pub struct RunReport {
     pub interval_samples: Option<f64>,
     /// Shortest interval the data resolves: max(5 samples, 1 / band width), s.
     pub resolution_s: f64,
+    /// Shortest interval the band in use resolves on this signal: 1.5 × the captured
+    /// impacts' envelope width at half height, s (beyond: `below_resolution`).
+    pub band_resolution_s: Option<f64>,
+    /// Systematic timing uncertainty of the entry in the band in use: the impacts' envelope
+    /// rise, at least half the band's inverse width, s (it widens the bounds).
+    pub timing_bias_s: Option<f64>,
+    /// Largest fraction the timing bias may move the size by for `ok` (beyond: `band_limited`).
+    pub max_band_bias: f64,
     /// Fault size at `load_n`, mm (absent when unresolved or not measured).
     pub size_mm: Option<f64>,
     /// Size for `median − spread`, mm.

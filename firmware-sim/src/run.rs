@@ -267,6 +267,7 @@ pub fn run_with_table(opts: &RunOptions, table_bytes: Vec<u8>) -> Result<RunOutc
     cfg.clip_level = opts.clip_level;
     cfg.silent_s = Some(DEFAULT_SILENT_S);
     let (min_pulses, max_interval_cv) = (cfg.min_pulses, f64::from(cfg.max_interval_cv));
+    let max_band_bias = f64::from(cfg.max_band_bias);
     let mut est: FirmwareEstimator<'_> =
         Estimator::new(cfg, table).map_err(|source| RunError::Config {
             fs_hz,
@@ -408,6 +409,9 @@ pub fn run_with_table(opts: &RunOptions, table_bytes: Vec<u8>) -> Result<RunOutc
         interval_spread_s: e.interval_spread_s.map(f64::from),
         interval_samples: e.interval_s.map(|t| f64::from(t) * fs_hz),
         resolution_s,
+        band_resolution_s: e.resolution_s.map(f64::from),
+        timing_bias_s: e.timing_bias_s.map(f64::from),
+        max_band_bias,
         size_mm: mm(e.size_m),
         size_low_mm: mm(e.size_low_m),
         size_high_mm: mm(e.size_high_m),

@@ -278,6 +278,14 @@ fn check(e: &Estimate, cfg: &Config, top_m: f32, hist: usize, fed: u64, nonfinit
             true
         }
         Status::BelowDetectionLimit | Status::OutsideTable => true,
+        Status::BandLimited => {
+            assert!(e.size_m.is_none() && e.interval_s.is_some(), "{e:?}");
+            true
+        }
+        Status::BelowResolution => {
+            assert!(e.size_m.is_none() && e.size_low_m.is_none(), "{e:?}");
+            true
+        }
         Status::Ambiguous => {
             assert!(e.interval_s.is_none(), "interval with Ambiguous: {e:?}");
             false

@@ -5,7 +5,7 @@
 
 use estimator_core::estimator::{BandSelect, FaultSelect};
 use estimator_core::table::{FaultKind, Table};
-use spallgauge_tests::model_suite::{benches, noisy, record, run_with};
+use spallgauge_tests::model_suite::{benches, noisy, record, run_shape};
 
 fn main() {
     let only = std::env::args().nth(1);
@@ -26,13 +26,16 @@ fn main() {
             for snr in [None, Some(20.0)] {
                 let xs = noisy(&x, snr, 7);
                 for &(a, h) in &bands {
-                    let e = run_with(table, &c, &xs, |cfg| {
+                    let (e, sh) = run_shape(table, &c, &xs, |cfg| {
                         cfg.band = BandSelect::Fixed { low_hz: a, high_hz: h };
                         cfg.fault = match c.kind { FaultKind::Outer => FaultSelect::Outer, FaultKind::Inner => FaultSelect::Inner };
                     });
+                    if let (Some(m), Some(t)) = (e.interval_s, t) {
+                        eprintln!("{},{:?},{},{},{:?},{},{},{},{},{},{},{}", b.name, c.kind, c.size_mm, c.load_n, snr, a, h, t * c.fs_hz, (f64::from(m) - t) * c.fs_hz, sh.rise, sh.width, e.status.as_str());
+                    }
                     let s = match (e.interval_s, t) {
-                        (Some(m), Some(t)) => format!("{:+6.0}{}", (f64::from(m) - t) * 1e6, if e.status.as_str() == "ok" { " " } else { "?" }),
-                        _ => format!("{:>7}", &e.status.as_str()[..6.min(e.status.as_str().len())]),
+                        (Some(m), Some(t)) => format!("{:+5.1}{}r{:3.1}w{:4.1}", (f64::from(m) - t) * c.fs_hz, if e.status.as_str() == "ok" { " " } else { "?" }, sh.rise, sh.width),
+                        _ => format!("{:>6}r{:3.1}w{:4.1}", &e.status.as_str()[..6.min(e.status.as_str().len())], sh.rise, sh.width),
                     };
                     line.push_str(&s);
                 }

@@ -60,6 +60,8 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
             shaft_hz: self.cfg.shaft_hz,
             speed_fix: self.speed_fix,
             size_range_m: None,
+            timing_bias_s: None,
+            resolution_s: None,
         };
         if !self.is_configured() {
             return est;
@@ -168,13 +170,24 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
             est.status = Status::Inconsistent;
             return est;
         }
-        match sizing::size(&self.table, &self.cfg, kind, here, t, spread, summary.used) {
+        let band = self.band_response();
+        est.timing_bias_s = band.map(|b| b.bias_s);
+        est.resolution_s = band.map(|b| b.resolution_s);
+        let Some(band) = band else {
+            return est;
+        };
+        if t < band.resolution_s {
+            est.status = Status::BelowResolution;
+            est.size_high_m = here.ok().and_then(|h| h.size_m(band.resolution_s).ok()).map(|s| s.size_m);
+            return est;
+        }
+        match sizing::size(&self.table, &self.cfg, kind, here, t, spread, summary.used, band.bias_s) {
             Ok(reading) => {
-                est.size_m = Some(reading.size_m);
+                est.size_m = (reading.status != Status::BandLimited).then_some(reading.size_m);
                 est.status = reading.status;
                 est.size_low_m = reading.low_m;
                 est.size_high_m = reading.high_m;
-                est.size_range_m = reading.range_m;
+                est.size_range_m = reading.range_m.filter(|_| reading.status != Status::BandLimited);
             }
             Err(e) => {
                 est.status = lookup_status(e);
@@ -182,6 +195,21 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
             }
         }
         est
+    }
+
+    /// The band's time response on this signal, from the captured impacts' envelope shape
+    /// ([`ImpactShape`]): `None` before the first capture.
+    fn band_response(&self) -> Option<BandResponse> {
+        let sh = self.shape;
+        if sh.count == 0 {
+            return None;
+        }
+        let fs = self.cfg.fs_hz;
+        let inv_band = self.band_hz.map_or(0.0, |(a, b)| 1.0 / (b - a));
+        Some(BandResponse {
+            bias_s: (sh.rise / fs).max(0.5 * inv_band),
+            resolution_s: RESOLUTION_WIDTHS * sh.width / fs,
+        })
     }
 
     /// The paper's Step-4 size from the current median interval, for reference size `l0_m`
@@ -198,6 +226,14 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
         )
         .ok()
     }
+}
+
+/// The band's time response: the entry's systematic timing uncertainty and the shortest
+/// resolved interval, s.
+#[derive(Debug, Clone, Copy)]
+struct BandResponse {
+    bias_s: f32,
+    resolution_s: f32,
 }
 
 /// The status a failed table lookup stands for.

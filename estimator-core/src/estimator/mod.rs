@@ -67,7 +67,7 @@ mod sizing;
 mod stream;
 
 pub use config::{
-    BandSelect, Config, ConfigError, FaultSelect, DEFAULT_MAX_INTERVAL_CV, DEFAULT_SILENT_S,
+    BandSelect, Config, ConfigError, FaultSelect, DEFAULT_MAX_BAND_BIAS, DEFAULT_MAX_INTERVAL_CV, DEFAULT_SILENT_S,
     DEFAULT_TIMING_TOLERANCE_S, INPUT_PROBLEM_FRACTION, MAX_DECIMATION,
 };
 pub use output::{step4_size_m, Counters, Estimate, InputProblem, Status};
@@ -115,6 +115,12 @@ pub const FAR_FIX_DB: f32 = 4.0;
 /// would otherwise trigger captures that keep the trigger busy when the next fault pulse
 /// comes (model recordings without noise: 150 of 227 captures were such events).
 pub const IMPACT_FLOOR: f32 = 0.1;
+/// The shortest resolved dual-impulse interval, in widths at half height of the captured
+/// impacts' envelope ([`Status::BelowResolution`]): two events closer than one and a half
+/// such widths merge into one bump, and the rise or ringing of the impact itself can pass
+/// for an entry (model recordings of ball bearings without noise: pairs at 0.18–0.25 ms,
+/// 1.3–2× the width, for faults that never unload).
+pub const RESOLUTION_WIDTHS: f32 = 1.5;
 /// Bands of the automatic band selection.
 pub const BANK_BANDS: usize = 5;
 /// Lowest frequency of the automatic band selection, Hz.
@@ -155,6 +161,8 @@ pub struct Estimator<
     hist_gap: f32,
     /// Running mean of the accepted impacts' envelope peaks (see [`IMPACT_FLOOR`]).
     impact_level: f32,
+    /// Running means of the impacts' envelope rise and width ([`ImpactShape`]).
+    shape: ImpactShape,
     /// The speed search's result ([`Config::speed_span`]).
     speed_fix: Option<SpeedFix>,
     /// Samples the pulse trigger was armed for (band chosen, speed search done).
@@ -230,6 +238,7 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
         entry: Entry::NotReady,
         hist_gap: 0.0,
         impact_level: 0.0,
+        shape: ImpactShape::NONE,
         speed_fix: None,
         armed_samples: 0,
         capture_pre: PULSE / 2,
@@ -334,6 +343,7 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
         self.entry = Entry::NotReady;
         self.hist_gap = 0.0;
         self.impact_level = 0.0;
+        self.shape = ImpactShape::NONE;
         self.speed_fix = None;
         self.armed_samples = 0;
         self.capture_pre = PULSE / 2;
@@ -443,6 +453,11 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
         self.timing.max_gap_s
     }
 
+    /// The captured impacts' envelope shape so far ([`ImpactShape`]).
+    pub fn impact_shape(&self) -> ImpactShape {
+        self.shape
+    }
+
     /// The settings in force.
     pub fn config(&self) -> &Config {
         &self.cfg
@@ -466,6 +481,43 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
         check_load(load_n)?;
         self.cfg.load_n = load_n;
         Ok(())
+    }
+}
+
+/// The shape of the captured impacts' envelope in the band in use: the rise from half the
+/// peak to the peak and the full width at half the peak, full-rate samples, as running means
+/// over about the last 8 captures. The exit impact is the sharpest event of a crossing, so
+/// its envelope is the band's time response to an impulse on this signal: two events closer
+/// than its width are not resolved, and an event that rises as slowly is timed only to
+/// about its rise.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ImpactShape {
+    /// Rise from half the peak to the peak, samples.
+    pub rise: f32,
+    /// Full width at half the peak, samples.
+    pub width: f32,
+    /// Captures seen (saturating).
+    pub count: u32,
+}
+
+impl ImpactShape {
+    /// No capture yet.
+    pub const NONE: Self = Self {
+        rise: 0.0,
+        width: 0.0,
+        count: 0,
+    };
+
+    /// Add one capture's rise and width: their mean over the first 8, then an exponential
+    /// mean over about the last 8.
+    fn push(&mut self, rise: f32, width: f32) {
+        if !(rise.is_finite() && width.is_finite()) {
+            return;
+        }
+        self.count = self.count.saturating_add(1);
+        let w = 1.0 / (self.count.min(8) as f32);
+        self.rise += (rise - self.rise) * w;
+        self.width += (width - self.width) * w;
     }
 }
 
@@ -545,6 +597,7 @@ fn check_tuning(cfg: &Config) -> Result<(), ConfigError> {
         (nonneg(cfg.timing_tolerance_s), "timing_tolerance_s"),
         (cfg.silent_s.is_none_or(pos), "silent_s"),
         (pos(cfg.max_interval_cv), "max_interval_cv"),
+        (pos(cfg.max_band_bias), "max_band_bias"),
         (cfg.max_decimation >= 1, "max_decimation"),
         (
             cfg.speed_span

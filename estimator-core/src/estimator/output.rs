@@ -60,6 +60,22 @@ pub enum Status {
     /// evidence does not say which one is the entry, so no size is reported.
     /// `interval_s` is not given either.
     Ambiguous,
+    /// The pairs are no closer to each other than the impact's own envelope is wide: the
+    /// median interval is shorter than [`RESOLUTION_WIDTHS`](super::RESOLUTION_WIDTHS) ×
+    /// the captured impacts' width at half height in this band
+    /// ([`Estimator::impact_shape`](super::Estimator::impact_shape)), so the "entry" may be
+    /// the impact's own rise or ringing, and a dual impulse that short is not resolved.
+    /// `size_high_m` is an upper bound (the size whose interval is that resolution); no
+    /// size is given.
+    BelowResolution,
+    /// The band in use does not time the entry well enough for this interval: its impacts'
+    /// envelope rises over [`Estimate::timing_bias_s`], and an entry timed in such a band
+    /// can read early by up to that much (model recordings: +0.3…+1.3× the rise in bands
+    /// well below the seat mode's high-frequency content). Reading the interval that much
+    /// shorter moves the size by more than
+    /// [`Config::max_band_bias`](super::Config::max_band_bias): the bounds cover it, no
+    /// size is given.
+    BandLimited,
 }
 
 impl InputProblem {
@@ -76,7 +92,7 @@ impl InputProblem {
 impl Status {
     /// Stable snake_case name, as reports print it: `measuring`, `ok`, `no_fault_found`,
     /// `below_detection_limit`, `outside_table`, `input_problem`, `inconsistent`,
-    /// `capture_too_short`, `unpaired`, `ambiguous`.
+    /// `capture_too_short`, `unpaired`, `ambiguous`, `below_resolution`, `band_limited`.
     pub const fn as_str(self) -> &'static str {
         match self {
             Status::Measuring => "measuring",
@@ -89,6 +105,8 @@ impl Status {
             Status::CaptureTooShort => "capture_too_short",
             Status::Unpaired => "unpaired",
             Status::Ambiguous => "ambiguous",
+            Status::BelowResolution => "below_resolution",
+            Status::BandLimited => "band_limited",
         }
     }
 }
@@ -163,6 +181,13 @@ pub struct Estimate {
     /// With [`Config::load_range_n`](super::Config::load_range_n): the size at the low and at the high end of the load
     /// range (clamped to the table's load axis), m.
     pub size_range_m: Option<(f32, f32)>,
+    /// The systematic timing uncertainty of the entry in the band in use, s: the captured
+    /// impacts' envelope rise from half height to the peak, at least half the band's
+    /// inverse width ([`Status::BandLimited`]); it widens the bounds. `None` before a capture.
+    pub timing_bias_s: Option<f32>,
+    /// The shortest dual-impulse interval the band resolves, s: [`RESOLUTION_WIDTHS`](super::RESOLUTION_WIDTHS)
+    /// × the impacts' envelope width at half height ([`Status::BelowResolution`]).
+    pub resolution_s: Option<f32>,
 }
 
 /// Size by the paper's Step 4: `L = L0 + v(n)·(T_meas − T_sim(L0, Q, n))`, with `T_sim` from

@@ -62,14 +62,19 @@ pub(super) fn size(
     t: f32,
     spread: f32,
     used: usize,
+    bias_s: f32,
 ) -> Result<Reading, LookupError> {
-    let s = here.and_then(|h| h.size_m(t))?;
+    let here = here?;
+    let s = here.size_m(t)?;
     let status = match s.clamped {
+        Clamp::None if band_limited(&here, t, bias_s, s.size_m, cfg.max_band_bias) => {
+            Status::BandLimited
+        }
         Clamp::None => Status::Ok,
         Clamp::Low => Status::BelowDetectionLimit,
         Clamp::High => Status::OutsideTable,
     };
-    let (low_m, high_m) = bounds(table, cfg, kind, t, spread, used);
+    let (low_m, high_m) = bounds(table, cfg, kind, t, spread, used, bias_s);
     let range_m = cfg.load_range_n.and_then(|(q_lo, q_hi)| {
         let at = |q: f32| {
             let q = clamp_to(table.load_axis_n(), q);
@@ -87,10 +92,25 @@ pub(super) fn size(
     })
 }
 
+/// True if reading interval `t` (s) shorter by the band's timing bias `bias_s` (s) moves
+/// its size `size_m` by more than the fraction `max_bias` (a shorter interval below the
+/// detection limit counts as moving it fully).
+fn band_limited(
+    here: &SizeCurve<'_, '_, f32>,
+    t: f32,
+    bias_s: f32,
+    size_m: f32,
+    max_bias: f32,
+) -> bool {
+    let shorter = here.size_m(t - bias_s).map_or(0.0, |s| s.size_m);
+    !(size_m - shorter <= max_bias * size_m)
+}
+
 /// Size bounds: the extreme sizes over the corners of `interval ± u`, `load ± tol`,
 /// `speed ± tol` (load and speed clamped to the table), with
-/// `u = 2·1.2533·σ/√n + timing_tolerance_s` (≈ 95 % interval of the median of `n`
-/// intervals of per-pulse spread `σ`, plus the systematic timing uncertainty). A corner
+/// `u = 2·1.2533·σ/√n + timing_tolerance_s + bias_s` (≈ 95 % interval of the median of `n`
+/// intervals of per-pulse spread `σ`, plus the systematic timing uncertainties: the
+/// configured one and the band's, [`super::Estimate::timing_bias_s`]). A corner
 /// whose interval is below the detection limit contributes the detection limit.
 fn bounds(
     table: &Table<'_>,
@@ -99,9 +119,10 @@ fn bounds(
     t: f32,
     spread: f32,
     used: usize,
+    bias_s: f32,
 ) -> (Option<f32>, Option<f32>) {
     let n = used.max(1) as f32;
-    let u = 2.0 * 1.2533 * spread / crate::num::sqrtf(n) + c.timing_tolerance_s;
+    let u = 2.0 * 1.2533 * spread / crate::num::sqrtf(n) + c.timing_tolerance_s + bias_s;
     let (q, f) = (c.load_n, c.shaft_hz);
     let (tq, tf) = (c.load_tolerance, c.speed_tolerance);
     // The load's corners: the given range, or the load ± its tolerance.
