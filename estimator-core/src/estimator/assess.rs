@@ -207,7 +207,7 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
         let fs = self.cfg.fs_hz;
         let inv_band = self.band_hz.map_or(0.0, |(a, b)| 1.0 / (b - a));
         Some(BandResponse {
-            bias_s: (sh.rise / fs).max(0.5 * inv_band),
+            bias_s: (BIAS_PER_RISE * sh.rise / fs).max(BIAS_PER_INVERSE_BAND * inv_band),
             resolution_s: RESOLUTION_WIDTHS * sh.width / fs,
         })
     }

@@ -121,6 +121,19 @@ pub const IMPACT_FLOOR: f32 = 0.1;
 /// for an entry (model recordings of ball bearings without noise: pairs at 0.18–0.25 ms,
 /// 1.3–2× the width, for faults that never unload).
 pub const RESOLUTION_WIDTHS: f32 = 1.5;
+/// The entry's systematic timing uncertainty in the band in use ([`Estimate::timing_bias_s`])
+/// is at least this many of the band's inverse widths `1/(high − low)`...
+///
+/// Why: the entry (loss of compression) is a smooth unloading whose sharp end, the loss
+/// itself, only a band high enough resolves; in a lower band the entry's envelope peaks
+/// early, by up to 0.6/B on the HIT-SM table's model recordings in every one of its five
+/// bands, and the impact's rise alone does not show it.
+pub const BIAS_PER_INVERSE_BAND: f32 = 0.75;
+/// ... and at least this many times the captured impacts' envelope rise (half height to
+/// peak, [`ImpactShape::rise`]): on the ball tables' model recordings the entry reads early
+/// by up to 1.1× that rise in bands below their highest (an impact that rises slowly in a
+/// band is one the band does not resolve).
+pub const BIAS_PER_RISE: f32 = 1.2;
 /// Bands of the automatic band selection.
 pub const BANK_BANDS: usize = 5;
 /// Lowest frequency of the automatic band selection, Hz.

@@ -69,9 +69,8 @@ pub enum Status {
     /// size is given.
     BelowResolution,
     /// The band in use does not time the entry well enough for this interval: its impacts'
-    /// envelope rises over [`Estimate::timing_bias_s`], and an entry timed in such a band
-    /// can read early by up to that much (model recordings: +0.3…+1.3× the rise in bands
-    /// well below the seat mode's high-frequency content). Reading the interval that much
+    /// entry can read early by up to [`Estimate::timing_bias_s`] (from the band's width and
+    /// its impacts' envelope rise: docs/design.md, "Timing in any band"). Reading the interval that much
     /// shorter moves the size by more than
     /// [`Config::max_band_bias`](super::Config::max_band_bias): the bounds cover it, no
     /// size is given.
@@ -181,9 +180,10 @@ pub struct Estimate {
     /// With [`Config::load_range_n`](super::Config::load_range_n): the size at the low and at the high end of the load
     /// range (clamped to the table's load axis), m.
     pub size_range_m: Option<(f32, f32)>,
-    /// The systematic timing uncertainty of the entry in the band in use, s: the captured
-    /// impacts' envelope rise from half height to the peak, at least half the band's
-    /// inverse width ([`Status::BandLimited`]); it widens the bounds. `None` before a capture.
+    /// The systematic timing uncertainty of the entry in the band in use, s: the larger of
+    /// [`BIAS_PER_RISE`](super::BIAS_PER_RISE) × the captured impacts' envelope rise (half
+    /// height to peak) and [`BIAS_PER_INVERSE_BAND`](super::BIAS_PER_INVERSE_BAND) / band
+    /// width ([`Status::BandLimited`]); it widens the bounds. `None` before a capture.
     pub timing_bias_s: Option<f32>,
     /// The shortest dual-impulse interval the band resolves, s: [`RESOLUTION_WIDTHS`](super::RESOLUTION_WIDTHS)
     /// × the impacts' envelope width at half height ([`Status::BelowResolution`]).
