@@ -84,16 +84,16 @@ pub fn explain(r: &RunReport) -> Option<String> {
                         before the impact: which one is the fault's entry is not clear, so no size is given"
             .to_string(),
         RunStatus::Estimator(Status::BelowResolution) => format!(
-            "the pairs are no further apart than the impact's own envelope is wide (resolution {}): \
-             the dual impulse is not resolved in this band, the fault is at most {}",
+            "the interval is shorter than the band resolves ({}): what was paired may be the impact's \
+             own rise, the fault is at most {}",
             ms(r.band_resolution_s),
             mm(r.size_high_mm)
         ),
         RunStatus::Estimator(Status::BandLimited) => format!(
-            "the band's impacts rise over {}: the entry's timing in this band may read early by that \
-             much, which moves the size by more than {:.0} %; the size lies within {} – {}",
+            "the band's lower edge is too slow for this fault's unloading (fewer than 2 cycles while the \
+             element rolls compressed in the spall): the entry reads early by up to {}, so the size lies \
+             within {} – {} and no size is given",
             ms(r.timing_bias_s),
-            100.0 * r.max_band_bias,
             mm(r.size_low_mm),
             mm(r.size_high_mm)
         ),
@@ -177,7 +177,6 @@ mod tests {
             resolution_s: 5.0 / 12_000.0,
             band_resolution_s: Some(0.2e-3),
             timing_bias_s: Some(0.05e-3),
-            max_band_bias: 0.1,
             size_mm: None,
             size_low_mm: None,
             size_high_mm: None,

@@ -8,7 +8,7 @@
 
 use std::fmt::{self, Write as _};
 
-use estimator_core::estimator::{Estimate, FaultSelect, InputProblem, Status};
+use estimator_core::estimator::{BandReason, Estimate, FaultSelect, InputProblem, Status};
 use estimator_core::speed::{KeptBecause, SpeedFix, SpeedSource};
 use estimator_core::table::FaultKind;
 use serde::{Serialize, Serializer};
@@ -208,6 +208,10 @@ fn status_name<S: Serializer>(v: &Status, s: S) -> Result<S::Ok, S::Error> {
     s.serialize_str(v.as_str())
 }
 
+fn band_reason_name<S: Serializer>(v: &BandReason, s: S) -> Result<S::Ok, S::Error> {
+    s.serialize_str(v.as_str())
+}
+
 fn input_problem_name<S: Serializer>(v: &Option<InputProblem>, s: S) -> Result<S::Ok, S::Error> {
     match v {
         Some(p) => s.serialize_some(p.as_str()),
@@ -282,14 +286,13 @@ pub struct RunReport {
     pub interval_samples: Option<f64>,
     /// Shortest interval the data resolves: max(5 samples, 1 / band width), s.
     pub resolution_s: f64,
-    /// Shortest interval the band in use resolves on this signal: 1.5 × the captured
-    /// impacts' envelope width at half height, s (beyond: `below_resolution`).
+    /// Shortest interval the band in use resolves: 1.5 / band width, at least 5 samples, s
+    /// (shorter: the estimator's `below_resolution`).
     pub band_resolution_s: Option<f64>,
-    /// Systematic timing uncertainty of the entry in the band in use: the impacts' envelope
-    /// rise, at least half the band's inverse width, s (it widens the bounds).
+    /// Systematic timing uncertainty of the entry in the band in use, s: 0.5 / band width, or
+    /// 2 / band width where the band does not resolve the entry (`band_limited`); it widens
+    /// the bounds.
     pub timing_bias_s: Option<f64>,
-    /// Largest fraction the timing bias may move the size by for `ok` (beyond: `band_limited`).
-    pub max_band_bias: f64,
     /// Fault size at `load_n`, mm (absent when unresolved or not measured).
     pub size_mm: Option<f64>,
     /// Size for `median − spread`, mm.
@@ -337,6 +340,10 @@ pub struct RunReport {
     pub spectrum_blocks: u32,
     /// Demodulation band `[low, high]`, Hz.
     pub band_hz: Option<[f64; 2]>,
+    /// Why that band: `given`, `learnt` (by envelope kurtosis, not yet checked for timing),
+    /// `kurtosis` (learnt, and it times the entry) or `timing` (moved up so that it does).
+    #[serde(serialize_with = "band_reason_name")]
+    pub band_reason: BandReason,
     /// `size_of` the estimator type (its whole RAM state).
     pub estimator_ram_bytes: usize,
     /// Samples per `process` call.

@@ -267,7 +267,6 @@ pub fn run_with_table(opts: &RunOptions, table_bytes: Vec<u8>) -> Result<RunOutc
     cfg.clip_level = opts.clip_level;
     cfg.silent_s = Some(DEFAULT_SILENT_S);
     let (min_pulses, max_interval_cv) = (cfg.min_pulses, f64::from(cfg.max_interval_cv));
-    let max_band_bias = f64::from(cfg.max_band_bias);
     let mut est: FirmwareEstimator<'_> =
         Estimator::new(cfg, table).map_err(|source| RunError::Config {
             fs_hz,
@@ -411,7 +410,6 @@ pub fn run_with_table(opts: &RunOptions, table_bytes: Vec<u8>) -> Result<RunOutc
         resolution_s,
         band_resolution_s: e.resolution_s.map(f64::from),
         timing_bias_s: e.timing_bias_s.map(f64::from),
-        max_band_bias,
         size_mm: mm(e.size_m),
         size_low_mm: mm(e.size_low_m),
         size_high_mm: mm(e.size_high_m),
@@ -434,6 +432,7 @@ pub fn run_with_table(opts: &RunOptions, table_bytes: Vec<u8>) -> Result<RunOutc
         snr_bpfi_db: e.evidence.inner_snr_db.map(f64::from),
         spectrum_blocks: e.evidence.blocks,
         band_hz: e.band_hz.map(|(a, b)| [f64::from(a), f64::from(b)]),
+        band_reason: e.band_reason,
         estimator_ram_bytes: std::mem::size_of::<FirmwareEstimator<'static>>(),
         block: opts.block,
         samples: e.counters.samples,

@@ -172,23 +172,13 @@ pub fn run_with(
     x: &[f32],
     adjust: impl FnOnce(&mut Config),
 ) -> Estimate {
-    run_shape(table, case, x, adjust).0
-}
-
-/// [`run_with`], and the impacts' envelope shape the estimator measured.
-pub fn run_shape(
-    table: Table<'_>,
-    case: &Case,
-    x: &[f32],
-    adjust: impl FnOnce(&mut Config),
-) -> (Estimate, estimator_core::estimator::ImpactShape) {
     let mut cfg = Config::new(case.fs_hz as f32, case.speed_hz as f32, case.load_n as f32);
     adjust(&mut cfg);
     let mut est: Estimator<'_, 1024> = Estimator::new(cfg, table).unwrap();
     for block in x.chunks(512) {
         est.process(block);
     }
-    (est.estimate(), est.impact_shape())
+    est.estimate()
 }
 
 /// One estimate against its truth.

@@ -18,7 +18,7 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
     }
 
     /// The fault kind in use (selected, or decided so far).
-    fn kind(&self) -> Result<FaultKind, Status> {
+    pub(super) fn kind(&self) -> Result<FaultKind, Status> {
         match self.cfg.fault {
             FaultSelect::Outer => Ok(FaultKind::Outer),
             FaultSelect::Inner => Ok(FaultKind::Inner),
@@ -55,6 +55,7 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
             status: Status::Measuring,
             evidence: self.spectrum.evidence(),
             band_hz: self.band_hz,
+            band_reason: self.band_reason,
             counters: self.counters,
             lookup_error: None,
             shaft_hz: self.cfg.shaft_hz,
@@ -170,20 +171,23 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
             est.status = Status::Inconsistent;
             return est;
         }
-        let band = self.band_response();
-        est.timing_bias_s = band.map(|b| b.bias_s);
-        est.resolution_s = band.map(|b| b.resolution_s);
-        let Some(band) = band else {
-            return est;
-        };
-        if t < band.resolution_s {
-            est.status = Status::BelowResolution;
-            est.size_high_m = here.ok().and_then(|h| h.size_m(band.resolution_s).ok()).map(|s| s.size_m);
-            return est;
+        let band = self.band_hz;
+        if let Some((low_hz, high_hz)) = band {
+            let inv_band = 1.0 / (high_hz - low_hz);
+            let resolution = (RESOLUTION_PER_INVERSE_BAND * inv_band)
+                .max(MIN_RESOLVED_SAMPLES / self.cfg.fs_hz);
+            est.resolution_s = Some(resolution);
+            est.timing_bias_s = Some(BIAS_PER_INVERSE_BAND * inv_band);
+            if t < resolution {
+                est.status = Status::BelowResolution;
+                est.size_high_m = here.ok().and_then(|h| h.size_m(resolution).ok()).map(|s| s.size_m);
+                return est;
+            }
         }
-        match sizing::size(&self.table, &self.cfg, kind, here, t, spread, summary.used, band.bias_s) {
+        match sizing::size(&self.table, &self.cfg, kind, here, t, spread, summary.used, band) {
             Ok(reading) => {
                 est.size_m = (reading.status != Status::BandLimited).then_some(reading.size_m);
+                est.timing_bias_s = reading.bias_s.or(est.timing_bias_s);
                 est.status = reading.status;
                 est.size_low_m = reading.low_m;
                 est.size_high_m = reading.high_m;
@@ -195,21 +199,6 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
             }
         }
         est
-    }
-
-    /// The band's time response on this signal, from the captured impacts' envelope shape
-    /// ([`ImpactShape`]): `None` before the first capture.
-    fn band_response(&self) -> Option<BandResponse> {
-        let sh = self.shape;
-        if sh.count == 0 {
-            return None;
-        }
-        let fs = self.cfg.fs_hz;
-        let inv_band = self.band_hz.map_or(0.0, |(a, b)| 1.0 / (b - a));
-        Some(BandResponse {
-            bias_s: (BIAS_PER_RISE * sh.rise / fs).max(BIAS_PER_INVERSE_BAND * inv_band),
-            resolution_s: RESOLUTION_WIDTHS * sh.width / fs,
-        })
     }
 
     /// The paper's Step-4 size from the current median interval, for reference size `l0_m`
@@ -226,14 +215,6 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
         )
         .ok()
     }
-}
-
-/// The band's time response: the entry's systematic timing uncertainty and the shortest
-/// resolved interval, s.
-#[derive(Debug, Clone, Copy)]
-struct BandResponse {
-    bias_s: f32,
-    resolution_s: f32,
 }
 
 /// The status a failed table lookup stands for.

@@ -19,9 +19,6 @@ pub const MAX_DECIMATION: u32 = 8;
 pub const DEFAULT_TIMING_TOLERANCE_S: f32 = 30e-6;
 /// Fraction of the samples that may be non-finite or clipped before the input is flagged.
 pub const INPUT_PROBLEM_FRACTION: f32 = 0.01;
-/// Default [`Config::max_band_bias`]: a size is `Ok` only if its band's timing bias could
-/// move it by at most 10 %.
-pub const DEFAULT_MAX_BAND_BIAS: f32 = 0.1;
 /// Default [`Config::max_interval_cv`]: largest per-pulse spread of the kept intervals
 /// relative to their median for which a size is reported.
 pub const DEFAULT_MAX_INTERVAL_CV: f32 = 0.15;
@@ -108,11 +105,6 @@ pub struct Config {
     /// kept intervals) for which a size is reported; above it the status is
     /// [`Status::Inconsistent`](super::Status::Inconsistent) (default [`DEFAULT_MAX_INTERVAL_CV`]).
     pub max_interval_cv: f32,
-    /// Largest fraction by which the band's timing bias
-    /// ([`Estimate::timing_bias_s`](super::Estimate::timing_bias_s)) may move the size for
-    /// the status to be `Ok` (default [`DEFAULT_MAX_BAND_BIAS`]); beyond it the status is
-    /// [`Status::BandLimited`](super::Status::BandLimited).
-    pub max_band_bias: f32,
     /// Largest envelope decimation for pulse detection and the envelope spectrum (default
     /// [`MAX_DECIMATION`]; `1` evaluates the envelope at every sample, which only costs
     /// more). See [`ENVELOPE_OVERSAMPLING`](super::ENVELOPE_OVERSAMPLING).
@@ -137,13 +129,12 @@ impl Config {
             threshold_k: 8.0,
             min_gap_s: 0.15e-3,
             outlier_k: 3.0,
-            locate: Locate::Peak,
+            locate: Locate::Rise { fraction: 0.5 },
             load_tolerance: 0.05,
             speed_tolerance: 0.005,
             timing_tolerance_s: DEFAULT_TIMING_TOLERANCE_S,
             silent_s: Some(DEFAULT_SILENT_S),
             max_interval_cv: DEFAULT_MAX_INTERVAL_CV,
-            max_band_bias: DEFAULT_MAX_BAND_BIAS,
             max_decimation: MAX_DECIMATION,
         }
     }

@@ -65,12 +65,13 @@ mod config;
 mod output;
 mod sizing;
 mod stream;
+mod timing_band;
 
 pub use config::{
-    BandSelect, Config, ConfigError, FaultSelect, DEFAULT_MAX_BAND_BIAS, DEFAULT_MAX_INTERVAL_CV, DEFAULT_SILENT_S,
+    BandSelect, Config, ConfigError, FaultSelect, DEFAULT_MAX_INTERVAL_CV, DEFAULT_SILENT_S,
     DEFAULT_TIMING_TOLERANCE_S, INPUT_PROBLEM_FRACTION, MAX_DECIMATION,
 };
-pub use output::{step4_size_m, Counters, Estimate, InputProblem, Status};
+pub use output::{step4_size_m, BandReason, Counters, Estimate, InputProblem, Status};
 
 /// Default pulse capture length, samples: at 20 kHz it holds intervals up to 19 ms (the
 /// NU1007 table's largest size at its lowest speed), at 48 kHz up to 7.96 ms (see
@@ -115,25 +116,27 @@ pub const FAR_FIX_DB: f32 = 4.0;
 /// would otherwise trigger captures that keep the trigger busy when the next fault pulse
 /// comes (model recordings without noise: 150 of 227 captures were such events).
 pub const IMPACT_FLOOR: f32 = 0.1;
-/// The shortest resolved dual-impulse interval, in widths at half height of the captured
-/// impacts' envelope ([`Status::BelowResolution`]): two events closer than one and a half
-/// such widths merge into one bump, and the rise or ringing of the impact itself can pass
-/// for an entry (model recordings of ball bearings without noise: pairs at 0.18–0.25 ms,
-/// 1.3–2× the width, for faults that never unload).
-pub const RESOLUTION_WIDTHS: f32 = 1.5;
-/// The entry's systematic timing uncertainty in the band in use ([`Estimate::timing_bias_s`])
-/// is at least this many of the band's inverse widths `1/(high − low)`...
-///
-/// Why: the entry (loss of compression) is a smooth unloading whose sharp end, the loss
-/// itself, only a band high enough resolves; in a lower band the entry's envelope peaks
-/// early, by up to 0.6/B on the HIT-SM table's model recordings in every one of its five
-/// bands, and the impact's rise alone does not show it.
-pub const BIAS_PER_INVERSE_BAND: f32 = 0.75;
-/// ... and at least this many times the captured impacts' envelope rise (half height to
-/// peak, [`ImpactShape::rise`]): on the ball tables' model recordings the entry reads early
-/// by up to 1.1× that rise in bands below their highest (an impact that rises slowly in a
-/// band is one the band does not resolve).
-pub const BIAS_PER_RISE: f32 = 1.2;
+/// The shortest dual-impulse interval the band in use resolves, in its inverse widths
+/// `1/(high − low)` ([`Status::BelowResolution`]): two events closer than this merge into
+/// one envelope bump, and the impact's own rise can pass for an entry. At least
+/// [`MIN_RESOLVED_SAMPLES`] samples.
+pub const RESOLUTION_PER_INVERSE_BAND: f32 = 1.5;
+/// The shortest resolved interval in samples: one sample is 20 % of a five-sample interval.
+pub const MIN_RESOLVED_SAMPLES: f32 = 5.0;
+/// The entry is timed without bias only in a band whose lower edge completes at least this
+/// many cycles while the element rolls compressed inside the spall, `t_off = L/v − T` (the
+/// unloading before the loss and the reloading after the impact, docs/model.md §3.2), else
+/// [`Status::BandLimited`]. Why: the loss of compression is the sharp end of a smooth
+/// unloading that lasts part of `t_off`; a band whose lowest frequency is slower than that
+/// sees the unloading as a whole and times the entry early. Model recordings of all five
+/// tables in each of the bank's bands, the entry timed at half its rise: with
+/// `f_low·t_off ≥ 2` the interval is within 5 % in 140 of 153 cases (0.4/B at the 90th
+/// percentile), below it only in 27 of 53 (docs/design.md, "Timing in any band").
+pub const MIN_BAND_CYCLES: f32 = 2.0;
+/// The systematic timing uncertainty of the entry in a band that resolves it
+/// ([`Estimate::timing_bias_s`]), in inverse band widths: 0.4/B is the 90th percentile of
+/// the bias on model recordings where [`MIN_BAND_CYCLES`] holds; it widens the bounds.
+pub const BIAS_PER_INVERSE_BAND: f32 = 0.5;
 /// Bands of the automatic band selection.
 pub const BANK_BANDS: usize = 5;
 /// Lowest frequency of the automatic band selection, Hz.
@@ -151,6 +154,9 @@ pub struct Estimator<
     table: Table<'a>,
     bank: Option<BandBank<BANK_BANDS>>,
     band_hz: Option<(f32, f32)>,
+    /// Why the band in use was chosen; `Learnt` until the timing check has run
+    /// ([`timing_band`]).
+    band_reason: BandReason,
     bandpass: Cascade<4>,
     hilbert: HilbertTaps<HILBERT_TAPS>,
     /// Band-passed signal history (finite samples of the main path).
@@ -174,8 +180,6 @@ pub struct Estimator<
     hist_gap: f32,
     /// Running mean of the accepted impacts' envelope peaks (see [`IMPACT_FLOOR`]).
     impact_level: f32,
-    /// Running means of the impacts' envelope rise and width ([`ImpactShape`]).
-    shape: ImpactShape,
     /// The speed search's result ([`Config::speed_span`]).
     speed_fix: Option<SpeedFix>,
     /// Samples the pulse trigger was armed for (band chosen, speed search done).
@@ -238,6 +242,7 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
         table: Table::EMPTY,
         bank: None,
         band_hz: None,
+        band_reason: BandReason::Given,
         bandpass: Cascade::IDENTITY,
         hilbert: HilbertTaps::ZERO,
         ring: SignalRing::new(),
@@ -251,7 +256,6 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
         entry: Entry::NotReady,
         hist_gap: 0.0,
         impact_level: 0.0,
-        shape: ImpactShape::NONE,
         speed_fix: None,
         armed_samples: 0,
         capture_pre: PULSE / 2,
@@ -343,6 +347,10 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
         self.cfg = cfg;
         self.table = table;
         self.band_hz = band_hz;
+        self.band_reason = match cfg.band {
+            BandSelect::Fixed { .. } => BandReason::Given,
+            BandSelect::Auto => BandReason::Learnt,
+        };
         self.bandpass = bandpass;
         self.hilbert = hilbert;
         self.ring.clear();
@@ -356,7 +364,6 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
         self.entry = Entry::NotReady;
         self.hist_gap = 0.0;
         self.impact_level = 0.0;
-        self.shape = ImpactShape::NONE;
         self.speed_fix = None;
         self.armed_samples = 0;
         self.capture_pre = PULSE / 2;
@@ -466,11 +473,6 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
         self.timing.max_gap_s
     }
 
-    /// The captured impacts' envelope shape so far ([`ImpactShape`]).
-    pub fn impact_shape(&self) -> ImpactShape {
-        self.shape
-    }
-
     /// The settings in force.
     pub fn config(&self) -> &Config {
         &self.cfg
@@ -494,43 +496,6 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
         check_load(load_n)?;
         self.cfg.load_n = load_n;
         Ok(())
-    }
-}
-
-/// The shape of the captured impacts' envelope in the band in use: the rise from half the
-/// peak to the peak and the full width at half the peak, full-rate samples, as running means
-/// over about the last 8 captures. The exit impact is the sharpest event of a crossing, so
-/// its envelope is the band's time response to an impulse on this signal: two events closer
-/// than its width are not resolved, and an event that rises as slowly is timed only to
-/// about its rise.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ImpactShape {
-    /// Rise from half the peak to the peak, samples.
-    pub rise: f32,
-    /// Full width at half the peak, samples.
-    pub width: f32,
-    /// Captures seen (saturating).
-    pub count: u32,
-}
-
-impl ImpactShape {
-    /// No capture yet.
-    pub const NONE: Self = Self {
-        rise: 0.0,
-        width: 0.0,
-        count: 0,
-    };
-
-    /// Add one capture's rise and width: their mean over the first 8, then an exponential
-    /// mean over about the last 8.
-    fn push(&mut self, rise: f32, width: f32) {
-        if !(rise.is_finite() && width.is_finite()) {
-            return;
-        }
-        self.count = self.count.saturating_add(1);
-        let w = 1.0 / (self.count.min(8) as f32);
-        self.rise += (rise - self.rise) * w;
-        self.width += (width - self.width) * w;
     }
 }
 
@@ -610,7 +575,6 @@ fn check_tuning(cfg: &Config) -> Result<(), ConfigError> {
         (nonneg(cfg.timing_tolerance_s), "timing_tolerance_s"),
         (cfg.silent_s.is_none_or(pos), "silent_s"),
         (pos(cfg.max_interval_cv), "max_interval_cv"),
-        (pos(cfg.max_band_bias), "max_band_bias"),
         (cfg.max_decimation >= 1, "max_decimation"),
         (
             cfg.speed_span

@@ -60,20 +60,18 @@ pub enum Status {
     /// evidence does not say which one is the entry, so no size is reported.
     /// `interval_s` is not given either.
     Ambiguous,
-    /// The pairs are no closer to each other than the impact's own envelope is wide: the
-    /// median interval is shorter than [`RESOLUTION_WIDTHS`](super::RESOLUTION_WIDTHS) ×
-    /// the captured impacts' width at half height in this band
-    /// ([`Estimator::impact_shape`](super::Estimator::impact_shape)), so the "entry" may be
-    /// the impact's own rise or ringing, and a dual impulse that short is not resolved.
-    /// `size_high_m` is an upper bound (the size whose interval is that resolution); no
-    /// size is given.
+    /// The median interval is shorter than the band in use resolves
+    /// ([`Estimate::resolution_s`]: [`RESOLUTION_PER_INVERSE_BAND`](super::RESOLUTION_PER_INVERSE_BAND)
+    /// inverse band widths, at least [`MIN_RESOLVED_SAMPLES`](super::MIN_RESOLVED_SAMPLES)):
+    /// the two events would merge into one envelope bump, so what was paired may be the
+    /// impact's own rise or ringing. `size_high_m` is an upper bound (the size whose
+    /// interval is the resolution); no size is given.
     BelowResolution,
-    /// The band in use does not time the entry well enough for this interval: its impacts'
-    /// entry can read early by up to [`Estimate::timing_bias_s`] (from the band's width and
-    /// its impacts' envelope rise: docs/design.md, "Timing in any band"). Reading the interval that much
-    /// shorter moves the size by more than
-    /// [`Config::max_band_bias`](super::Config::max_band_bias): the bounds cover it, no
-    /// size is given.
+    /// The band in use does not time the entry for this fault: its lower edge completes fewer
+    /// than [`MIN_BAND_CYCLES`](super::MIN_BAND_CYCLES) cycles while the element rolls
+    /// compressed inside the spall (`L/v − T` for the size read), so the entry's envelope
+    /// rises with the whole unloading and reads early (model recordings: the interval up to
+    /// 1.7 inverse band widths long). The bounds cover an entry that early; no size is given.
     BandLimited,
 }
 
@@ -106,6 +104,34 @@ impl Status {
             Status::Ambiguous => "ambiguous",
             Status::BelowResolution => "below_resolution",
             Status::BandLimited => "band_limited",
+        }
+    }
+}
+
+/// Why the demodulation band in use is the one it is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum BandReason {
+    /// Given in the configuration ([`BandSelect::Fixed`](super::BandSelect::Fixed)).
+    Given,
+    /// Learnt by envelope kurtosis ([`crate::kurtosis`]); not yet checked for timing.
+    Learnt,
+    /// Learnt by envelope kurtosis, and it times the entry of the fault measured (or no
+    /// higher band fits below `0.45·fs`, and the status says `band_limited`).
+    Kurtosis,
+    /// The learnt band did not time the entry ([`Status::BandLimited`]): moved to the band
+    /// that does, from `MIN_BAND_CYCLES / (L/v − T)` to `0.45·fs`
+    /// ([`MIN_BAND_CYCLES`](super::MIN_BAND_CYCLES)).
+    Timing,
+}
+
+impl BandReason {
+    /// Stable snake_case name (`given`, `learnt`, `kurtosis`, `timing`), as reports print it.
+    pub const fn as_str(self) -> &'static str {
+        match self {
+            BandReason::Given => "given",
+            BandReason::Learnt => "learnt",
+            BandReason::Kurtosis => "kurtosis",
+            BandReason::Timing => "timing",
         }
     }
 }
@@ -168,6 +194,8 @@ pub struct Estimate {
     pub evidence: Evidence,
     /// Demodulation band `(low, high)`, Hz, once chosen.
     pub band_hz: Option<(f32, f32)>,
+    /// Why that band ([`BandReason`]).
+    pub band_reason: BandReason,
     /// Counters.
     pub counters: Counters,
     /// Why the table could not invert the interval (e.g. which axis is out of range), when

@@ -7,7 +7,7 @@
 //! entry points are not inlined, so they keep that optimisation in a link-time-optimised
 //! image.
 
-use super::{Config, Status};
+use super::{Config, Status, BIAS_PER_INVERSE_BAND, MIN_BAND_CYCLES};
 use crate::table::{Axis, Clamp, FaultKind, LookupError, SizeCurve, Table};
 
 /// A size read from the table, with what the estimate reports beside it.
@@ -21,6 +21,8 @@ pub(super) struct Reading {
     pub high_m: Option<f32>,
     /// The sizes at the ends of [`Config::load_range_n`], m.
     pub range_m: Option<(f32, f32)>,
+    /// The band's timing bias that widened the bounds, s.
+    pub bias_s: Option<f32>,
 }
 
 /// The table at the configured load and speed, for `kind`.
@@ -62,19 +64,25 @@ pub(super) fn size(
     t: f32,
     spread: f32,
     used: usize,
-    bias_s: f32,
+    band_hz: Option<(f32, f32)>,
 ) -> Result<Reading, LookupError> {
     let here = here?;
     let s = here.size_m(t)?;
+    let v = table.geometry().surface_speed_m_s(f64::from(cfg.shaft_hz)) as f32;
+    let resolved = band_hz.is_none_or(|(low_hz, _)| band_resolves(low_hz, s.size_m, v, t));
     let status = match s.clamped {
-        Clamp::None if band_limited(&here, t, bias_s, s.size_m, cfg.max_band_bias) => {
-            Status::BandLimited
-        }
+        Clamp::None if !resolved => Status::BandLimited,
         Clamp::None => Status::Ok,
         Clamp::Low => Status::BelowDetectionLimit,
         Clamp::High => Status::OutsideTable,
     };
-    let (low_m, high_m) = bounds(table, cfg, kind, t, spread, used, bias_s);
+    // The band's timing bias: half its inverse width where it resolves the entry, twice
+    // where it does not (model recordings: up to 1.7/B there).
+    let bias_s = band_hz.map(|(low_hz, high_hz)| {
+        let per = if resolved { BIAS_PER_INVERSE_BAND } else { 2.0 };
+        per / (high_hz - low_hz)
+    });
+    let (low_m, high_m) = bounds(table, cfg, kind, t, spread, used, bias_s.unwrap_or(0.0));
     let range_m = cfg.load_range_n.and_then(|(q_lo, q_hi)| {
         let at = |q: f32| {
             let q = clamp_to(table.load_axis_n(), q);
@@ -89,21 +97,16 @@ pub(super) fn size(
         low_m,
         high_m,
         range_m,
+        bias_s,
     })
 }
 
-/// True if reading interval `t` (s) shorter by the band's timing bias `bias_s` (s) moves
-/// its size `size_m` by more than the fraction `max_bias` (a shorter interval below the
-/// detection limit counts as moving it fully).
-fn band_limited(
-    here: &SizeCurve<'_, '_, f32>,
-    t: f32,
-    bias_s: f32,
-    size_m: f32,
-    max_bias: f32,
-) -> bool {
-    let shorter = here.size_m(t - bias_s).map_or(0.0, |s| s.size_m);
-    !(size_m - shorter <= max_bias * size_m)
+/// True if a band whose lower edge is `low_hz` times the entry of a fault of `size_m` (m)
+/// crossed at surface speed `v` (m/s) in interval `t` (s): the band completes at least
+/// [`MIN_BAND_CYCLES`] cycles in the time the element rolls compressed inside the spall,
+/// `L/v − t`.
+fn band_resolves(low_hz: f32, size_m: f32, v: f32, t: f32) -> bool {
+    low_hz * (size_m / v - t) >= MIN_BAND_CYCLES
 }
 
 /// Size bounds: the extreme sizes over the corners of `interval ± u`, `load ± tol`,

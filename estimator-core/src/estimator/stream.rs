@@ -358,8 +358,6 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
             self.counters.unpaired_pulses = self.counters.unpaired_pulses.saturating_add(1);
             return;
         };
-        let (r, w) = impact_shape(capture, p);
-        self.shape.push(r, w);
         if !self.template.add(capture, p) {
             self.counters.unpaired_pulses = self.counters.unpaired_pulses.saturating_add(1);
             return;
@@ -450,6 +448,9 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
             }
             None => self.rev_best = Some((self.revolution, peak, g)),
         }
+        if self.band_reason == BandReason::Learnt {
+            self.check_timing_band();
+        }
     }
 
     /// Take the completed speed search's result: use the refined speed (the interval
@@ -493,20 +494,6 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
             }
         }
     }
-}
-
-/// The rise from half the peak to the peak and the full width at half the peak of the
-/// maximum at `p` of envelope `capture`, samples ([`ImpactShape`]). Not inlined: per capture.
-#[inline(never)]
-fn impact_shape(capture: &[f32], p: usize) -> (f32, f32) {
-    let rise = p as f32 - rise(capture, p, 0.0, 0.5);
-    let peak = capture.get(p).copied().unwrap_or(0.0);
-    let after = capture.get(p..).unwrap_or_default();
-    let fall = after
-        .iter()
-        .position(|&v| v < 0.5 * peak)
-        .unwrap_or(after.len());
-    (rise, rise + fall as f32)
 }
 
 /// Whether every sample of `xs` is finite: its exponent bits are not all ones. In integer
