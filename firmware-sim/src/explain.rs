@@ -15,8 +15,8 @@ use crate::run::MIN_RESOLVED_SAMPLES;
 /// * `outside_table`, `below_detection_limit`: the table lookup's own message (it names the
 ///   axis and the value), else what the bound means;
 /// * `ambiguous`: two candidate entry events;
-/// * `below_resolution`, `band_limited`: the band's own resolution or timing bias, measured
-///   on the captured impacts;
+/// * `below_resolution`, `band_limited`: the band's resolution, or why it cannot time the
+///   entry; `weak_entry`: a weak entry at a spacing a smaller pit would also show;
 /// * `capture_too_short`, `measuring`, `no_fault_found`, `input_problem`: what is missing.
 pub fn explain(r: &RunReport) -> Option<String> {
     let fs = r.fs_hz;
@@ -95,6 +95,14 @@ pub fn explain(r: &RunReport) -> Option<String> {
              within {} – {} and no size is given",
             ms(r.timing_bias_s),
             mm(r.size_low_mm),
+            mm(r.size_high_mm)
+        ),
+        RunStatus::Estimator(Status::WeakEntry) => format!(
+            "the entry is weak and the interval, read as an arc length ({}), is below the table's \
+             detection limit ({}): a pit too small to unload the element shows such a pair too, so \
+             the fault is at most {}",
+            mm(r.naive_size_mm),
+            mm(r.detection_limit_mm),
             mm(r.size_high_mm)
         ),
         RunStatus::Estimator(Status::CaptureTooShort) => format!(

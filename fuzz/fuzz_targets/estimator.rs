@@ -282,7 +282,7 @@ fn check(e: &Estimate, cfg: &Config, top_m: f32, hist: usize, fed: u64, nonfinit
             assert!(e.size_m.is_none() && e.interval_s.is_some(), "{e:?}");
             true
         }
-        Status::BelowResolution => {
+        Status::BelowResolution | Status::WeakEntry => {
             assert!(e.size_m.is_none() && e.size_low_m.is_none(), "{e:?}");
             true
         }

@@ -14,11 +14,14 @@ fn main() {
             continue;
         }
         let out = run_bench(&b, 4.0, &snrs, seed);
+        let bytes = b.table_bytes();
+        let table = estimator_core::table::Table::from_bytes(&bytes).unwrap();
+        let v = table.geometry().surface_speed_m_s(b.speed_hz);
         println!("== {} at {} Hz, {} Hz shaft", b.name, b.fs_hz, b.speed_hz);
         for o in &out {
             let e = &o.est;
             println!(
-                "{:>5} {:5.2}mm {:6.0}N snr {:>4} | T {:7.3} ms ({:5.1} samp) | {:>22} kind {:?} T {:>7} size {:>7} err {:>7} band {:?} pulses {}/{} used {}",
+                "{:>5} {:5.2}mm {:6.0}N snr {:>4} | T {:7.3} ms ({:5.1} samp) | {:>22} kind {:?} T {:>7} size {:>7} err {:>7} band {:?} pulses {}/{} used {} naive {:.3} limit {:.3} prom {:.3}",
                 format!("{:?}", o.case.kind),
                 o.case.size_mm,
                 o.case.load_n,
@@ -34,6 +37,9 @@ fn main() {
                 e.counters.pulses - e.counters.unpaired_pulses,
                 e.counters.pulses,
                 e.pulses_used,
+                e.interval_s.map_or(f64::NAN, |t| f64::from(t) * v * 1e3),
+                table.detection_limit_m(o.case.kind, o.case.load_n, o.case.speed_hz).unwrap_or(f64::NAN) * 1e3,
+                match o.entry { estimator_core::template::Entry::Found { prominence, .. } => prominence, _ => f32::NAN },
             );
         }
         for snr in snrs {

@@ -172,13 +172,23 @@ pub fn run_with(
     x: &[f32],
     adjust: impl FnOnce(&mut Config),
 ) -> Estimate {
+    run_entry(table, case, x, adjust).0
+}
+
+/// [`run_with`], and what the impact-aligned template says about the entry.
+pub fn run_entry(
+    table: Table<'_>,
+    case: &Case,
+    x: &[f32],
+    adjust: impl FnOnce(&mut Config),
+) -> (Estimate, estimator_core::template::Entry) {
     let mut cfg = Config::new(case.fs_hz as f32, case.speed_hz as f32, case.load_n as f32);
     adjust(&mut cfg);
     let mut est: Estimator<'_, 1024> = Estimator::new(cfg, table).unwrap();
     for block in x.chunks(512) {
         est.process(block);
     }
-    est.estimate()
+    (est.estimate(), est.entry())
 }
 
 /// One estimate against its truth.
@@ -194,6 +204,8 @@ pub struct Outcome {
     pub est: Estimate,
     /// The seat mode's period, s.
     pub ring_period_s: f64,
+    /// The template's entry.
+    pub entry: estimator_core::template::Entry,
 }
 
 impl Outcome {
@@ -236,12 +248,14 @@ pub fn run_bench(bench: &Bench, duration_s: f64, snrs: &[Option<f64>], seed0: u6
             .ok();
         for (j, &snr) in snrs.iter().enumerate() {
             let xs = noisy(x, snr, seed0 + (i * snrs.len() + j) as u64);
+            let (est, entry) = run_entry(table, c, &xs, |_| {});
             out.push(Outcome {
                 case: *c,
                 snr_db: snr,
                 true_interval_s: t,
-                est: run(table, c, &xs),
+                est,
                 ring_period_s: 1.0 / bench.seat_mode_hz,
+                entry,
             });
         }
     }

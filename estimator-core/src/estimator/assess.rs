@@ -171,6 +171,11 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
             est.status = Status::Inconsistent;
             return est;
         }
+        if self.weak_entry_below_limit(&here, t) {
+            est.status = Status::WeakEntry;
+            est.size_high_m = here.ok().and_then(|h| h.size_m(t).ok()).map(|s| s.size_m);
+            return est;
+        }
         let band = self.band_hz;
         if let Some((low_hz, high_hz)) = band {
             let inv_band = 1.0 / (high_hz - low_hz);
@@ -199,6 +204,23 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
             }
         }
         est
+    }
+
+    /// True if the entry is weak ([`WEAK_ENTRY`]) and the interval `t` (s), read as an arc
+    /// length, is shorter than the table's detection limit here: a pit too small to unload
+    /// the element also shows an event where the element starts to drop in and one at its
+    /// exit, at about that spacing (model recordings of ball bearings: 0.5 mm faults that do
+    /// not unload at 800–1000 N paired at 0.2 ms, an entry 2–3 % of the impact, read as
+    /// 0.9–1.05 mm), while an element that loses contact shows an entry of 20–80 %.
+    fn weak_entry_below_limit(&self, here: &Result<SizeCurve<'_, '_, f32>, LookupError>, t: f32) -> bool {
+        let (Entry::Found { prominence, .. }, Ok(h)) = (self.entry, here) else {
+            return false;
+        };
+        let v = self
+            .table
+            .geometry()
+            .surface_speed_m_s(f64::from(self.cfg.shaft_hz)) as f32;
+        prominence < WEAK_ENTRY && v * t < h.detection_limit_m()
     }
 
     /// The paper's Step-4 size from the current median interval, for reference size `l0_m`

@@ -57,7 +57,7 @@ use crate::kinematics::Frequencies;
 use crate::kurtosis::{BandBank, Selection};
 use crate::speed::{FaultRatios, SpeedConfig, SpeedFix, SpeedSearch, SpeedSource};
 use crate::stats::{History, MAD_TO_SIGMA};
-use crate::table::{FaultKind, LookupError, Table};
+use crate::table::{FaultKind, LookupError, SizeCurve, Table};
 use crate::template::{entry_near, Entry, EntrySearch, ImpactTemplate};
 
 mod assess;
@@ -116,6 +116,9 @@ pub const FAR_FIX_DB: f32 = 4.0;
 /// would otherwise trigger captures that keep the trigger busy when the next fault pulse
 /// comes (model recordings without noise: 150 of 227 captures were such events).
 pub const IMPACT_FLOOR: f32 = 0.1;
+/// An entry whose prominence in the impact-aligned average is below this fraction of the
+/// impact is weak ([`Status::WeakEntry`]).
+pub const WEAK_ENTRY: f32 = 0.15;
 /// The shortest dual-impulse interval the band in use resolves, in its inverse widths
 /// `1/(high − low)` ([`Status::BelowResolution`]): two events closer than this merge into
 /// one envelope bump, and the impact's own rise can pass for an entry. At least

@@ -73,6 +73,14 @@ pub enum Status {
     /// rises with the whole unloading and reads early (model recordings: the interval up to
     /// 1.7 inverse band widths long). The bounds cover an entry that early; no size is given.
     BandLimited,
+    /// The entry is weak (its prominence in the impact-aligned average below
+    /// [`WEAK_ENTRY`](super::WEAK_ENTRY) of the impact) and the interval, read as an arc
+    /// length `v·T`, is shorter than the table's detection limit at this load and speed: a
+    /// pit too small to unload the element shows events where the element starts to drop in
+    /// and where it leaves at about that spacing, so the pair may not be a loss and regain
+    /// of contact. `size_high_m` is an upper bound (the size the interval reads as a dual
+    /// impulse); no size is given.
+    WeakEntry,
 }
 
 impl InputProblem {
@@ -89,7 +97,7 @@ impl InputProblem {
 impl Status {
     /// Stable snake_case name, as reports print it: `measuring`, `ok`, `no_fault_found`,
     /// `below_detection_limit`, `outside_table`, `input_problem`, `inconsistent`,
-    /// `capture_too_short`, `unpaired`, `ambiguous`, `below_resolution`, `band_limited`.
+    /// `capture_too_short`, `unpaired`, `ambiguous`, `below_resolution`, `band_limited`, `weak_entry`.
     pub const fn as_str(self) -> &'static str {
         match self {
             Status::Measuring => "measuring",
@@ -104,6 +112,7 @@ impl Status {
             Status::Ambiguous => "ambiguous",
             Status::BelowResolution => "below_resolution",
             Status::BandLimited => "band_limited",
+            Status::WeakEntry => "weak_entry",
         }
     }
 }
