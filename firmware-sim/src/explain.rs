@@ -183,6 +183,7 @@ mod tests {
             interval_spread_s: Some(0.26e-3),
             interval_samples: Some(12.0),
             resolution_s: 5.0 / 12_000.0,
+            entry_prominence: Some(0.05),
             band_resolution_s: Some(0.2e-3),
             timing_bias_s: Some(0.05e-3),
             size_mm: None,

@@ -286,6 +286,8 @@ pub struct RunReport {
     pub interval_samples: Option<f64>,
     /// Shortest interval the data resolves: max(5 samples, 1 / band width), s.
     pub resolution_s: f64,
+    /// The entry's prominence in the averaged pulse, a fraction of the impact.
+    pub entry_prominence: Option<f64>,
     /// Shortest interval the band in use resolves: 1.5 / band width, at least 5 samples, s
     /// (shorter: the estimator's `below_resolution`).
     pub band_resolution_s: Option<f64>,

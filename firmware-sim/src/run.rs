@@ -408,6 +408,7 @@ pub fn run_with_table(opts: &RunOptions, table_bytes: Vec<u8>) -> Result<RunOutc
         interval_spread_s: e.interval_spread_s.map(f64::from),
         interval_samples: e.interval_s.map(|t| f64::from(t) * fs_hz),
         resolution_s,
+        entry_prominence: e.entry_prominence.map(f64::from),
         band_resolution_s: e.resolution_s.map(f64::from),
         timing_bias_s: e.timing_bias_s.map(f64::from),
         size_mm: mm(e.size_m),

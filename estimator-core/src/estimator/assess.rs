@@ -61,6 +61,10 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
             shaft_hz: self.cfg.shaft_hz,
             speed_fix: self.speed_fix,
             size_range_m: None,
+            entry_prominence: match self.entry {
+                Entry::Found { prominence, .. } => Some(prominence),
+                _ => None,
+            },
             timing_bias_s: None,
             resolution_s: None,
         };
@@ -156,7 +160,18 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
             return est;
         };
         let fr = self.cfg.shaft_hz;
-        let t = summary.median / fr;
+        // Timed at the peaks; the rising edges' interval is shorter by the impact's rise less
+        // the entry's. Only ever shorter (the bias it removes, an entry whose envelope rises
+        // with the whole unloading, only lengthens the peaks' interval; a weak entry's slow
+        // rise is noise), and by at most the band's timing uncertainty.
+        let offset_s = match (self.cfg.locate, self.band_hz) {
+            (Locate::PeakLessRise { .. }, Some((low_hz, high_hz))) => {
+                let most = 2.0 * BIAS_PER_INVERSE_BAND / (high_hz - low_hz);
+                crate::num::clamp(self.rise_offset.mean / self.cfg.fs_hz, 0.0, most)
+            }
+            _ => 0.0,
+        };
+        let t = summary.median / fr - offset_s;
         let spread = MAD_TO_SIGMA * summary.mad / fr;
         est.interval_s = Some(t);
         est.interval_spread_s = Some(spread);
@@ -207,11 +222,9 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
     }
 
     /// True if the entry is weak ([`WEAK_ENTRY`]) and the interval `t` (s), read as an arc
-    /// length, is shorter than the table's detection limit here: a pit too small to unload
-    /// the element also shows an event where the element starts to drop in and one at its
-    /// exit, at about that spacing (model recordings of ball bearings: 0.5 mm faults that do
-    /// not unload at 800–1000 N paired at 0.2 ms, an entry 2–3 % of the impact, read as
-    /// 0.9–1.05 mm), while an element that loses contact shows an entry of 20–80 %.
+    /// length, is shorter than [`WEAK_ENTRY_ARC`] of the table's detection limit here: a pit
+    /// too small to unload the element also shows an event where the element starts to drop
+    /// in and one at its exit, at about that spacing.
     fn weak_entry_below_limit(&self, here: &Result<SizeCurve<'_, '_, f32>, LookupError>, t: f32) -> bool {
         let (Entry::Found { prominence, .. }, Ok(h)) = (self.entry, here) else {
             return false;
@@ -220,7 +233,7 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
             .table
             .geometry()
             .surface_speed_m_s(f64::from(self.cfg.shaft_hz)) as f32;
-        prominence < WEAK_ENTRY && v * t < h.detection_limit_m()
+        prominence < WEAK_ENTRY && v * t < WEAK_ENTRY_ARC * h.detection_limit_m()
     }
 
     /// The paper's Step-4 size from the current median interval, for reference size `l0_m`

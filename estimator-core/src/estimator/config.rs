@@ -129,7 +129,7 @@ impl Config {
             threshold_k: 8.0,
             min_gap_s: 0.15e-3,
             outlier_k: 3.0,
-            locate: Locate::Rise { fraction: 0.5 },
+            locate: Locate::PeakLessRise { fraction: 0.5 },
             load_tolerance: 0.05,
             speed_tolerance: 0.005,
             timing_tolerance_s: DEFAULT_TIMING_TOLERANCE_S,

@@ -119,6 +119,18 @@ pub const IMPACT_FLOOR: f32 = 0.1;
 /// An entry whose prominence in the impact-aligned average is below this fraction of the
 /// impact is weak ([`Status::WeakEntry`]).
 pub const WEAK_ENTRY: f32 = 0.15;
+/// A weak entry's pair is taken for a dual impulse only if its spacing, read as an arc
+/// length `v·T`, is at least this fraction of the table's detection limit (the smallest
+/// fault that unloads the element at this load and speed); below it a pit too small to
+/// unload could make the pair ([`Status::WeakEntry`]).
+///
+/// Measured, not derived: on the five tables' model recordings, faults that do not unload
+/// (or whose loss merges with the impact) pair the element's drop into the pit with its
+/// exit at `v·T` = 0.32–0.78 of the limit with an entry of 2–15 % of the impact (read as
+/// sizes 22–111 % too large), while on the HIT-SM rig the 0.54 and 0.82 mm faults, sized
+/// within 9 %, pair at 0.80–0.99 of the limit with entries of 3–13 %. The model's pit has
+/// sharp edges; a real one is rounded, and its non-unloading crossing is the weaker for it.
+pub const WEAK_ENTRY_ARC: f32 = 0.75;
 /// The shortest dual-impulse interval the band in use resolves, in its inverse widths
 /// `1/(high − low)` ([`Status::BelowResolution`]): two events closer than this merge into
 /// one envelope bump, and the impact's own rise can pass for an entry. At least
@@ -183,6 +195,9 @@ pub struct Estimator<
     hist_gap: f32,
     /// Running mean of the accepted impacts' envelope peaks (see [`IMPACT_FLOOR`]).
     impact_level: f32,
+    /// Running mean of the impact's rise time less the entry's, samples, over about as many
+    /// captures as the history holds ([`Locate::PeakLessRise`]: subtracted from the median).
+    rise_offset: RunningMean,
     /// The speed search's result ([`Config::speed_span`]).
     speed_fix: Option<SpeedFix>,
     /// Samples the pulse trigger was armed for (band chosen, speed search done).
@@ -259,6 +274,7 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
         entry: Entry::NotReady,
         hist_gap: 0.0,
         impact_level: 0.0,
+        rise_offset: RunningMean::EMPTY,
         speed_fix: None,
         armed_samples: 0,
         capture_pre: PULSE / 2,
@@ -367,6 +383,7 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
         self.entry = Entry::NotReady;
         self.hist_gap = 0.0;
         self.impact_level = 0.0;
+        self.rise_offset = RunningMean::EMPTY;
         self.speed_fix = None;
         self.armed_samples = 0;
         self.capture_pre = PULSE / 2;
@@ -499,6 +516,28 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
         check_load(load_n)?;
         self.cfg.load_n = load_n;
         Ok(())
+    }
+}
+
+/// A mean over the first [`RunningMean::SPAN`] values, then an exponential mean over about
+/// the last `SPAN` (it forgets a value with weight `1 − 1/SPAN` per new one): about as many
+/// as the default interval history holds.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct RunningMean {
+    mean: f32,
+    count: u32,
+}
+
+impl RunningMean {
+    const SPAN: u32 = DEFAULT_HIST as u32;
+    const EMPTY: Self = Self { mean: 0.0, count: 0 };
+
+    /// Add `x` (a non-finite one is ignored).
+    fn push(&mut self, x: f32) {
+        if x.is_finite() {
+            self.count = self.count.saturating_add(1);
+            self.mean += (x - self.mean) / self.count.min(Self::SPAN) as f32;
+        }
     }
 }
 

@@ -75,7 +75,8 @@ pub enum Status {
     BandLimited,
     /// The entry is weak (its prominence in the impact-aligned average below
     /// [`WEAK_ENTRY`](super::WEAK_ENTRY) of the impact) and the interval, read as an arc
-    /// length `v·T`, is shorter than the table's detection limit at this load and speed: a
+    /// length `v·T`, is shorter than [`WEAK_ENTRY_ARC`](super::WEAK_ENTRY_ARC) of the
+    /// table's detection limit at this load and speed: a
     /// pit too small to unload the element shows events where the element starts to drop in
     /// and where it leaves at about that spacing, so the pair may not be a loss and regain
     /// of contact. `size_high_m` is an upper bound (the size the interval reads as a dual
@@ -217,6 +218,9 @@ pub struct Estimate {
     /// With [`Config::load_range_n`](super::Config::load_range_n): the size at the low and at the high end of the load
     /// range (clamped to the table's load axis), m.
     pub size_range_m: Option<(f32, f32)>,
+    /// The entry's prominence in the impact-aligned average of the captures, a fraction of the
+    /// impact (`None` until the average shows an entry; [`Status::WeakEntry`]).
+    pub entry_prominence: Option<f32>,
     /// The systematic timing uncertainty of the entry in the band in use, s: the larger of
     /// [`BIAS_PER_RISE`](super::BIAS_PER_RISE) × the captured impacts' envelope rise (half
     /// height to peak) and [`BIAS_PER_INVERSE_BAND`](super::BIAS_PER_INVERSE_BAND) / band

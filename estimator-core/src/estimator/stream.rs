@@ -422,16 +422,15 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
                 refine(capture, k_entry, self.timing.refine),
                 refine(capture, p, self.timing.refine),
             ),
-            Locate::Rise { fraction } => {
-                // Each rise from the valley before it: for the entry, the lowest point over
-                // as far back as it is from the impact; for the impact, the valley between.
-                let back = p - k_entry;
-                let base_e = min_over(capture, k_entry.saturating_sub(back), k_entry);
-                let base_i = min_over(capture, k_entry, p);
-                (
-                    rise(capture, k_entry, base_e, fraction),
-                    rise(capture, p, base_i, fraction),
-                )
+            Locate::Rise { fraction } => rises(capture, k_entry, p, fraction),
+            Locate::PeakLessRise { fraction } => {
+                let (peak_e, peak_i) = (
+                    refine(capture, k_entry, self.timing.refine),
+                    refine(capture, p, self.timing.refine),
+                );
+                let (rise_e, rise_i) = rises(capture, k_entry, p, fraction);
+                self.rise_offset.push((peak_i - rise_i) - (peak_e - rise_e));
+                (peak_e, peak_i)
             }
         };
         let g = (t_impact - t_entry) / fs * self.cfg.shaft_hz;
@@ -494,6 +493,19 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
             }
         }
     }
+}
+
+/// Each event's rising edge at `fraction` of its rise, from the valley before it: for the
+/// entry at `k_entry`, the lowest point over as far back as it is from the impact; for the
+/// impact at `p`, the valley between the two (fractional samples).
+fn rises(capture: &[f32], k_entry: usize, p: usize, fraction: f32) -> (f32, f32) {
+    let back = p - k_entry;
+    let base_e = min_over(capture, k_entry.saturating_sub(back), k_entry);
+    let base_i = min_over(capture, k_entry, p);
+    (
+        rise(capture, k_entry, base_e, fraction),
+        rise(capture, p, base_i, fraction),
+    )
 }
 
 /// Whether every sample of `xs` is finite: its exponent bits are not all ones. In integer

@@ -75,6 +75,7 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
         self.entry = Entry::NotReady;
         self.hist_gap = 0.0;
         self.impact_level = 0.0;
+        self.rise_offset = RunningMean::EMPTY;
         self.outer.clear();
         self.inner.clear();
         self.rev_best = None;

@@ -79,6 +79,26 @@ pub enum Locate {
         /// Fraction of the rise, in `(0, 1)`.
         fraction: f32,
     },
+    /// The maximum, less the event's rise time from `fraction` of its height to the peak
+    /// (as for [`Locate::Rise`]): in one capture the same interval as [`Locate::Rise`]; the
+    /// streaming estimator subtracts the running mean of the two rise times' difference
+    /// over the last captures instead of each capture's own, so the intervals scatter as
+    /// little as the peaks' while their mean is the rising edges' (docs/design.md,
+    /// "Timing in any band").
+    PeakLessRise {
+        /// Fraction of the rise, in `(0, 1)`.
+        fraction: f32,
+    },
+}
+
+impl Locate {
+    /// The fraction of the rise this method times at, if any.
+    pub const fn fraction(self) -> Option<f32> {
+        match self {
+            Locate::Peak => None,
+            Locate::Rise { fraction } | Locate::PeakLessRise { fraction } => Some(fraction),
+        }
+    }
 }
 
 impl TimingConfig {
@@ -178,7 +198,7 @@ pub fn dual_impulse(env: &[f32], cfg: &TimingConfig) -> Result<DualImpulse, Timi
     let (p2, a2) = best.ok_or(TimingError::NoSecondPeak)?;
     let (t1, t2) = match cfg.locate {
         Locate::Peak => (refine(env, p1, cfg.refine), refine(env, p2, cfg.refine)),
-        Locate::Rise { fraction } => {
+        Locate::Rise { fraction } | Locate::PeakLessRise { fraction } => {
             if !(fraction > 0.0 && fraction < 1.0) {
                 return Err(TimingError::BadParameter("locate"));
             }
