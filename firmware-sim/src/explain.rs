@@ -15,6 +15,7 @@ use crate::run::MIN_RESOLVED_SAMPLES;
 /// * `outside_table`, `below_detection_limit`: the table lookup's own message (it names the
 ///   axis and the value), else what the bound means;
 /// * `ambiguous`: two candidate entry events;
+/// * `stale`: no pulse timed within the freshness bound, the last size is not current;
 /// * `capture_too_short`, `measuring`, `no_fault_found`, `input_problem`: what is missing.
 pub fn explain(r: &RunReport) -> Option<String> {
     let fs = r.fs_hz;
@@ -84,6 +85,10 @@ pub fn explain(r: &RunReport) -> Option<String> {
             "the pulse capture is too short for the dual impulse of the table's largest size at {:.2} Hz \
              and {fs:.0} Hz sampling: such a fault would pair with ringing, so no size is given",
             r.shaft_hz
+        ),
+        RunStatus::Estimator(Status::Stale) => format!(
+            "no pulse was timed for longer than the freshness bound: the last size ({}) is not a reading of the present",
+            mm(r.size_mm)
         ),
         RunStatus::Estimator(Status::Measuring) => format!(
             "not enough intervals yet: {} kept from {} pulses ({} unpaired), {} needed",

@@ -278,6 +278,10 @@ fn check(e: &Estimate, cfg: &Config, top_m: f32, hist: usize, fed: u64, nonfinit
             true
         }
         Status::BelowDetectionLimit | Status::OutsideTable => true,
+        Status::Stale => {
+            assert!(e.size_m.is_some() && e.evidence_age_s.is_some(), "{e:?}");
+            true
+        }
         Status::Ambiguous => {
             assert!(e.interval_s.is_none(), "interval with Ambiguous: {e:?}");
             false

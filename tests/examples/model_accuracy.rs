@@ -38,7 +38,11 @@ fn main() {
         }
         for snr in snrs {
             let s: Vec<_> = out.iter().filter(|o| o.snr_db == snr).collect();
-            let ok: Vec<f64> = s.iter().filter_map(|o| o.ok_error()).map(f64::abs).collect();
+            let ok: Vec<f64> = s
+                .iter()
+                .filter_map(|o| o.ok_error())
+                .map(f64::abs)
+                .collect();
             let res: Vec<_> = s.iter().filter(|o| o.resolved()).collect();
             let res_ok = res
                 .iter()

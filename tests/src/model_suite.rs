@@ -208,9 +208,8 @@ impl Outcome {
 
     /// Whether the case is well resolved: interval ≥ 20 samples and ≥ 3 ringing periods.
     pub fn resolved(&self) -> bool {
-        self.true_interval_s.is_some_and(|t| {
-            t * self.case.fs_hz >= 20.0 && t >= 3.0 * self.ring_period_s
-        })
+        self.true_interval_s
+            .is_some_and(|t| t * self.case.fs_hz >= 20.0 && t >= 3.0 * self.ring_period_s)
     }
 
     /// The kind reported is wrong.

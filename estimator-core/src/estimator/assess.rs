@@ -60,16 +60,26 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
             shaft_hz: self.cfg.shaft_hz,
             speed_fix: self.speed_fix,
             size_range_m: None,
+            evidence_age_s: self
+                .timed_at
+                .map(|t| self.ring.count().saturating_sub(t) as f32 / self.cfg.fs_hz),
         };
         if !self.is_configured() {
             return est;
         }
-        let n = self.counters.samples.max(1) as f32;
-        if self.counters.nonfinite_samples as f32 > INPUT_PROBLEM_FRACTION * n {
+        // The input checks read the last 0.5–1 s: the previous bucket and the current one.
+        let span = u64::from(health_span(self.cfg.fs_hz));
+        let window = self
+            .counters
+            .samples
+            .min(2 * span - u64::from(self.health_left).min(span));
+        let n = window.max(1) as f32;
+        let (now, prev) = (self.health_now, self.health_prev);
+        if (now.nonfinite + prev.nonfinite) as f32 > INPUT_PROBLEM_FRACTION * n {
             est.status = Status::InputProblem(InputProblem::NonFinite);
             return est;
         }
-        if self.counters.clipped_samples as f32 > INPUT_PROBLEM_FRACTION * n {
+        if (now.clipped + prev.clipped) as f32 > INPUT_PROBLEM_FRACTION * n {
             est.status = Status::InputProblem(InputProblem::Clipping);
             return est;
         }
@@ -87,14 +97,14 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
                 return est;
             }
         };
+        let freqs = self
+            .table
+            .geometry()
+            .frequencies(f64::from(self.cfg.shaft_hz));
         // The spectrum's verdict needs the impulses it stands for: over 4·min_pulses fault
         // periods without a single pulse above the noise the lean is no fault (HIT-SM
         // healthy 900 rpm: BPFI 6.7 dB, not one pulse in 2 s).
         if self.cfg.fault == FaultSelect::Auto && self.counters.pulses == 0 {
-            let freqs = self
-                .table
-                .geometry()
-                .frequencies(f64::from(self.cfg.shaft_hz));
             let bpf = match kind {
                 FaultKind::Outer => freqs.bpfo_hz,
                 FaultKind::Inner => freqs.bpfi_hz,
@@ -172,6 +182,11 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
             Ok(reading) => {
                 est.size_m = Some(reading.size_m);
                 est.status = reading.status;
+                // Freshness: `ok` only on evidence younger than the bound (BPFO periods).
+                let bound_s = self.cfg.max_evidence_age_periods / freqs.bpfo_hz as f32;
+                if est.status == Status::Ok && est.evidence_age_s.is_none_or(|a| a >= bound_s) {
+                    est.status = Status::Stale;
+                }
                 est.size_low_m = reading.low_m;
                 est.size_high_m = reading.high_m;
                 est.size_range_m = reading.range_m;

@@ -22,6 +22,14 @@ pub const INPUT_PROBLEM_FRACTION: f32 = 0.01;
 /// Default [`Config::max_interval_cv`]: largest per-pulse spread of the kept intervals
 /// relative to their median for which a size is reported.
 pub const DEFAULT_MAX_INTERVAL_CV: f32 = 0.15;
+/// Default [`Config::max_evidence_age_periods`]: a size is `ok` only while its newest interval
+/// is younger than 32 periods of the slower fault frequency (BPFO), 4 × the default
+/// [`Config::min_pulses`]. Every fault period brings a pulse, so in 32 periods a working
+/// detector times many (at 0 dB in-band SNR still most); the same span without a single
+/// pulse is what [`Status::NoFaultFound`](super::Status::NoFaultFound) already reads as no
+/// fault. NU1007 at 3 Hz (BPFO ≈ 20 Hz): 1.6 s, so an estimate read every second turns
+/// `stale` within about two reads of the last pulse.
+pub const DEFAULT_MAX_EVIDENCE_AGE_PERIODS: f32 = 32.0;
 /// Recommended [`Config::silent_s`], s: half a second without a single change of the sample
 /// value. A live accelerometer channel always carries some noise (even a 24-bit ADC's last
 /// bits toggle); an unconnected, powered-down or stuck channel repeats one value.
@@ -76,7 +84,8 @@ pub struct Config {
     pub band: BandSelect,
     /// Band-selection learning window, s (default 1 s).
     pub learning_s: f32,
-    /// Intervals needed before a size is reported (default 8).
+    /// Intervals needed before a size is reported (default 8; at most the history length
+    /// `HIST`).
     pub min_pulses: usize,
     /// |sample| at or above this counts as clipped (default `None`).
     pub clip_level: Option<f32>,
@@ -88,7 +97,8 @@ pub struct Config {
     pub min_gap_s: f32,
     /// Intervals farther than `outlier_k·MAD` from the median are rejected (default 3).
     pub outlier_k: f32,
-    /// Which feature of each impulse is timed (default [`Locate::Peak`]).
+    /// Which feature of each impulse is timed (default [`Locate::Peak`]; a
+    /// [`Locate::Rise`]'s `fraction` must lie in `(0, 1)`).
     pub locate: Locate,
     /// Relative uncertainty of the supplied load, for the size bounds (default 0.05).
     pub load_tolerance: f32,
@@ -109,6 +119,13 @@ pub struct Config {
     /// [`MAX_DECIMATION`]; `1` evaluates the envelope at every sample, which only costs
     /// more). See [`ENVELOPE_OVERSAMPLING`](super::ENVELOPE_OVERSAMPLING).
     pub max_decimation: u32,
+    /// Freshness bound, in periods of the slower fault frequency (BPFO) at the current
+    /// speed: a size is [`Status::Ok`](super::Status::Ok) only while
+    /// [`Estimate::evidence_age_s`](super::Estimate::evidence_age_s) is below
+    /// `max_evidence_age_periods / BPFO`; older evidence is
+    /// [`Status::Stale`](super::Status::Stale) (default
+    /// [`DEFAULT_MAX_EVIDENCE_AGE_PERIODS`]).
+    pub max_evidence_age_periods: f32,
 }
 
 impl Config {
@@ -136,6 +153,7 @@ impl Config {
             silent_s: Some(DEFAULT_SILENT_S),
             max_interval_cv: DEFAULT_MAX_INTERVAL_CV,
             max_decimation: MAX_DECIMATION,
+            max_evidence_age_periods: DEFAULT_MAX_EVIDENCE_AGE_PERIODS,
         }
     }
 }
@@ -156,8 +174,8 @@ pub enum ConfigError {
     /// The [`Config`] field named is outside its range (see the field's documentation):
     /// `learning_s`, `snr_threshold_db`, `threshold_k`, `outlier_k`, `min_gap_s`,
     /// `min_pulses`, `clip_level`, `load_tolerance`, `speed_tolerance`,
-    /// `timing_tolerance_s`, `silent_s`, `max_interval_cv`, `max_decimation` or
-    /// `speed_span`.
+    /// `timing_tolerance_s`, `silent_s`, `max_interval_cv`, `max_decimation`,
+    /// `speed_span`, `locate` or `max_evidence_age_periods`.
     BadParameter(&'static str),
     /// The pulse trigger could not be set up from the configuration.
     Detector(DetectorError),

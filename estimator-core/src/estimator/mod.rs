@@ -67,8 +67,9 @@ mod sizing;
 mod stream;
 
 pub use config::{
-    BandSelect, Config, ConfigError, FaultSelect, DEFAULT_MAX_INTERVAL_CV, DEFAULT_SILENT_S,
-    DEFAULT_TIMING_TOLERANCE_S, INPUT_PROBLEM_FRACTION, MAX_DECIMATION,
+    BandSelect, Config, ConfigError, FaultSelect, DEFAULT_MAX_EVIDENCE_AGE_PERIODS,
+    DEFAULT_MAX_INTERVAL_CV, DEFAULT_SILENT_S, DEFAULT_TIMING_TOLERANCE_S, INPUT_PROBLEM_FRACTION,
+    MAX_DECIMATION,
 };
 pub use output::{step4_size_m, Counters, Estimate, InputProblem, Status};
 
@@ -115,6 +116,24 @@ pub const FAR_FIX_DB: f32 = 4.0;
 /// would otherwise trigger captures that keep the trigger busy when the next fault pulse
 /// comes (model recordings without noise: 150 of 227 captures were such events).
 pub const IMPACT_FLOOR: f32 = 0.1;
+/// The trigger floor ([`IMPACT_FLOOR`] of the accepted impacts' running mean) halves every
+/// this many shaft revolutions without an accepted capture: after a knock that inflated the
+/// mean, or a gain drop that put every pulse under the floor, detection comes back by
+/// itself. Two revolutions are ≥ 2·Z·0.4 fault periods of an outer fault and two load-zone
+/// passages of an inner one, so a running fault never lets it decay; a ×0.01 gain drop
+/// (floor 10× the new impacts) is undone in 5 halvings, 10 revolutions (3.3 s at 3 Hz).
+pub const FLOOR_HALVING_REVS: u32 = 2;
+/// Length of each of the two buckets the input checks count non-finite and clipped samples
+/// in, s: [`InputProblem::NonFinite`] and [`InputProblem::Clipping`] read the last
+/// 0.5–1 s (the full previous bucket and the current one), so a problem that starts after
+/// hours is flagged within a second, and one that is over stops being flagged within one.
+pub const HEALTH_WINDOW_S: f32 = 0.5;
+/// The capture's shape is kept across a speed change while the gap it holds before the
+/// impact stays within `[KEEP_SHAPE.0, KEEP_SHAPE.1]` × the needed gap (the table's largest
+/// interval at the new speed, +10 %): then the template, which is in samples, stays valid,
+/// and tachometer jitter (±0.5 %) does not restart it. Below 1 the needed gap is limited to
+/// what the shape holds, still ≥ 1.04 × the largest interval.
+pub const KEEP_SHAPE: (f32, f32) = (0.95, 1.1);
 /// Bands of the automatic band selection.
 pub const BANK_BANDS: usize = 5;
 /// Lowest frequency of the automatic band selection, Hz.
@@ -153,8 +172,20 @@ pub struct Estimator<
     template: ImpactTemplate<TEMPLATE>,
     entry: Entry,
     hist_gap: f32,
-    /// Running mean of the accepted impacts' envelope peaks (see [`IMPACT_FLOOR`]).
+    /// Running mean of the accepted impacts' envelope peaks (see [`IMPACT_FLOOR`]), and the
+    /// revolution it was last updated or halved at ([`FLOOR_HALVING_REVS`]).
     impact_level: f32,
+    floor_rev: u32,
+    /// The last sample (signal-history index) of the last capture that gave the history an
+    /// interval (the evidence's age).
+    timed_at: Option<u64>,
+    /// The load the interval history was measured at, N (see [`Estimator::set_load_n`]).
+    hist_load_n: f32,
+    /// Non-finite and clipped samples of the current and of the previous input-check
+    /// bucket ([`HEALTH_WINDOW_S`]), and the samples left in the current one.
+    health_now: Health,
+    health_prev: Health,
+    health_left: u32,
     /// The speed search's result ([`Config::speed_span`]).
     speed_fix: Option<SpeedFix>,
     /// Samples the pulse trigger was armed for (band chosen, speed search done).
@@ -230,6 +261,12 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
         entry: Entry::NotReady,
         hist_gap: 0.0,
         impact_level: 0.0,
+        floor_rev: 0,
+        timed_at: None,
+        hist_load_n: 0.0,
+        health_now: Health::ZERO,
+        health_prev: Health::ZERO,
+        health_left: 0,
         speed_fix: None,
         armed_samples: 0,
         capture_pre: PULSE / 2,
@@ -280,7 +317,7 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
                 return Err(ConfigError::BadLoad);
             }
         }
-        check_tuning(&cfg)?;
+        check_tuning(&cfg, HIST)?;
         for (sel, kind) in [
             (FaultSelect::Outer, FaultKind::Outer),
             (FaultSelect::Inner, FaultKind::Inner),
@@ -334,6 +371,12 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
         self.entry = Entry::NotReady;
         self.hist_gap = 0.0;
         self.impact_level = 0.0;
+        self.floor_rev = 0;
+        self.timed_at = None;
+        self.hist_load_n = cfg.load_n;
+        self.health_now = Health::ZERO;
+        self.health_prev = Health::ZERO;
+        self.health_left = health_span(fs);
         self.speed_fix = None;
         self.armed_samples = 0;
         self.capture_pre = PULSE / 2;
@@ -401,13 +444,21 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
         } else {
             self.capture_room_s
         };
-        let gap =
-            crate::num::clamp(libm::ceilf(self.timing.max_gap_s * fs), 1.0, room as f32) as usize;
+        let need = self.timing.max_gap_s * fs;
+        let gap = crate::num::clamp(libm::ceilf(need), 1.0, room as f32) as usize;
         let pre = (gap + margin + d + 1).min(PULSE - 1 - post);
-        if (pre, post) != (self.capture_pre, self.capture_post) || self.template.is_empty() {
+        // The gap the current shape holds before the impact.
+        let held = self.capture_pre.saturating_sub(margin + d + 1) as f32;
+        let keep = post == self.capture_post
+            && !self.template.is_empty()
+            && (pre == self.capture_pre
+                || (held >= KEEP_SHAPE.0 * need && held <= KEEP_SHAPE.1 * need));
+        if keep {
             // The template is in samples before the impact: it stays valid across a speed
             // change that leaves the capture's shape alone (the gap moves by the speed
             // change, within the per-pulse window).
+            self.timing.max_gap_s = self.timing.max_gap_s.min(held / fs);
+        } else {
             self.capture_post = post;
             self.capture_pre = pre;
             // The impact lies within the anchor's uncertainty (±d) of `pre`.
@@ -461,12 +512,49 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
         Ok(())
     }
 
-    /// Change the radial load, N.
+    /// Change the radial load, N. A change of more than [`Config::load_tolerance`] from the
+    /// load the interval history was measured at segments the history: the intervals (and
+    /// the revolution's strongest pulse) are dropped, since an interval means another size
+    /// at another load, and the history starts over at the new load. The template (in
+    /// samples, a shape that does not depend on the load) and the band are kept.
     pub fn set_load_n(&mut self, load_n: f32) -> Result<(), ConfigError> {
         check_load(load_n)?;
+        if (load_n - self.hist_load_n).abs() > self.cfg.load_tolerance * self.hist_load_n {
+            self.segment_history(load_n);
+        }
         self.cfg.load_n = load_n;
         Ok(())
     }
+
+    /// Start the interval history over at load `load_n` (see [`Estimator::set_load_n`]).
+    #[cold]
+    #[inline(never)]
+    fn segment_history(&mut self, load_n: f32) {
+        self.outer.clear();
+        self.inner.clear();
+        self.rev_best = None;
+        self.timed_at = None;
+        self.hist_load_n = load_n;
+    }
+}
+
+/// Non-finite and clipped samples counted in one input-check bucket ([`HEALTH_WINDOW_S`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+struct Health {
+    nonfinite: u32,
+    clipped: u32,
+}
+
+impl Health {
+    const ZERO: Self = Self {
+        nonfinite: 0,
+        clipped: 0,
+    };
+}
+
+/// Samples per input-check bucket at `fs_hz` ([`HEALTH_WINDOW_S`]), at least 1.
+fn health_span(fs_hz: f32) -> u32 {
+    (HEALTH_WINDOW_S * fs_hz).clamp(1.0, 1e9) as u32
 }
 
 /// Memory the estimator uses in turn: while the speed is searched ([`Config::speed_span`],
@@ -528,7 +616,7 @@ pub const SPEED_RANGE_HZ: (f32, f32) = (1e-3, 1e4);
 
 /// The tuning fields of `cfg`, each in its range ([`ConfigError::BadParameter`] names the
 /// first that is not).
-fn check_tuning(cfg: &Config) -> Result<(), ConfigError> {
+fn check_tuning(cfg: &Config, hist: usize) -> Result<(), ConfigError> {
     let pos = |x: f32| x.is_finite() && x > 0.0;
     let nonneg = |x: f32| x.is_finite() && x >= 0.0;
     let fraction = |x: f32| nonneg(x) && x < 1.0;
@@ -538,7 +626,7 @@ fn check_tuning(cfg: &Config) -> Result<(), ConfigError> {
         (pos(cfg.threshold_k), "threshold_k"),
         (pos(cfg.outlier_k), "outlier_k"),
         (nonneg(cfg.min_gap_s), "min_gap_s"),
-        (cfg.min_pulses >= 1, "min_pulses"),
+        (cfg.min_pulses >= 1 && cfg.min_pulses <= hist, "min_pulses"),
         (cfg.clip_level.is_none_or(pos), "clip_level"),
         (fraction(cfg.load_tolerance), "load_tolerance"),
         (fraction(cfg.speed_tolerance), "speed_tolerance"),
@@ -546,6 +634,17 @@ fn check_tuning(cfg: &Config) -> Result<(), ConfigError> {
         (cfg.silent_s.is_none_or(pos), "silent_s"),
         (pos(cfg.max_interval_cv), "max_interval_cv"),
         (cfg.max_decimation >= 1, "max_decimation"),
+        (
+            match cfg.locate {
+                Locate::Peak => true,
+                Locate::Rise { fraction } => fraction > 0.0 && fraction < 1.0,
+            },
+            "locate",
+        ),
+        (
+            pos(cfg.max_evidence_age_periods),
+            "max_evidence_age_periods",
+        ),
         (
             cfg.speed_span
                 .is_none_or(|s| pos(s) && s < crate::speed::MAX_SPAN),

@@ -8,9 +8,11 @@ use crate::table::{FaultKind, LookupError, Table};
 /// What is wrong with the input signal.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum InputProblem {
-    /// More than 1 % of the samples were NaN or infinite.
+    /// More than 1 % of the recent samples (the last 0.5–1 s, see
+    /// [`HEALTH_WINDOW_S`](super::HEALTH_WINDOW_S)) were NaN or infinite.
     NonFinite,
-    /// More than 1 % of the samples were at or above the clip level.
+    /// More than 1 % of the recent samples (as for `NonFinite`) were at or above the clip
+    /// level.
     Clipping,
     /// The last [`Config::silent_s`](super::Config::silent_s) seconds of finite samples all had the same value: the
     /// sensor is disconnected, unpowered or stuck (checked after `NonFinite` and `Clipping`:
@@ -60,6 +62,13 @@ pub enum Status {
     /// evidence does not say which one is the entry, so no size is reported.
     /// `interval_s` is not given either.
     Ambiguous,
+    /// The interval history would give a size (`size_m` and its bounds are that size, as
+    /// information), but its newest interval is older than the freshness bound
+    /// ([`Config::max_evidence_age_periods`](super::Config::max_evidence_age_periods) fault
+    /// periods; [`Estimate::evidence_age_s`] is its age): no pulse was timed since, e.g. the
+    /// sensor's gain dropped, the mount loosened or the fault stopped showing, so the size
+    /// is not a reading of the present.
+    Stale,
 }
 
 impl InputProblem {
@@ -76,7 +85,7 @@ impl InputProblem {
 impl Status {
     /// Stable snake_case name, as reports print it: `measuring`, `ok`, `no_fault_found`,
     /// `below_detection_limit`, `outside_table`, `input_problem`, `inconsistent`,
-    /// `capture_too_short`, `unpaired`, `ambiguous`.
+    /// `capture_too_short`, `unpaired`, `ambiguous`, `stale`.
     pub const fn as_str(self) -> &'static str {
         match self {
             Status::Measuring => "measuring",
@@ -89,6 +98,7 @@ impl Status {
             Status::CaptureTooShort => "capture_too_short",
             Status::Unpaired => "unpaired",
             Status::Ambiguous => "ambiguous",
+            Status::Stale => "stale",
         }
     }
 }
@@ -98,19 +108,20 @@ impl Status {
 pub struct Counters {
     /// Samples received.
     pub samples: u64,
-    /// Non-finite samples (skipped).
+    /// Non-finite samples (each replaced by the previous finite sample, so that time runs on;
+    /// lifetime total: the input check reads a recent window).
     pub nonfinite_samples: u64,
-    /// Samples at or above the clip level (still processed).
+    /// Samples at or above the clip level (still processed; lifetime total).
     pub clipped_samples: u64,
-    /// Finite samples exactly equal to the previous finite sample (a silent or stuck input
-    /// makes this ≈ `samples`).
+    /// Samples exactly equal to the previous one, substitutes for non-finite samples included
+    /// (a silent or stuck input makes this ≈ `samples`).
     pub flat_samples: u64,
     /// Pulses captured.
     pub pulses: u32,
     /// Captures without an admissible second impulse.
     pub unpaired_pulses: u32,
-    /// Length of the current run of flat samples (finite samples equal to the previous
-    /// finite sample); `0` after any change.
+    /// Length of the current run of flat samples (equal to the previous sample, substitutes
+    /// included); `0` after any change.
     pub flat_run: u64,
 }
 
@@ -163,6 +174,12 @@ pub struct Estimate {
     /// With [`Config::load_range_n`](super::Config::load_range_n): the size at the low and at the high end of the load
     /// range (clamped to the table's load axis), m.
     pub size_range_m: Option<(f32, f32)>,
+    /// Age of the evidence, s of stream: the time since the last capture that gave an
+    /// interval to the history (`None` before the first, and after the history was
+    /// segmented by a load change). `ok` needs it below the freshness bound
+    /// ([`Config::max_evidence_age_periods`](super::Config::max_evidence_age_periods)),
+    /// else [`Status::Stale`].
+    pub evidence_age_s: Option<f32>,
 }
 
 /// Size by the paper's Step 4: `L = L0 + v(n)·(T_meas − T_sim(L0, Q, n))`, with `T_sim` from

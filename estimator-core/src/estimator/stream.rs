@@ -19,39 +19,69 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
         if !self.is_configured() {
             return;
         }
-        for block in samples.chunks(Self::CHUNK_LEN) {
+        let mut rest = samples;
+        while !rest.is_empty() {
+            // A block ends where an input-check bucket does, so that the window does not
+            // depend on how the stream is split.
+            let n = rest
+                .len()
+                .min(Self::CHUNK_LEN)
+                .min(self.health_left.max(1) as usize);
+            let (block, tail) = rest.split_at_checked(n).unwrap_or((rest, &[]));
+            rest = tail;
             self.counters.samples += block.len() as u64;
             if all_finite(block) {
                 // The common case: the samples go from the caller's buffer through the
                 // band-pass straight into the signal history, uncopied.
                 self.accept(block);
             } else {
-                self.accept_finite_of(block);
+                self.accept_substituted(block);
+            }
+            self.health_left = self.health_left.saturating_sub(block.len() as u32);
+            if self.health_left == 0 {
+                self.next_health_bucket();
             }
         }
     }
 
-    /// The finite samples of `block` (at most [`CHUNK`]), gathered on the stack, on to
-    /// [`Estimator::accept`]; the others are counted. Apart (and never inlined): only a
-    /// block with a NaN or an infinity pays for the buffer.
+    /// The input checks' window moves on by a bucket ([`HEALTH_WINDOW_S`]).
     #[cold]
     #[inline(never)]
-    fn accept_finite_of(&mut self, block: &[f32]) {
-        let mut buf = [0.0f32; CHUNK];
-        let mut n = 0;
-        for &x in block {
-            if x.is_finite() {
-                if let Some(slot) = buf.get_mut(n) {
-                    *slot = x;
-                    n += 1;
-                }
-            }
-        }
-        self.counters.nonfinite_samples += (block.len() - n) as u64;
-        self.accept(buf.get(..n).unwrap_or_default());
+    fn next_health_bucket(&mut self) {
+        self.health_prev = self.health_now;
+        self.health_now = Health::ZERO;
+        self.health_left = health_span(self.cfg.fs_hz);
     }
 
-    /// Finite samples `xs` (at most [`CHUNK`]): counted and checked, then to the band
+    /// `block` (at most [`CHUNK`]) with each non-finite sample replaced by the previous
+    /// finite one (0 before the first), gathered on the stack, on to
+    /// [`Estimator::accept`]; the replaced ones are counted. Replaced, not dropped, so time
+    /// runs on and the intervals keep their time base; by the previous value rather than 0,
+    /// so that a channel with an offset does not step to 0 and back (an impulse the
+    /// band-pass would pass as a pulse). Apart (and never inlined): only a block with a NaN
+    /// or an infinity pays for the buffer.
+    #[cold]
+    #[inline(never)]
+    fn accept_substituted(&mut self, block: &[f32]) {
+        let mut buf = [0.0f32; CHUNK];
+        let last = f32::from_bits(self.last_bits);
+        let mut prev = if last.is_finite() { last } else { 0.0 };
+        let mut bad = 0u32;
+        for (slot, &x) in buf.iter_mut().zip(block) {
+            if x.is_finite() {
+                prev = x;
+            } else {
+                bad += 1;
+            }
+            *slot = prev;
+        }
+        self.counters.nonfinite_samples += u64::from(bad);
+        self.health_now.nonfinite += bad;
+        self.accept(buf.get(..block.len()).unwrap_or_default());
+    }
+
+    /// Finite samples `xs` (at most [`CHUNK`], within one input-check bucket): counted and
+    /// checked, then to the band
     /// selection while it learns and to the main path.
     #[inline]
     fn accept(&mut self, xs: &[f32]) {
@@ -113,7 +143,9 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
         }
         self.last_bits = newest.to_bits();
         if let Some(level) = self.cfg.clip_level {
-            c.clipped_samples += xs.iter().map(|x| u64::from(x.abs() >= level)).sum::<u64>();
+            let clipped = xs.iter().map(|x| u32::from(x.abs() >= level)).sum::<u32>();
+            c.clipped_samples += u64::from(clipped);
+            self.health_now.clipped += clipped;
         }
     }
 
@@ -256,6 +288,9 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
             if self.phase >= 1.0 {
                 self.phase -= 1.0;
                 self.revolution = self.revolution.wrapping_add(1);
+                if self.revolution.wrapping_sub(self.floor_rev) >= FLOOR_HALVING_REVS {
+                    self.relax_floor();
+                }
             }
             if let Some(p) = self.pending.as_mut().filter(|p| p.end.is_none()) {
                 // Watching for the impact: the largest envelope value within `max_gap`, or a
@@ -323,7 +358,7 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
         };
         self.hilbert.block(x, capture);
         self.capture_len = len;
-        self.on_pulse();
+        self.on_pulse(end);
     }
 
     /// Per-pulse work: find the impact, add the capture to the impact-aligned template,
@@ -331,7 +366,8 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
     /// ([`crate::template`]). The entry must stand above the noise floor (`level + 3·spread`
     /// of the trigger) and the envelope must dip between it and the impact; otherwise, or
     /// while the template does not show an entry, the capture counts as unpaired.
-    fn on_pulse(&mut self) {
+    /// `end` is the capture's last sample (signal-history index).
+    fn on_pulse(&mut self, end: u64) {
         self.counters.pulses = self.counters.pulses.saturating_add(1);
         let Work::Capture(buf) = &self.work else {
             return;
@@ -363,8 +399,9 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
             return;
         }
         // The trigger ignores events below a tenth of the typical impact (a running mean
-        // over about 8 accepted captures).
+        // over about 8 accepted captures, halved while none is: `relax_floor`).
         self.impact_level += (peak - self.impact_level) * 0.125;
+        self.floor_rev = self.revolution;
         self.trigger.set_floor(IMPACT_FLOOR * self.impact_level);
         let band = self.band_hz.map_or(fs, |(a, b)| b - a);
         let resolution = (1.5 * fs / band).max(3.0);
@@ -436,6 +473,7 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
         };
         let g = (t_impact - t_entry) / fs * self.cfg.shaft_hz;
         self.outer.push(g);
+        self.timed_at = Some(end);
         match self.rev_best {
             Some((rev, best, _)) if rev == self.revolution => {
                 if peak > best {
@@ -448,6 +486,17 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
             }
             None => self.rev_best = Some((self.revolution, peak, g)),
         }
+    }
+
+    /// [`FLOOR_HALVING_REVS`] revolutions without an accepted capture: the trigger floor
+    /// halves (once per that many revolutions), so that no single event and no drop in gain
+    /// keeps the trigger above every pulse for good.
+    #[cold]
+    #[inline(never)]
+    fn relax_floor(&mut self) {
+        self.impact_level *= 0.5;
+        self.floor_rev = self.revolution;
+        self.trigger.set_floor(IMPACT_FLOOR * self.impact_level);
     }
 
     /// Take the completed speed search's result: use the refined speed (the interval

@@ -234,16 +234,26 @@ fn outside_table_and_speed_changes() {
     cfg.fault = FaultSelect::Outer;
     let mut est: Estimator<'_> = Estimator::new(cfg, table).unwrap();
     est.process(&x);
-    assert_eq!(est.estimate().status, Status::Ok);
+    let e4 = est.estimate();
+    assert_eq!(e4.status, Status::Ok);
+    let t4 = f64::from(e4.interval_s.unwrap());
+    assert!((t4 - t_true).abs() < 5e-6, "{t4} vs {t_true}");
     est.set_load_n(5000.0).unwrap();
     assert_eq!(est.estimate().status, Status::OutsideTable);
+    // Back at 1000 N the history measured before 5000 N is gone (segmented): measured again.
     est.set_load_n(1000.0).unwrap();
+    assert_eq!(est.estimate().status, Status::Measuring);
+    est.process(&x);
+    let e4 = est.estimate();
+    assert_eq!(e4.status, Status::Ok);
+    let t4 = f64::from(e4.interval_s.unwrap());
+    assert!((t4 - t_true).abs() < 5e-6, "{t4} vs {t_true}");
     // A speed change keeps the (speed-normalised) history.
     est.set_speed_hz(8.0).unwrap();
     let e = est.estimate();
     assert_eq!(e.status, Status::Ok);
     let t8 = f64::from(e.interval_s.unwrap());
-    assert!((t8 - t_true / 2.0).abs() < 1e-6);
+    assert!((t8 - t4 / 2.0).abs() < 1e-7, "{t8} vs {t4}");
     assert_eq!(est.set_speed_hz(f32::NAN), Err(ConfigError::BadSpeed));
     assert_eq!(est.set_load_n(-1.0), Err(ConfigError::BadLoad));
 }
