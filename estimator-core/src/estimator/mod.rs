@@ -675,3 +675,5 @@ fn check_load(load_n: f32) -> Result<(), ConfigError> {
 
 #[cfg(test)]
 mod tests;
+#[cfg(test)]
+mod tests_longrun;

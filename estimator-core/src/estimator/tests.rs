@@ -14,11 +14,11 @@ use crate::table::{encode, encoded_len, TableSpec};
 use crate::testing::{DualImpulseTrain, Lcg, Modulation, Noise};
 use std::vec::Vec;
 
-const FS: f32 = 20_000.0;
+pub(super) const FS: f32 = 20_000.0;
 const LOADS: [f64; 3] = [500.0, 1000.0, 2000.0];
 const SPEEDS: [f64; 3] = [2.0, 4.0, 8.0];
 
-fn geometry() -> Geometry {
+pub(super) fn geometry() -> Geometry {
     Geometry::new(16, 6.5e-3, 48.5e-3, 0.0).unwrap()
 }
 
@@ -38,7 +38,7 @@ fn law(kind: FaultKind, load_n: f64, speed_hz: f64, size_m: f64) -> Option<f64> 
     (t > 0.0).then_some(t)
 }
 
-fn table_bytes() -> Vec<u8> {
+pub(super) fn table_bytes() -> Vec<u8> {
     let sizes = sizes();
     let kinds = [FaultKind::Outer, FaultKind::Inner];
     let spec = TableSpec {
