@@ -92,9 +92,11 @@ fn a_knock_does_not_lock_detection_out() {
     est.process(&piece(0.0, 3.0, t, 1.0, 0.03, 1.0));
     assert_ok_near(&est.estimate(), SIZE_M, "before");
     let mut knocked = piece(3.0, 6.0, t, 1.0, 0.03, 1.0);
-    // Half way between two fault pulses.
-    let t0 = 0.5 / bpfo();
-    for (i, x) in knocked.iter_mut().enumerate().take(FS as usize / 100) {
+    // Three quarters of a period after a fault pulse: the trigger is out of its
+    // refractory period (half a period).
+    let period = 1.0 / bpfo();
+    let t0 = (libm::ceil(3.0 / period) + 0.75) * period + crate::testing::PHASE_S - 3.0;
+    for (i, x) in knocked.iter_mut().enumerate().take(FS as usize) {
         let ts = i as f64 / f64::from(FS);
         if ts - t0 < 1e-3 {
             *x += (200.0 * ring(ts, t0, RING_HZ, 0.2e-3)) as f32;

@@ -396,6 +396,41 @@ mod tests {
         assert!(det.threshold() < 1.5, "{}", det.threshold());
     }
 
+    /// The adaptive threshold follows the envelope back after a knock (200× the pulses for
+    /// 1 ms) and after gain steps of ×0.01 and ×100: in the last 1.5 s of each 4 s stretch
+    /// every pulse fires once, on its rising edge, and nothing else does.
+    #[test]
+    fn threshold_recovers_from_a_knock_and_gain_steps() {
+        let fs = 20_000.0f32;
+        let bpf = 27.7f32;
+        let mut trig = Trigger::new(DetectorConfig::new(fs, bpf)).unwrap();
+        let period = (fs / bpf) as u64;
+        let stretch = (4.0 * fs) as u64;
+        let mut lcg = Lcg(3);
+        // Knock (1 ms, 200×) at 0.5 s into the second stretch; gains per stretch.
+        let gains = [1.0f32, 1.0, 0.01, 1.0, 100.0];
+        let knock = stretch + (0.5 * fs) as u64;
+        let mut fired = [0u32; 5];
+        for n in 0..5 * stretch {
+            let s = (n / stretch) as usize;
+            let noise = 0.1 + 0.05 * (lcg.uniform() + 0.5) as f32;
+            let ph = n % period;
+            let mut e = noise + if (100..140).contains(&ph) { 1.0 } else { 0.0 };
+            if (knock..knock + 20).contains(&n) {
+                e = 200.0;
+            }
+            let late = n % stretch >= stretch - (1.5 * fs) as u64;
+            if trig.process(gains[s] * e, true).is_some() && late {
+                assert_eq!(ph, 100, "stretch {s}: fired off a pulse's edge");
+                fired[s] += 1;
+            }
+        }
+        let expected = (1.5 * bpf) as u32;
+        for (s, &f) in fired.iter().enumerate() {
+            assert!(f.abs_diff(expected) <= 1, "stretch {s}: {f} vs {expected}");
+        }
+    }
+
     #[test]
     fn detector_captures_each_pulse_once() {
         let fs = 20_000.0f32;
