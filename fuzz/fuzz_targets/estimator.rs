@@ -434,7 +434,12 @@ fuzz_target!(|input: Input| {
     cfg.max_decimation =
         [8, 1, 2, 3, 0, 100, 4096, u32::MAX][usize::from(input.max_decimation) % 8];
     if input.capacity & 1 == 1 {
-        run::<64, 4, 16>(&input, table, cfg);
+        // `min_pulses` at most `HIST`, or the configuration is refused.
+        let tiny = Config {
+            min_pulses: cfg.min_pulses.min(4),
+            ..cfg
+        };
+        run::<64, 4, 16>(&input, table, tiny);
     } else if input.capacity & 2 == 2 {
         run::<1024, DEFAULT_HIST, DEFAULT_TEMPLATE>(&input, table, cfg);
     } else {

@@ -457,6 +457,7 @@ fn regression_small_capture_with_large_decimation_does_not_underflow() {
         high_hz: 2100.0,
     };
     cfg.max_decimation = 100;
+    cfg.min_pulses = 4; // at most `HIST`
     let mut e: Estimator<'_, 64, 4, 16> = Estimator::new(cfg, nu1007_table()).unwrap();
     assert!(e.envelope_decimation() > 32, "{}", e.envelope_decimation());
     e.process(&outer_train(1.0, 4.0, 1000.0, SIZE_M, 0.0));

@@ -47,6 +47,29 @@
 //!   (mean-square power in the demodulation band) the size error stays within a few per cent;
 //!   at −6 dB some cases stay `Measuring` but some report wrong sizes (±10–30 %, bounds
 //!   missing the true size), mostly inner faults.
+//!
+//! ## State and its horizons
+//!
+//! What each piece of state remembers and when it forgets (mirrored in `docs/design.md`,
+//! "State and its horizons"):
+//!
+//! | state | holds | forgets |
+//! |---|---|---|
+//! | band | the demodulation band | nothing until [`Estimator::configure`] (a learning window without a usable band is learnt again) |
+//! | trigger noise floor ([`Trigger`]) | lower quartile of the detection envelope | multiplicatively, time constant `adapt_s` 0.5 s: a ×0.01 step in ≈ 0.8 s, ×100 in ≈ 2.3 s, a 1 ms knock at once |
+//! | trigger floor ([`IMPACT_FLOOR`]) | running mean of the accepted impacts' peaks (≈ 8 captures) | halves every [`FLOOR_HALVING_REVS`] revolutions without an accepted capture |
+//! | template, entry | impact-aligned sum of the captures | all, when the capture's shape changes: a speed change outside [`KEEP_SHAPE`] (≈ −5 %…+10 %), the band, `configure` |
+//! | interval histories | the last `HIST` intervals, `T·f_shaft` | the oldest with each new one; those away from a moved template entry; all on a load change beyond [`Config::load_tolerance`] ([`Estimator::set_load_n`]) |
+//! | revolution's strongest pulse | one candidate inner interval | each revolution; on a load change |
+//! | envelope spectrum | Goertzel powers summed over blocks of `≈ 4/f_shaft` | all, on a retune (a speed change moving a line by more than [`crate::fault_kind::RETUNE_DRIFT_BINS`] of a bin per block) |
+//! | input checks | non-finite and clipped samples in two buckets of [`HEALTH_WINDOW_S`] | the older bucket every 0.5 s: the checks read the last 0.5–1 s |
+//! | flat run ([`InputProblem::Silent`]) | samples since the value last changed | at any change |
+//! | [`Counters`] | lifetime totals | nothing until `configure` |
+//!
+//! **Freshness.** [`Estimate::evidence_age_s`] is the time since the last capture that gave
+//! the history an interval; `ok` needs it below [`Config::max_evidence_age_periods`]
+//! periods of BPFO at the current speed (default 32), else the status is [`Status::Stale`]
+//! with the last size kept as information.
 
 use crate::biquad::{butterworth_bandpass4, Cascade, Coeffs};
 use crate::capture::SignalRing;
