@@ -21,23 +21,22 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
         }
         let mut rest = samples;
         while !rest.is_empty() {
-            // A block ends where an input-check bucket does, so that the window does not
+            // The blocks end where an input-check bucket does, so that the window does not
             // depend on how the stream is split.
-            let n = rest
-                .len()
-                .min(Self::CHUNK_LEN)
-                .min(self.health_left.max(1) as usize);
-            let (block, tail) = rest.split_at_checked(n).unwrap_or((rest, &[]));
+            let n = rest.len().min(self.health_left.max(1) as usize);
+            let (part, tail) = rest.split_at_checked(n).unwrap_or((rest, &[]));
             rest = tail;
-            self.counters.samples += block.len() as u64;
-            if all_finite(block) {
-                // The common case: the samples go from the caller's buffer through the
-                // band-pass straight into the signal history, uncopied.
-                self.accept(block);
-            } else {
-                self.accept_substituted(block);
+            for block in part.chunks(Self::CHUNK_LEN) {
+                self.counters.samples += block.len() as u64;
+                if all_finite(block) {
+                    // The common case: the samples go from the caller's buffer through the
+                    // band-pass straight into the signal history, uncopied.
+                    self.accept(block);
+                } else {
+                    self.accept_substituted(block);
+                }
             }
-            self.health_left = self.health_left.saturating_sub(block.len() as u32);
+            self.health_left = self.health_left.saturating_sub(part.len() as u32);
             if self.health_left == 0 {
                 self.next_health_bucket();
             }
