@@ -7,7 +7,7 @@
 //! `table-gen` from the dynamic model) to report the spall size with a bound.
 //!
 //! `#![no_std]`, no allocation, no panics (clippy denies `unwrap`, `expect`, `panic` and
-//! indexing), a fixed memory budget (`size_of::<Estimator>()` is 10.2 KiB at default
+//! indexing), a fixed memory budget (`size_of::<Estimator>()` is 10.3 KiB at default
 //! capacities, 15.9 KiB with a 1024-sample capture) and a bounded cost per sample (see `docs/cost.md`). SI units everywhere
 //! (m, N, s, Hz) unless a name says otherwise.
 //!

@@ -11,7 +11,7 @@
 //! impact-aligned template and the entry it shows ([`crate::template`]), this pulse's
 //! dual-impulse timing (docs/model.md §6) and the robust interval history. Per
 //! [`Estimator::estimate`] call: median/MAD and the table inversion (§7). Cost and RAM:
-//! `docs/cost.md`; `size_of` 10.2 KiB at default capacities, 15.9 KiB with `PULSE` 1024.
+//! `docs/cost.md`; `size_of` 10.3 KiB at default capacities, 15.9 KiB with `PULSE` 1024.
 //!
 //! * **Band** ([`BandSelect::Auto`]): for the first `learning_s` a 5-band kurtogram
 //!   ([`crate::kurtosis::BandBank`]) over `[1 kHz, 0.45·fs]` picks the band; nothing else
