@@ -15,7 +15,7 @@ FaultKind = Literal["outer", "inner"]
 FaultSelect = Literal["auto", "outer", "inner"]
 Status = Literal[
     "measuring", "ok", "no_fault_found", "below_detection_limit", "outside_table",
-    "input_problem", "inconsistent", "unpaired", "ambiguous", "capture_too_short",
+    "input_problem", "inconsistent", "unpaired", "ambiguous", "capture_too_short", "stale",
 ]
 
 class Error(Exception):
@@ -110,6 +110,9 @@ class Estimate:
     clipped_samples: int
     pulses: int
     unpaired_pulses: int
+    evidence_age_s: Optional[float]
+    """Seconds of stream since the last pulse that gave an interval (``ok`` needs it below
+    32 BPFO periods, else ``stale``)."""
     def to_dict(self) -> dict[str, Any]: ...
 
 class Estimator:

@@ -12,7 +12,8 @@ use crate::args;
 ///
 /// ``status`` is one of ``measuring``, ``ok``, ``no_fault_found``,
 /// ``below_detection_limit``, ``outside_table``, ``input_problem``, ``inconsistent``,
-/// ``unpaired``, ``ambiguous``, ``capture_too_short``. A size is given with ``ok`` (and, as an
+/// ``unpaired``, ``ambiguous``, ``capture_too_short``, ``stale`` (the last size, kept as
+/// information: no pulse within the freshness bound). A size is given with ``ok`` (and, as an
 /// upper bound, with ``below_detection_limit``).
 #[pyclass(module = "spallgauge", frozen, get_all)]
 #[derive(Debug, Clone)]
@@ -61,6 +62,9 @@ pub struct Estimate {
     pub pulses: u32,
     /// Captures without an admissible second impulse.
     pub unpaired_pulses: u32,
+    /// Seconds of stream since the last pulse that gave an interval (``None`` before the
+    /// first); ``ok`` needs it below the freshness bound, else ``stale``.
+    pub evidence_age_s: Option<f64>,
 }
 
 impl From<&CoreEstimate> for Estimate {
@@ -95,6 +99,7 @@ impl From<&CoreEstimate> for Estimate {
             clipped_samples: e.counters.clipped_samples,
             pulses: e.counters.pulses,
             unpaired_pulses: e.counters.unpaired_pulses,
+            evidence_age_s: e.evidence_age_s.map(f64::from),
         }
     }
 }
@@ -126,6 +131,7 @@ impl Estimate {
         d.set_item("clipped_samples", self.clipped_samples)?;
         d.set_item("pulses", self.pulses)?;
         d.set_item("unpaired_pulses", self.unpaired_pulses)?;
+        d.set_item("evidence_age_s", self.evidence_age_s)?;
         Ok(d)
     }
 
