@@ -207,6 +207,7 @@ mod tests {
         assert!(w(Status::NoFaultFound).contains("BPFO 2.0 dB"));
         assert!(w(Status::CaptureTooShort).contains("30.00 Hz"));
         assert!(w(Status::Ambiguous).contains("two candidate entry events"));
+        assert!(w(Status::Stale).contains("freshness bound"));
         let mut r = report(Status::OutsideTable);
         r.lookup_error = Some("speed 40 Hz outside the table's range [1, 30] Hz".into());
         assert_eq!(

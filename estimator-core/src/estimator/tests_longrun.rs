@@ -162,7 +162,7 @@ fn a_gain_drop_gives_stale_not_ok() {
     assert!(e.evidence_age_s.unwrap() < bound_s, "{e:?}");
 }
 
-/// A tachometer updates the speed every second with ±0.5 % jitter: each update that moves
+/// A tachometer updates the speed every 0.25 s with ±0.5 % jitter: each update that moves
 /// the capture's shape by a sample used to reset the template (and the entry), so the
 /// estimator seldom gathered `min_pulses` captures.
 #[test]
@@ -180,7 +180,7 @@ fn tacho_jitter_does_not_restart_the_template() {
         let mut found = false;
         for (k, block) in x.chunks(quarter).enumerate() {
             est.process(block);
-            if jitter && k % 4 == 3 {
+            if jitter {
                 let j = 0.01 * rng.uniform() as f32; // ±0.5 %
                 est.set_speed_hz(SPEED * (1.0 + j)).unwrap();
                 if found {
@@ -201,6 +201,7 @@ fn tacho_jitter_does_not_restart_the_template() {
     let (steady, _) = run(false);
     let (jittered, est) = run(true);
     let (steady, jittered) = (steady.unwrap(), jittered.expect("never ok with jitter"));
+    std::println!("first ok: steady {steady} s, jittered {jittered} s");
     assert!(
         jittered <= 1.2 * steady + 0.25,
         "{jittered} s vs {steady} s"
@@ -290,6 +291,24 @@ fn an_early_nan_burst_stops_being_flagged() {
     let e = est.estimate();
     assert_eq!(e.counters.nonfinite_samples, burst as u64);
     assert_ok_near(&e, SIZE_M, "after the burst");
+}
+
+/// A dropout of 5 s (the sensor's samples NaN) is flagged while it lasts; after it the
+/// pulses are detected and timed again and the input is no longer flagged.
+#[test]
+fn a_nan_dropout_is_recovered_from() {
+    let bytes = table_bytes();
+    let table = Table::from_bytes(&bytes).unwrap();
+    let t = interval(&table, LOAD);
+    let mut est: Estimator<'_> = Estimator::new(config(), table).unwrap();
+    est.process(&piece(0.0, 3.0, t, 1.0, 0.03, 1.0));
+    est.process(&std::vec![f32::NAN; 5 * FS as usize]);
+    let e = est.estimate();
+    assert_eq!(e.status, Status::InputProblem(InputProblem::NonFinite));
+    est.process(&piece(8.0, 3.0, t, 1.0, 0.03, 1.0));
+    let e = est.estimate();
+    assert_ok_near(&e, SIZE_M, "after the dropout");
+    assert!(e.evidence_age_s.unwrap() < 2.0 / bpfo() as f32, "{e:?}");
 }
 
 /// A non-finite sample is replaced, not dropped: dropping shortened every interval by the
