@@ -80,8 +80,7 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
     }
 
     /// Finite samples `xs` (at most [`CHUNK`], within one input-check bucket): counted and
-    /// checked, then to the band
-    /// selection while it learns and to the main path.
+    /// checked, then to the band selection while it learns and to the main path.
     #[inline]
     fn accept(&mut self, xs: &[f32]) {
         if xs.is_empty() {

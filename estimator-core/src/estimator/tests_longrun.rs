@@ -312,7 +312,8 @@ fn a_nan_dropout_is_recovered_from() {
 }
 
 /// A non-finite sample is replaced, not dropped: dropping shortened every interval by the
-/// NaNs inside it (just under the 1 % flag a 3 ms interval lost 0.6 samples).
+/// NaNs inside it (one in 101, under the 1 % flag: a 3.1 ms interval at 20 kHz was 42 µs
+/// short).
 #[test]
 fn nan_substitution_keeps_the_time_base() {
     let bytes = table_bytes();
