@@ -60,9 +60,7 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
             shaft_hz: self.cfg.shaft_hz,
             speed_fix: self.speed_fix,
             size_range_m: None,
-            evidence_age_s: self
-                .timed_at
-                .map(|t| self.ring.count().saturating_sub(t) as f32 / self.cfg.fs_hz),
+            evidence_age_s: self.evidence_age_s(),
         };
         if !self.is_configured() {
             return est;
@@ -197,6 +195,13 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
             }
         }
         est
+    }
+
+    /// Seconds of stream since the last capture that gave the history an interval.
+    #[inline(never)]
+    fn evidence_age_s(&self) -> Option<f32> {
+        let t = self.timed_at?;
+        Some(self.ring.count().saturating_sub(t) as f32 / self.cfg.fs_hz)
     }
 
     /// The paper's Step-4 size from the current median interval, for reference size `l0_m`
