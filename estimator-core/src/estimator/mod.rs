@@ -144,7 +144,7 @@ pub const IMPACT_FLOOR: f32 = 0.1;
 /// mean, or a gain drop that put every pulse under the floor, detection comes back by
 /// itself. Two revolutions are ≥ 2·Z·0.4 fault periods of an outer fault and two load-zone
 /// passages of an inner one, so a running fault never lets it decay; a ×0.01 gain drop
-/// (floor 10× the new impacts) is undone in 5 halvings, 10 revolutions (3.3 s at 3 Hz).
+/// (floor 10× the new impacts) is undone in 4 halvings, 8 revolutions (2.7 s at 3 Hz).
 pub const FLOOR_HALVING_REVS: u32 = 2;
 /// Length of each of the two buckets the input checks count non-finite and clipped samples
 /// in, s: [`InputProblem::NonFinite`] and [`InputProblem::Clipping`] read the last
