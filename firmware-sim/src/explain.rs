@@ -15,6 +15,7 @@ use crate::run::MIN_RESOLVED_SAMPLES;
 /// * `outside_table`, `below_detection_limit`: the table lookup's own message (it names the
 ///   axis and the value), else what the bound means;
 /// * `ambiguous`: two candidate entry events;
+/// * `stale`: no pulse timed within the freshness bound, the last size is not current;
 /// * `below_resolution`, `band_limited`: the band's resolution, or why it cannot time the
 ///   entry; `weak_entry`: a weak entry at a spacing a smaller pit would also show;
 /// * `capture_too_short`, `measuring`, `no_fault_found`, `input_problem`: what is missing.
@@ -110,6 +111,10 @@ pub fn explain(r: &RunReport) -> Option<String> {
              and {fs:.0} Hz sampling: such a fault would pair with ringing, so no size is given",
             r.shaft_hz
         ),
+        RunStatus::Estimator(Status::Stale) => format!(
+            "no pulse was timed for longer than the freshness bound: the last size ({}) is not a reading of the present",
+            mm(r.size_mm)
+        ),
         RunStatus::Estimator(Status::Measuring) => format!(
             "not enough intervals yet: {} kept from {} pulses ({} unpaired), {} needed",
             r.pulses_used, r.pulses, r.unpaired_pulses, r.min_pulses
@@ -138,7 +143,7 @@ pub fn explain(r: &RunReport) -> Option<String> {
 #[cfg(test)]
 #[allow(clippy::unwrap_used)]
 mod tests {
-    use estimator_core::estimator::{FaultSelect, InputProblem, Status};
+    use estimator_core::estimator::{BandReason, FaultSelect, InputProblem, Status};
     use estimator_core::table::FaultKind;
 
     use super::explain;
@@ -208,6 +213,7 @@ mod tests {
             snr_bpfi_db: None,
             spectrum_blocks: 1,
             band_hz: None,
+            band_reason: BandReason::Learnt,
             estimator_ram_bytes: 1,
             block: 512,
             samples: 1000,
@@ -230,6 +236,7 @@ mod tests {
         assert!(w(Status::NoFaultFound).contains("BPFO 2.0 dB"));
         assert!(w(Status::CaptureTooShort).contains("30.00 Hz"));
         assert!(w(Status::Ambiguous).contains("two candidate entry events"));
+        assert!(w(Status::Stale).contains("freshness bound"));
         let mut r = report(Status::OutsideTable);
         r.lookup_error = Some("speed 40 Hz outside the table's range [1, 30] Hz".into());
         assert_eq!(

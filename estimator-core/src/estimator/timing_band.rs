@@ -64,8 +64,9 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
 
     /// Demodulate `[low_hz, high_hz]` with band-pass `c` from now on: every piece of state
     /// that depends on the band starts over (the signal ring, the pending capture, the
-    /// template and its entry, the impact level, the interval histories, the detection
-    /// rate, the trigger and the envelope spectrum); the counters go on.
+    /// template and its entry, the impact level, the rise offset, the interval histories and
+    /// their age, the detection rate, the trigger and the envelope spectrum); the counters
+    /// go on.
     fn restart_in_band(&mut self, low_hz: f32, high_hz: f32, c: [Coeffs; 4]) {
         self.bandpass = Cascade::new(c);
         self.band_hz = Some((low_hz, high_hz));
@@ -79,6 +80,7 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
         self.outer.clear();
         self.inner.clear();
         self.rev_best = None;
+        self.timed_at = None;
         self.set_detection_rate(low_hz, high_hz);
     }
 }
