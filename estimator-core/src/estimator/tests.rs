@@ -15,6 +15,13 @@ use crate::testing::{DualImpulseTrain, Lcg, Modulation, Noise};
 use std::vec::Vec;
 
 pub(super) const FS: f32 = 20_000.0;
+/// A fixed band for the kit's 2.8 kHz ring that times the entry of the table's faults at
+/// 4 Hz from 500 N up: its lower edge completes `MIN_BAND_CYCLES` over `L/v − T` (outer
+/// 0.87 ms at 1000 N, 0.64 ms at 500 N; inner 0.76 ms at 1000 N).
+pub(super) const TIMING_BAND: BandSelect = BandSelect::Fixed {
+    low_hz: 3300.0,
+    high_hz: 7000.0,
+};
 const LOADS: [f64; 3] = [500.0, 1000.0, 2000.0];
 const SPEEDS: [f64; 3] = [2.0, 4.0, 8.0];
 
@@ -119,8 +126,10 @@ fn outer_fault_end_to_end() {
     let ns = start.elapsed().as_nanos() as f64 / x.len() as f64;
     let e = est.estimate();
     std::println!("outer: {e:?}\n  true interval {t_true:.6e} s, {ns:.1} ns/sample");
+    // The highest band with half the best kurtosis: it starts at the 2.8 kHz ring's upper
+    // skirt and reaches well above it.
     let (lo, hi) = e.band_hz.unwrap();
-    assert!(lo < 2800.0 && hi > 2800.0);
+    assert!(lo < 3100.0 && hi > 2.0 * 2800.0, "{lo}..{hi}");
     assert_eq!(e.kind, Some(FaultKind::Outer));
     assert_eq!(e.status, Status::Ok);
     let t = f64::from(e.interval_s.unwrap());
@@ -172,10 +181,7 @@ fn inner_fault_uses_load_zone_pulses() {
     };
     let x = train(6.0, bpfi, t_true, amp, 0.02);
     let mut cfg = Config::new(FS, 4.0, 1000.0);
-    cfg.band = BandSelect::Fixed {
-        low_hz: 1500.0,
-        high_hz: 5000.0,
-    };
+    cfg.band = TIMING_BAND;
     let mut est: Estimator<'_> = Estimator::new(cfg, table).unwrap();
     est.process(&x);
     let e = est.estimate();
@@ -248,10 +254,12 @@ fn outside_table_and_speed_changes() {
     assert_eq!(e4.status, Status::Ok);
     let t4 = f64::from(e4.interval_s.unwrap());
     assert!((t4 - t_true).abs() < 5e-6, "{t4} vs {t_true}");
-    // A speed change keeps the (speed-normalised) history.
+    // A speed change keeps the (speed-normalised) history. At 8 Hz the element unloads in
+    // half the time, 0.43 ms, too fast for the learnt band's lower edge to time the entry:
+    // the interval is reported, the size only as bounds.
     est.set_speed_hz(8.0).unwrap();
     let e = est.estimate();
-    assert_eq!(e.status, Status::Ok);
+    assert_eq!(e.status, Status::BandLimited);
     let t8 = f64::from(e.interval_s.unwrap());
     assert!((t8 - t4 / 2.0).abs() < 1e-7, "{t8} vs {t4}");
     assert_eq!(est.set_speed_hz(f32::NAN), Err(ConfigError::BadSpeed));
@@ -326,9 +334,10 @@ fn decimated_detection_matches_full_rate() {
     let mut x = std::vec![0.0f32; (4.0 * fs) as usize];
     train.fill(&mut x);
     let mut cfg = Config::new(fs, 4.0, 1000.0);
+    // 3 kHz wide: detection decimated by 6 at 48 kHz.
     cfg.band = BandSelect::Fixed {
-        low_hz: 2000.0,
-        high_hz: 5000.0,
+        low_hz: 3000.0,
+        high_hz: 6000.0,
     };
     cfg.fault = FaultSelect::Outer;
     let mut full_cfg = cfg;

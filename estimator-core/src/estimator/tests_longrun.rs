@@ -10,7 +10,7 @@
 )]
 
 extern crate std;
-use super::tests::{geometry, table_bytes, FS};
+use super::tests::{geometry, table_bytes, FS, TIMING_BAND};
 use super::*;
 use crate::testing::{ring, DualImpulseTrain, Lcg, Noise, RING_HZ};
 use std::vec::Vec;
@@ -64,10 +64,7 @@ fn interval(table: &Table<'_>, load_n: f32) -> f64 {
 fn config() -> Config {
     let mut cfg = Config::new(FS, SPEED, LOAD);
     cfg.fault = FaultSelect::Outer;
-    cfg.band = BandSelect::Fixed {
-        low_hz: 1500.0,
-        high_hz: 5000.0,
-    };
+    cfg.band = TIMING_BAND;
     cfg
 }
 
