@@ -11,7 +11,7 @@ use estimator_core::estimator::{
 use estimator_core::table::{FaultKind, LookupError, Table, TableError};
 use estimator_core::testing::{reseal, DualImpulseTrain, Noise};
 
-use crate::fixtures::{nu1007_table, B6205_TBL, MFPT_TBL, NU1007_TBL};
+use crate::fixtures::{nu1007_table, B6205_TBL, KIT_BAND, MFPT_TBL, NU1007_TBL};
 
 const FS: f32 = 20_000.0;
 
@@ -41,10 +41,7 @@ fn outer_train(seconds: f64, speed_hz: f64, load_n: f64, size_m: f64, start_s: f
 
 fn config(speed_hz: f32, load_n: f32) -> Config {
     let mut c = Config::new(FS, speed_hz, load_n);
-    c.band = BandSelect::Fixed {
-        low_hz: 2000.0,
-        high_hz: 4000.0,
-    };
+    c.band = KIT_BAND;
     c.fault = FaultSelect::Outer;
     c
 }

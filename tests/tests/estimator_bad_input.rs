@@ -10,7 +10,7 @@ use estimator_core::testing::Lcg;
 use table_gen::model::{Excitation, FaultSpec, Integrator, Model, Scenario};
 use table_gen::signal;
 
-use crate::fixtures::{nu1007, nu1007_table, B6205_TBL};
+use crate::fixtures::{nu1007, nu1007_table, B6205_TBL, KIT_BAND};
 
 const FS: f32 = 20_000.0;
 
@@ -250,10 +250,7 @@ fn single_impulses_are_unpaired() {
     let speed = 3.0f32;
     let bpfo = table.geometry().frequencies(f64::from(speed)).bpfo_hz as f32;
     let mut cfg = config(speed, 1100.0);
-    cfg.band = BandSelect::Fixed {
-        low_hz: 2000.0,
-        high_hz: 4000.0,
-    };
+    cfg.band = KIT_BAND;
     let mut lcg = Lcg(3);
     let period = FS / bpfo;
     let x: Vec<f32> = (0..(6.0 * FS) as usize)

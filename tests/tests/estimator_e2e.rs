@@ -116,11 +116,13 @@ fn run_with(table: Table<'_>, c: &Case, x: &[f64], locate: Locate) -> (Estimate,
     let xf: Vec<f32> = x.iter().map(|&v| v as f32).collect();
     if c.fs > 30_000.0 {
         // At 48 kHz: a capture for the longest intervals (10.5 ms for 1.5 mm at 1.5 Hz; the
-        // default 512 holds 7.96 ms, see `Estimator::max_interval_s`), and a fixed band
-        // (the one the bank picks at 20 kHz) so that detection runs decimated (D = 4).
+        // default 512 holds 7.96 ms, see `Estimator::max_interval_s`), and a fixed band so
+        // that detection runs decimated (D = 3): the bank's band at 20 kHz, moved up to time
+        // the entry of every case (its lower edge 2.2 cycles over the shortest unloading
+        // time `L/v − T` of the cases, 0.41 ms at 350 N and 5 Hz; `MIN_BAND_CYCLES`).
         cfg.band = BandSelect::Fixed {
-            low_hz: 4300.0,
-            high_hz: 9000.0,
+            low_hz: 5500.0,
+            high_hz: 11_500.0,
         };
         let mut est: Estimator<'_, 1024> = Estimator::new(cfg, table).unwrap();
         let largest = table.size_axis_m().last().unwrap();

@@ -5,6 +5,7 @@
 
 use std::path::PathBuf;
 
+use estimator_core::estimator::BandSelect;
 use estimator_core::table::Table;
 use table_gen::bearing::Bearing;
 
@@ -21,6 +22,15 @@ pub const TABLES: [&[u8]; 4] = [
     include_bytes!("../../tables/6203.tbl"),
     MFPT_TBL,
 ];
+
+/// A fixed band for the test kit's 2.8 kHz ring (`estimator_core::testing::RING_HZ`) that
+/// times the entry of the NU1007 table's faults at 1000 N up to 6 Hz: its lower edge
+/// completes `estimator::MIN_BAND_CYCLES` cycles over the unloading time `L/v − T`
+/// (0.87 ms at 4 Hz, 0.58 ms at 6 Hz).
+pub const KIT_BAND: BandSelect = BandSelect::Fixed {
+    low_hz: 3600.0,
+    high_hz: 7500.0,
+};
 
 /// `rel` from the workspace root (the folder above this crate).
 pub fn root(rel: &str) -> PathBuf {

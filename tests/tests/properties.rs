@@ -17,7 +17,7 @@ use estimator_core::table::{Clamp, FaultKind, Table};
 use estimator_core::testing::{reseal, DualImpulseTrain, Noise};
 use proptest::prelude::*;
 
-use crate::fixtures::{nu1007_table as nu1007, TABLES};
+use crate::fixtures::{nu1007_table as nu1007, KIT_BAND, TABLES};
 
 const FS: f32 = 20_000.0;
 
@@ -204,10 +204,7 @@ fn config(auto: bool) -> Config {
     if auto {
         c.learning_s = 0.05;
     } else {
-        c.band = BandSelect::Fixed {
-            low_hz: 2000.0,
-            high_hz: 4000.0,
-        };
+        c.band = KIT_BAND;
         c.fault = FaultSelect::Outer;
     }
     c

@@ -1,4 +1,4 @@
-//! The band for timing: once the intervals are enough to size, the estimator checks that the
+//! The band for timing: once half the intervals a size needs are in, the estimator checks that the
 //! band in use times the entry ([`MIN_BAND_CYCLES`]); where it does not and a higher band
 //! fits below `0.45·fs`, it moves once to the band that starts at `1.05 · MIN_BAND_CYCLES /
 //! t_off` and is as many octaves wide as the learnt one (up to `0.45·fs`), and starts the
@@ -18,7 +18,8 @@ use super::*;
 impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
     Estimator<'a, PULSE, HIST, TEMPLATE>
 {
-    /// Once the history of the fault kind in use holds `min_pulses` intervals: if the
+    /// Once the history of the fault kind in use holds half of `min_pulses` intervals (enough
+    /// for `t_off` to 10 %, and half the evidence to start over): if the
     /// automatically chosen band does not time the entry of the fault they read, move to
     /// the band that does (once per estimator; a kind not yet decided waits). Cold: once.
     #[cold]
@@ -31,7 +32,7 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
             FaultKind::Outer => &self.outer,
             FaultKind::Inner => &self.inner,
         };
-        if hist.len() < self.cfg.min_pulses {
+        if hist.len() < self.cfg.min_pulses.div_ceil(2) {
             return;
         }
         self.band_reason = BandReason::Kurtosis;
