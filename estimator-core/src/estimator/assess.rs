@@ -22,7 +22,7 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
         match self.cfg.fault {
             FaultSelect::Outer => Ok(FaultKind::Outer),
             FaultSelect::Inner => Ok(FaultKind::Inner),
-            FaultSelect::Auto => match self.spectrum.verdict() {
+            FaultSelect::Auto => match self.spectrum.verdict().or(self.kind_hint) {
                 None => Err(Status::Measuring),
                 Some(Verdict::NoFault) => Err(Status::NoFaultFound),
                 Some(Verdict::Outer) => Ok(FaultKind::Outer),

@@ -89,6 +89,7 @@ mod output;
 mod sizing;
 mod stream;
 mod timing_band;
+pub use timing_band::MOVED_BAND_REVS;
 
 pub use config::{
     BandSelect, Config, ConfigError, FaultSelect, DEFAULT_MAX_EVIDENCE_AGE_PERIODS,
@@ -214,6 +215,10 @@ pub struct Estimator<
     /// Why the band in use was chosen; `Learnt` until the timing check has run
     /// ([`timing_band`]).
     band_reason: BandReason,
+    /// A move to the band for timing while it is on probation, and the fault kind decided
+    /// before the band moved ([`timing_band`]).
+    moved: Option<timing_band::Moved>,
+    kind_hint: Option<Verdict>,
     bandpass: Cascade<4>,
     hilbert: HilbertTaps<HILBERT_TAPS>,
     /// Band-passed signal history (finite samples of the main path).
@@ -315,6 +320,8 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
         bank: None,
         band_hz: None,
         band_reason: BandReason::Given,
+        moved: None,
+        kind_hint: None,
         bandpass: Cascade::IDENTITY,
         hilbert: HilbertTaps::ZERO,
         ring: SignalRing::new(),
@@ -426,6 +433,8 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
         self.cfg = cfg;
         self.table = table;
         self.band_hz = band_hz;
+        self.moved = None;
+        self.kind_hint = None;
         self.band_reason = match cfg.band {
             BandSelect::Fixed { .. } => BandReason::Given,
             BandSelect::Auto => BandReason::Learnt,

@@ -6,6 +6,10 @@
 //! kurtogram chose it against what lies around it (on the HIT-SM table's model a seat mode
 //! at 18 kHz rings without pause, and a band reaching it has a flat envelope).
 //!
+//! A move is on probation: the band is kept once it gives intervals, else the estimator goes
+//! back to the learnt band ([`Estimator::check_moved_band`]). The fault kind decided before
+//! a move stands until the spectrum, restarted with the band, decides it again.
+//!
 //! Why not a second learning window: the band bank chooses by envelope kurtosis, which
 //! favours the band where the impacts carry most of their energy (on the ball tables' model
 //! recordings with noise, the seat mode's); the entry is timed without bias only in a band
@@ -15,17 +19,35 @@
 
 use super::*;
 
+/// Revolutions a moved band has to give half of `min_pulses` intervals before the estimator
+/// goes back to the learnt band: three times what an inner fault (one load-zone passage a
+/// revolution) needs at the default `min_pulses`.
+pub const MOVED_BAND_REVS: u32 = 40;
+
+/// A move to the band for timing, on probation.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) struct Moved {
+    /// The learnt band, Hz.
+    pub(super) from_hz: (f32, f32),
+    /// The revolution of the move.
+    pub(super) at_revolution: u32,
+    /// Whether the new band has timed an interval yet (until then the learnt band's
+    /// intervals stand).
+    pub(super) timed: bool,
+}
+
 impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
     Estimator<'a, PULSE, HIST, TEMPLATE>
 {
-    /// Once the history of the fault kind in use holds half of `min_pulses` intervals (enough
-    /// for `t_off` to 10 %, and half the evidence to start over): if the
+    /// Once the template shows the entry and the history of the fault kind in use holds half
+    /// of `min_pulses` intervals (enough for `t_off` to 10 %): if the
     /// automatically chosen band does not time the entry of the fault they read, move to
     /// the band that does (once per estimator; a kind not yet decided waits). Cold: once.
     #[cold]
     #[inline(never)]
     pub(super) fn check_timing_band(&mut self) {
-        let Ok(kind) = self.kind() else {
+        // The template must show the entry: before it does every admissible gap is timed.
+        let (Ok(kind), Entry::Found { .. }) = (self.kind(), self.entry) else {
             return;
         };
         let hist = match kind {
@@ -59,15 +81,62 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
         let Ok(c) = butterworth_bandpass4(fs, new_low, new_high) else {
             return;
         };
+        self.moved = Some(Moved {
+            from_hz: (low_hz, high_hz),
+            at_revolution: self.revolution,
+            timed: false,
+        });
+        self.kind_hint = self.spectrum.verdict();
         self.restart_in_band(new_low, new_high, c);
         self.band_reason = BandReason::Timing;
     }
 
+    /// Once per revolution after a move: the new band is kept once it has given half of
+    /// `min_pulses` intervals; if it has not within [`MOVED_BAND_REVS`] revolutions (the
+    /// fault's impulses are too weak up there), the estimator goes back to the learnt band
+    /// for good ([`BandReason::Kurtosis`]; the status will say `band_limited`). Cold: a few
+    /// times per estimator.
+    #[cold]
+    #[inline(never)]
+    pub(super) fn check_moved_band(&mut self) {
+        let Some(m) = self.moved else {
+            return;
+        };
+        if m.timed && self.outer.len().max(self.inner.len()) >= self.cfg.min_pulses.div_ceil(2) {
+            self.moved = None;
+        } else if self.revolution.wrapping_sub(m.at_revolution) >= MOVED_BAND_REVS {
+            let (low_hz, high_hz) = m.from_hz;
+            if let Ok(c) = butterworth_bandpass4(self.cfg.fs_hz, low_hz, high_hz) {
+                if m.timed {
+                    // The learnt band's intervals are gone: measure there again.
+                    self.first_in_moved_band();
+                }
+                self.restart_in_band(low_hz, high_hz, c);
+            }
+            self.band_reason = BandReason::Kurtosis;
+            self.moved = None;
+        }
+    }
+
+    /// The moved band's first interval: the learnt band's intervals, which stood until now,
+    /// give way to the new band's.
+    #[cold]
+    #[inline(never)]
+    pub(super) fn first_in_moved_band(&mut self) {
+        self.outer.clear();
+        self.inner.clear();
+        self.rev_best = None;
+        if let Some(m) = self.moved.as_mut() {
+            m.timed = true;
+        }
+    }
+
     /// Demodulate `[low_hz, high_hz]` with band-pass `c` from now on: every piece of state
     /// that depends on the band starts over (the signal ring, the pending capture, the
-    /// template and its entry, the impact level, the rise offset, the interval histories and
-    /// their age, the detection rate, the trigger and the envelope spectrum); the counters
-    /// go on.
+    /// template and its entry, the impact level, the rise offset, the detection rate, the
+    /// trigger and the envelope spectrum); the counters and the interval histories go on
+    /// (the learnt band's stand until the new band times its first interval,
+    /// [`Estimator::first_in_moved_band`]).
     fn restart_in_band(&mut self, low_hz: f32, high_hz: f32, c: [Coeffs; 4]) {
         self.bandpass = Cascade::new(c);
         self.band_hz = Some((low_hz, high_hz));
@@ -78,10 +147,6 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
         self.hist_gap = 0.0;
         self.impact_level = 0.0;
         self.rise_offset = RunningMean::EMPTY;
-        self.outer.clear();
-        self.inner.clear();
-        self.rev_best = None;
-        self.timed_at = None;
         self.set_detection_rate(low_hz, high_hz);
     }
 }
