@@ -8,7 +8,7 @@
 # alone, which must agree:
 #   toggle  callgrind --toggle-collect on `run` (only instructions executed inside it)
 #   diff    total(mode) − total(gen), where `gen` builds the signal and estimator only
-# Modes: fixed = fixed 2–5 kHz band (steady state), auto = automatic band selection (1 s
+# Modes: fixed = fixed 3–6 kHz band (steady state), auto = automatic band selection (1 s
 # kurtogram learning, then steady state), both with per-pulse work (timing, history).
 # Exit status 1 if the two counts disagree by > 2 %, or if MAX_INSTR_PER_SAMPLE is set and a
 # mode exceeds it (a CI regression guard, e.g. MAX_INSTR_PER_SAMPLE=300).

@@ -6,7 +6,7 @@
 //! callgrind_driver <mode> [seconds]
 //!   mode = gen    generate the signal and build the estimator only (the baseline)
 //!          auto   + process with automatic band selection (1 s kurtogram learning first)
-//!          fixed  + process with a fixed 2–5 kHz band (steady state, no learning)
+//!          fixed  + process with a fixed 3–6 kHz band (steady state, no learning)
 //!          sizes  print size_of of the estimator and its parts (default capacities), exit
 //!          time   wall-clock throughput, best and median of 30 × 1 s (fixed band, warmed
 //!                 up): best-of is robust to a loaded machine, unlike a mean

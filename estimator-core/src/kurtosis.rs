@@ -18,11 +18,6 @@ use crate::biquad::{butterworth_bandpass4, Cascade, Coeffs, DesignError};
 use crate::envelope::{EnvelopeError, SquareLawEnvelope};
 use core::fmt;
 
-/// A band is impulsive enough to be chosen over a lower one with a larger kurtosis when its
-/// kurtosis is at least this fraction of the largest ([`BandBank`]'s choice).
-pub const IMPULSIVE_FRACTION: f32 = 0.5;
-/// ... and at least this kurtosis (Gaussian noise scores ≈ 1–2, a stationary tone ≈ 1).
-pub const IMPULSIVE_KURTOSIS: f32 = 3.0;
 /// Samples summed in `f32` before being folded into the running means.
 pub const MOMENT_BLOCK: u32 = 256;
 
@@ -297,21 +292,16 @@ impl<const B: usize> BandBank<B> {
         self.selected = None;
     }
 
-    /// The band to demodulate: the highest band whose kurtosis is at least
-    /// [`IMPULSIVE_FRACTION`] of the largest one and at least [`IMPULSIVE_KURTOSIS`], else the
-    /// band of the largest kurtosis. Why the highest: the dual impulse is timed in this band,
-    /// and an event's envelope is timed to about its rise, which shrinks as the band moves up
-    /// (model recordings: the entry reads early by 0.3–1.3× the impact's envelope rise; in
-    /// the lowest band of a ball bearing by 0.2–0.3 ms, in the highest by a few µs).
     fn best(&self) -> Option<usize> {
-        let kurtosis = |b: &Band| b.moments.kurtosis();
-        let max = self.bands.iter().filter_map(kurtosis).fold(None, |m: Option<f32>, k| {
-            Some(m.map_or(k, |m| m.max(k)))
-        })?;
-        let floor = (IMPULSIVE_FRACTION * max).max(IMPULSIVE_KURTOSIS.min(max));
-        self.bands
-            .iter()
-            .rposition(|b| kurtosis(b).is_some_and(|k| k >= floor))
+        let mut best: Option<(usize, f32)> = None;
+        for (i, b) in self.bands.iter().enumerate() {
+            if let Some(k) = b.moments.kurtosis() {
+                if best.is_none_or(|(_, bk)| k > bk) {
+                    best = Some((i, k));
+                }
+            }
+        }
+        best.map(|(i, _)| i)
     }
 
     /// True once the learning window is over.

@@ -143,7 +143,7 @@ pub fn explain(r: &RunReport) -> Option<String> {
 #[cfg(test)]
 #[allow(clippy::unwrap_used)]
 mod tests {
-    use estimator_core::estimator::{BandReason, FaultSelect, InputProblem, Status};
+    use estimator_core::estimator::{FaultSelect, InputProblem, Status};
     use estimator_core::table::FaultKind;
 
     use super::explain;
@@ -213,7 +213,6 @@ mod tests {
             snr_bpfi_db: None,
             spectrum_blocks: 1,
             band_hz: None,
-            band_reason: BandReason::Learnt,
             estimator_ram_bytes: 1,
             block: 512,
             samples: 1000,

@@ -8,7 +8,7 @@
 
 use std::fmt::{self, Write as _};
 
-use estimator_core::estimator::{BandReason, Estimate, FaultSelect, InputProblem, Status};
+use estimator_core::estimator::{Estimate, FaultSelect, InputProblem, Status};
 use estimator_core::speed::{KeptBecause, SpeedFix, SpeedSource};
 use estimator_core::table::FaultKind;
 use serde::{Serialize, Serializer};
@@ -208,10 +208,6 @@ fn status_name<S: Serializer>(v: &Status, s: S) -> Result<S::Ok, S::Error> {
     s.serialize_str(v.as_str())
 }
 
-fn band_reason_name<S: Serializer>(v: &BandReason, s: S) -> Result<S::Ok, S::Error> {
-    s.serialize_str(v.as_str())
-}
-
 fn input_problem_name<S: Serializer>(v: &Option<InputProblem>, s: S) -> Result<S::Ok, S::Error> {
     match v {
         Some(p) => s.serialize_some(p.as_str()),
@@ -342,10 +338,6 @@ pub struct RunReport {
     pub spectrum_blocks: u32,
     /// Demodulation band `[low, high]`, Hz.
     pub band_hz: Option<[f64; 2]>,
-    /// Why that band: `given`, `learnt` (by envelope kurtosis, not yet checked for timing),
-    /// `kurtosis` (learnt, and it times the entry) or `timing` (moved up so that it does).
-    #[serde(serialize_with = "band_reason_name")]
-    pub band_reason: BandReason,
     /// `size_of` the estimator type (its whole RAM state).
     pub estimator_ram_bytes: usize,
     /// Samples per `process` call.

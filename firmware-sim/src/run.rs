@@ -433,7 +433,6 @@ pub fn run_with_table(opts: &RunOptions, table_bytes: Vec<u8>) -> Result<RunOutc
         snr_bpfi_db: e.evidence.inner_snr_db.map(f64::from),
         spectrum_blocks: e.evidence.blocks,
         band_hz: e.band_hz.map(|(a, b)| [f64::from(a), f64::from(b)]),
-        band_reason: e.band_reason,
         estimator_ram_bytes: std::mem::size_of::<FirmwareEstimator<'static>>(),
         block: opts.block,
         samples: e.counters.samples,

@@ -31,7 +31,8 @@ pub const LOAD_N: f32 = 1000.0;
 /// automatic band selection (1 s of kurtogram learning, then steady state).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Mode {
-    /// Fixed 2–5 kHz band.
+    /// Fixed 3–6 kHz band (its lower edge times the entry at 4 Hz and 1000 N: 2.6 cycles
+    /// over the unloading time, `estimator::MIN_BAND_CYCLES`).
     Fixed,
     /// Band learnt from the signal.
     Auto,
@@ -51,8 +52,8 @@ impl Mode {
         let mut cfg = Config::new(FS_HZ, SHAFT_HZ, LOAD_N);
         if self == Mode::Fixed {
             cfg.band = BandSelect::Fixed {
-                low_hz: 2000.0,
-                high_hz: 5000.0,
+                low_hz: 3000.0,
+                high_hz: 6000.0,
             };
         }
         cfg

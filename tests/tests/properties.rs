@@ -12,7 +12,7 @@
 
 use std::sync::OnceLock;
 
-use estimator_core::estimator::{BandSelect, Config, Estimate, Estimator, FaultSelect, Status};
+use estimator_core::estimator::{Config, Estimate, Estimator, FaultSelect, Status};
 use estimator_core::table::{Clamp, FaultKind, Table};
 use estimator_core::testing::{reseal, DualImpulseTrain, Noise};
 use proptest::prelude::*;

@@ -23,7 +23,7 @@ pub const INTERVAL_S: f64 = 0.9e-3;
 /// Ringing frequency of the impulses, Hz.
 pub const RING_HZ: f64 = 3000.0;
 /// The fixed band used by the steady-state (no band learning) measurements, Hz.
-pub const FIXED_BAND_HZ: (f32, f32) = (2000.0, 5000.0);
+pub const FIXED_BAND_HZ: (f32, f32) = (3000.0, 6000.0);
 
 /// The calibration table the estimator is measured with.
 pub static TABLE: &[u8] = include_bytes!("../../../tables/NU1007.tbl");

@@ -18,11 +18,11 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
     }
 
     /// The fault kind in use (selected, or decided so far).
-    pub(super) fn kind(&self) -> Result<FaultKind, Status> {
+    fn kind(&self) -> Result<FaultKind, Status> {
         match self.cfg.fault {
             FaultSelect::Outer => Ok(FaultKind::Outer),
             FaultSelect::Inner => Ok(FaultKind::Inner),
-            FaultSelect::Auto => match self.spectrum.verdict().or(self.kind_hint) {
+            FaultSelect::Auto => match self.spectrum.verdict() {
                 None => Err(Status::Measuring),
                 Some(Verdict::NoFault) => Err(Status::NoFaultFound),
                 Some(Verdict::Outer) => Ok(FaultKind::Outer),
@@ -55,7 +55,6 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
             status: Status::Measuring,
             evidence: self.spectrum.evidence(),
             band_hz: self.band_hz,
-            band_reason: self.band_reason,
             counters: self.counters,
             lookup_error: None,
             shaft_hz: self.cfg.shaft_hz,

@@ -88,15 +88,13 @@ mod config;
 mod output;
 mod sizing;
 mod stream;
-mod timing_band;
-pub use timing_band::MOVED_BAND_REVS;
 
 pub use config::{
     BandSelect, Config, ConfigError, FaultSelect, DEFAULT_MAX_EVIDENCE_AGE_PERIODS,
     DEFAULT_MAX_INTERVAL_CV, DEFAULT_SILENT_S, DEFAULT_TIMING_TOLERANCE_S, INPUT_PROBLEM_FRACTION,
     MAX_DECIMATION,
 };
-pub use output::{step4_size_m, BandReason, Counters, Estimate, InputProblem, Status};
+pub use output::{step4_size_m, Counters, Estimate, InputProblem, Status};
 
 /// Default pulse capture length, samples: at 20 kHz it holds intervals up to 19 ms (the
 /// NU1007 table's largest size at its lowest speed), at 48 kHz up to 7.96 ms (see
@@ -212,13 +210,6 @@ pub struct Estimator<
     table: Table<'a>,
     bank: Option<BandBank<BANK_BANDS>>,
     band_hz: Option<(f32, f32)>,
-    /// Why the band in use was chosen; `Learnt` until the timing check has run
-    /// ([`timing_band`]).
-    band_reason: BandReason,
-    /// A move to the band for timing while it is on probation, and the fault kind decided
-    /// before the band moved ([`timing_band`]).
-    moved: Option<timing_band::Moved>,
-    kind_hint: Option<Verdict>,
     bandpass: Cascade<4>,
     hilbert: HilbertTaps<HILBERT_TAPS>,
     /// Band-passed signal history (finite samples of the main path).
@@ -319,9 +310,6 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
         table: Table::EMPTY,
         bank: None,
         band_hz: None,
-        band_reason: BandReason::Given,
-        moved: None,
-        kind_hint: None,
         bandpass: Cascade::IDENTITY,
         hilbert: HilbertTaps::ZERO,
         ring: SignalRing::new(),
@@ -433,12 +421,6 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
         self.cfg = cfg;
         self.table = table;
         self.band_hz = band_hz;
-        self.moved = None;
-        self.kind_hint = None;
-        self.band_reason = match cfg.band {
-            BandSelect::Fixed { .. } => BandReason::Given,
-            BandSelect::Auto => BandReason::Learnt,
-        };
         self.bandpass = bandpass;
         self.hilbert = hilbert;
         self.ring.clear();

@@ -129,34 +129,6 @@ impl Status {
     }
 }
 
-/// Why the demodulation band in use is the one it is.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum BandReason {
-    /// Given in the configuration ([`BandSelect::Fixed`](super::BandSelect::Fixed)).
-    Given,
-    /// Learnt by envelope kurtosis ([`crate::kurtosis`]); not yet checked for timing.
-    Learnt,
-    /// Learnt by envelope kurtosis, and it times the entry of the fault measured (or no
-    /// higher band fits below `0.45·fs`, and the status says `band_limited`).
-    Kurtosis,
-    /// The learnt band did not time the entry ([`Status::BandLimited`]): moved to the band
-    /// that does, from `MIN_BAND_CYCLES / (L/v − T)` to `0.45·fs`
-    /// ([`MIN_BAND_CYCLES`](super::MIN_BAND_CYCLES)).
-    Timing,
-}
-
-impl BandReason {
-    /// Stable snake_case name (`given`, `learnt`, `kurtosis`, `timing`), as reports print it.
-    pub const fn as_str(self) -> &'static str {
-        match self {
-            BandReason::Given => "given",
-            BandReason::Learnt => "learnt",
-            BandReason::Kurtosis => "kurtosis",
-            BandReason::Timing => "timing",
-        }
-    }
-}
-
 /// Sample counters.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub struct Counters {
@@ -216,8 +188,6 @@ pub struct Estimate {
     pub evidence: Evidence,
     /// Demodulation band `(low, high)`, Hz, once chosen.
     pub band_hz: Option<(f32, f32)>,
-    /// Why that band ([`BandReason`]).
-    pub band_reason: BandReason,
     /// Counters.
     pub counters: Counters,
     /// Why the table could not invert the interval (e.g. which axis is out of range), when

@@ -289,9 +289,6 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
                 if self.revolution.wrapping_sub(self.floor_rev) >= FLOOR_HALVING_REVS {
                     self.relax_floor();
                 }
-                if self.moved.is_some() {
-                    self.check_moved_band();
-                }
             }
             if let Some(p) = self.pending.as_mut().filter(|p| p.end.is_none()) {
                 // Watching for the impact: the largest envelope value within `max_gap`, or a
@@ -472,9 +469,6 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
             }
         };
         let g = (t_impact - t_entry) / fs * self.cfg.shaft_hz;
-        if self.moved.is_some_and(|m| !m.timed) {
-            self.first_in_moved_band();
-        }
         self.outer.push(g);
         self.timed_at = Some(end);
         match self.rev_best {
@@ -488,9 +482,6 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
                 self.rev_best = Some((self.revolution, peak, g));
             }
             None => self.rev_best = Some((self.revolution, peak, g)),
-        }
-        if self.band_reason == BandReason::Learnt {
-            self.check_timing_band();
         }
     }
 

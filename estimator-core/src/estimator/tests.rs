@@ -305,7 +305,7 @@ fn config_errors() {
     );
 }
 
-/// Detection on the decimated envelope (48 kHz, a 2–5 kHz band: every 6th sample) finds
+/// Detection on the decimated envelope (48 kHz, a 3–6 kHz band: every 6th sample) finds
 /// the same pulses and the same size as detection at every sample, also in noise that
 /// puts the weaker impulses near the trigger threshold.
 #[test]
