@@ -38,6 +38,11 @@
 //! assert_eq!(e.counters.samples, 512);
 //! ```
 #![no_std]
+// The `optimize-size` feature (off by default; for toolchains that allow unstable features,
+// as the firmware's build does): the estimator's cold paths (set-up, speed and load
+// changes, the band's start, the rare input repairs) are optimised for size wherever the
+// generic estimator is instantiated, as this crate's own code already is in the firmware.
+#![cfg_attr(feature = "optimize-size", feature(optimize_attribute))]
 #![deny(missing_docs)]
 #![deny(
     clippy::unwrap_used,

@@ -409,8 +409,15 @@ pub fn run_with_table(opts: &RunOptions, table_bytes: Vec<u8>) -> Result<RunOutc
         interval_samples: e.interval_s.map(|t| f64::from(t) * fs_hz),
         resolution_s,
         entry_prominence: e.entry_prominence.map(f64::from),
-        band_resolution_s: e.resolution_s.map(f64::from),
-        timing_bias_s: e.timing_bias_s.map(f64::from),
+        band_resolution_s: e
+            .band_hz
+            .map(|b| f64::from(estimator_core::estimator::resolution_s(fs_hz as f32, b))),
+        timing_bias_s: e.band_hz.map(|b| {
+            f64::from(estimator_core::estimator::timing_bias_s(
+                b,
+                e.status == Status::BandLimited,
+            ))
+        }),
         size_mm: mm(e.size_m),
         size_low_mm: mm(e.size_low_m),
         size_high_mm: mm(e.size_high_m),

@@ -42,7 +42,10 @@ fn main() {
                 for i in 0..5 {
                     let (a, h) = (lo * r.powi(i), lo * r.powi(i + 2));
                     let e = run_with(table, &c, &xs, |cfg| {
-                        cfg.band = BandSelect::Fixed { low_hz: a, high_hz: h };
+                        cfg.band = BandSelect::Fixed {
+                            low_hz: a,
+                            high_hz: h,
+                        };
                         cfg.locate = locate;
                         cfg.fault = match c.kind {
                             FaultKind::Outer => FaultSelect::Outer,

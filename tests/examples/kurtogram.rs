@@ -14,11 +14,17 @@ fn main() {
         println!("== {}", b.name);
         for c in b.cases(1.5) {
             let x = record(&b.toml(), &c);
-            let mut line = format!("{:>5} {:4.2}mm {:5.0}N |", format!("{:?}", c.kind), c.size_mm, c.load_n);
+            let mut line = format!(
+                "{:>5} {:4.2}mm {:5.0}N |",
+                format!("{:?}", c.kind),
+                c.size_mm,
+                c.load_n
+            );
             for snr in [None, Some(20.0), Some(10.0)] {
                 let xs = noisy(&x, snr, 7);
                 let fs = b.fs_hz as f32;
-                let mut bank: BandBank<5> = BandBank::new(fs, 1000.0, 0.45 * fs, fs as u32).unwrap();
+                let mut bank: BandBank<5> =
+                    BandBank::new(fs, 1000.0, 0.45 * fs, fs as u32).unwrap();
                 bank.process_block(&xs);
                 for i in 0..5 {
                     line.push_str(&format!(" {:6.1}", bank.kurtosis(i).unwrap_or(f32::NAN)));

@@ -43,6 +43,7 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
     }
 
     /// [`Estimator::estimate`] before the kind is withheld while measuring.
+    #[cfg_attr(feature = "optimize-size", optimize(size))]
     fn assess(&self) -> Estimate {
         let mut est = Estimate {
             kind: None,
@@ -64,8 +65,6 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
                 Entry::Found { prominence, .. } => Some(prominence),
                 _ => None,
             },
-            timing_bias_s: None,
-            resolution_s: None,
             evidence_age_s: self.evidence_age_s(),
         };
         if !self.is_configured() {
@@ -193,28 +192,35 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
             est.status = Status::Inconsistent;
             return est;
         }
-        if self.weak_entry_below_limit(&here, t) {
+        if sizing::weak_entry_below_limit(&self.table, self.entry, &here, self.cfg.shaft_hz, t) {
             est.status = Status::WeakEntry;
             est.size_high_m = here.ok().and_then(|h| h.size_m(t).ok()).map(|s| s.size_m);
             return est;
         }
         let band = self.band_hz;
-        if let Some((low_hz, high_hz)) = band {
-            let inv_band = 1.0 / (high_hz - low_hz);
-            let resolution = (RESOLUTION_PER_INVERSE_BAND * inv_band)
-                .max(MIN_RESOLVED_SAMPLES / self.cfg.fs_hz);
-            est.resolution_s = Some(resolution);
-            est.timing_bias_s = Some(BIAS_PER_INVERSE_BAND * inv_band);
+        if let Some(b) = band {
+            let resolution = resolution_s(self.cfg.fs_hz, b);
             if t < resolution {
                 est.status = Status::BelowResolution;
-                est.size_high_m = here.ok().and_then(|h| h.size_m(resolution).ok()).map(|s| s.size_m);
+                est.size_high_m = here
+                    .ok()
+                    .and_then(|h| h.size_m(resolution).ok())
+                    .map(|s| s.size_m);
                 return est;
             }
         }
-        match sizing::size(&self.table, &self.cfg, kind, here, t, spread, summary.used, band) {
+        match sizing::size(
+            &self.table,
+            &self.cfg,
+            kind,
+            here,
+            t,
+            spread,
+            summary.used,
+            band,
+        ) {
             Ok(reading) => {
                 est.size_m = (reading.status != Status::BandLimited).then_some(reading.size_m);
-                est.timing_bias_s = reading.bias_s.or(est.timing_bias_s);
                 est.status = reading.status;
                 // Freshness: `ok` only on evidence younger than the bound (BPFO periods).
                 let bound_s = self.cfg.max_evidence_age_periods / freqs.bpfo_hz as f32;
@@ -223,7 +229,9 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
                 }
                 est.size_low_m = reading.low_m;
                 est.size_high_m = reading.high_m;
-                est.size_range_m = reading.range_m.filter(|_| reading.status != Status::BandLimited);
+                est.size_range_m = reading
+                    .range_m
+                    .filter(|_| reading.status != Status::BandLimited);
             }
             Err(e) => {
                 est.status = lookup_status(e);
@@ -231,21 +239,6 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
             }
         }
         est
-    }
-
-    /// True if the entry is weak ([`WEAK_ENTRY`]) and the interval `t` (s), read as an arc
-    /// length, is shorter than [`WEAK_ENTRY_ARC`] of the table's detection limit here: a pit
-    /// too small to unload the element also shows an event where the element starts to drop
-    /// in and one at its exit, at about that spacing.
-    fn weak_entry_below_limit(&self, here: &Result<SizeCurve<'_, '_, f32>, LookupError>, t: f32) -> bool {
-        let (Entry::Found { prominence, .. }, Ok(h)) = (self.entry, here) else {
-            return false;
-        };
-        let v = self
-            .table
-            .geometry()
-            .surface_speed_m_s(f64::from(self.cfg.shaft_hz)) as f32;
-        prominence < WEAK_ENTRY && v * t < WEAK_ENTRY_ARC * h.detection_limit_m()
     }
 
     /// Seconds of stream since the last capture that gave the history an interval.

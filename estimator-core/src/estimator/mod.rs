@@ -71,16 +71,18 @@
 //! periods of BPFO at the current speed (default 32), else the status is [`Status::Stale`]
 //! with the last size kept as information.
 
-use crate::biquad::{butterworth_bandpass4, Cascade, Coeffs};
+use crate::biquad::{butterworth_bandpass4, Cascade};
 use crate::capture::SignalRing;
 use crate::envelope::HilbertTaps;
 use crate::fault_kind::{FaultAnalyzer, Verdict};
-use crate::impulse::{min_over, refine, rise, DetectorConfig, Locate, TimingConfig, Trigger};
+use crate::impulse::{
+    min_over, refine_log_parabolic, rise, DetectorConfig, Locate, TimingConfig, Trigger,
+};
 use crate::kinematics::Frequencies;
 use crate::kurtosis::{BandBank, Selection};
 use crate::speed::{FaultRatios, SpeedConfig, SpeedFix, SpeedSearch, SpeedSource};
 use crate::stats::{History, MAD_TO_SIGMA};
-use crate::table::{FaultKind, LookupError, SizeCurve, Table};
+use crate::table::{FaultKind, LookupError, Table};
 use crate::template::{entry_near, Entry, EntrySearch, ImpactTemplate};
 
 mod assess;
@@ -125,7 +127,7 @@ pub const ENVELOPE_OVERSAMPLING: f32 = 2.5;
 pub const CAPTURE_MARGIN_S: f32 = 1e-3;
 /// Once the template holds `2·min_pulses` captures its entry is searched again every this
 /// many captures only (`docs/cost.md`).
-pub const ENTRY_EVERY: u32 = 4;
+pub const ENTRY_EVERY: u32 = 8;
 /// A capture is anchored on a later envelope maximum instead of the largest one when it is at
 /// least this fraction of the largest and the envelope dips between them to half of it: the
 /// impact (regaining contact at the exit edge) is the later event, and under heavy load the
@@ -466,6 +468,7 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
 
     /// Set the band bank up in place for learning over `[low_hz, high_hz]` for `n` samples
     /// (on error the estimator is left as it was).
+    #[cfg_attr(feature = "optimize-size", optimize(size))]
     fn configure_bank(
         &mut self,
         fs: f32,
@@ -490,43 +493,24 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
     /// *before* the impact, is inside it even when it is too weak to trigger. The margin
     /// ([`CAPTURE_MARGIN_S`], plus the detection decimation for the anchor's uncertainty)
     /// holds the rise to the envelope peak and the Hilbert skirt.
+    #[cfg_attr(feature = "optimize-size", optimize(size))]
     fn update_max_gap(&mut self) {
-        let fs = self.cfg.fs_hz;
-        let v = self
-            .table
-            .geometry()
-            .surface_speed_m_s(f64::from(self.cfg.shaft_hz));
-        let l = self.table.size_axis_m().last().unwrap_or(0.0);
-        let margin = libm::ceilf(CAPTURE_MARGIN_S * fs).clamp(1.0, PULSE as f32) as usize;
-        let d = self.decimation.max(1) as usize;
-        let post = (margin + d).min(PULSE / 4);
-        let room = PULSE.saturating_sub(post + margin + 2 * d + 2).max(8);
-        self.capture_room_s = room as f32 / fs;
-        let t = (1.1 * l / v) as f32;
-        self.timing.max_gap_s = if t.is_finite() && t > 0.0 {
-            t.min(self.capture_room_s)
-        } else {
-            self.capture_room_s
-        };
-        let need = self.timing.max_gap_s * fs;
-        let gap = crate::num::clamp(libm::ceilf(need), 1.0, room as f32) as usize;
-        let pre = (gap + margin + d + 1).min(PULSE - 1 - post);
-        // The gap the current shape holds before the impact.
-        let held = self.capture_pre.saturating_sub(margin + d + 1) as f32;
-        let keep = post == self.capture_post
-            && !self.template.is_empty()
-            && (pre == self.capture_pre
-                || (held >= KEEP_SHAPE.0 * need && held <= KEEP_SHAPE.1 * need));
-        if keep {
-            // The template is in samples before the impact: it stays valid across a speed
-            // change that leaves the capture's shape alone (the gap moves by the speed
-            // change, within the per-pulse window).
-            self.timing.max_gap_s = self.timing.max_gap_s.min(held / fs);
-        } else {
-            self.capture_post = post;
-            self.capture_pre = pre;
+        let shape = sizing::capture_shape(
+            &self.table,
+            self.cfg.fs_hz,
+            self.cfg.shaft_hz,
+            self.decimation,
+            PULSE,
+            (self.capture_pre, self.capture_post),
+            !self.template.is_empty(),
+        );
+        self.capture_room_s = shape.room_s;
+        self.timing.max_gap_s = shape.max_gap_s;
+        if !shape.kept {
+            self.capture_pre = shape.pre;
+            self.capture_post = shape.post;
             // The impact lies within the anchor's uncertainty (±d) of `pre`.
-            self.template.reset(pre.saturating_sub(d + 1).max(1));
+            self.template.reset(shape.template_len);
             self.entry = Entry::NotReady;
         }
     }
@@ -565,13 +549,10 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
 
     /// Change the shaft speed, Hz: retunes the spectrum bins (its evidence restarts) and
     /// the refractory period; the interval history is kept (speed-normalised).
+    #[cfg_attr(feature = "optimize-size", optimize(size))]
     pub fn set_speed_hz(&mut self, shaft_hz: f32) -> Result<(), ConfigError> {
-        check_speed(shaft_hz)?;
-        let freqs = self.table.geometry().frequencies(f64::from(shaft_hz));
-        self.spectrum.set_frequencies(&freqs)?;
+        retune_speed(&self.table, &mut self.spectrum, &mut self.trigger, shaft_hz)?;
         self.cfg.shaft_hz = shaft_hz;
-        self.trigger
-            .set_refractory_s(0.5 / freqs.bpfo_hz.max(freqs.bpfi_hz) as f32);
         self.update_max_gap();
         Ok(())
     }
@@ -581,6 +562,7 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
     /// the revolution's strongest pulse) are dropped, since an interval means another size
     /// at another load, and the history starts over at the new load. The template (in
     /// samples, a shape that does not depend on the load) and the band are kept.
+    #[cfg_attr(feature = "optimize-size", optimize(size))]
     pub fn set_load_n(&mut self, load_n: f32) -> Result<(), ConfigError> {
         check_load(load_n)?;
         if (load_n - self.hist_load_n).abs() > self.cfg.load_tolerance * self.hist_load_n {
@@ -632,7 +614,10 @@ struct RunningMean {
 
 impl RunningMean {
     const SPAN: u32 = DEFAULT_HIST as u32;
-    const EMPTY: Self = Self { mean: 0.0, count: 0 };
+    const EMPTY: Self = Self {
+        mean: 0.0,
+        count: 0,
+    };
 
     /// Add `x` (a non-finite one is ignored).
     fn push(&mut self, x: f32) {
@@ -666,6 +651,7 @@ impl<const PULSE: usize> Work<PULSE> {
     /// an estimator that searched pays, once.
     #[cold]
     #[inline(never)]
+    #[cfg_attr(feature = "optimize-size", optimize(size))]
     fn end_speed_search(&mut self) {
         *self = Work::Capture([0.0; PULSE]);
     }
@@ -682,6 +668,43 @@ struct Pending {
     valley: f32,
     end: Option<u64>,
     len: usize,
+}
+
+/// The speed-dependent part of [`Estimator::set_speed_hz`]: the spectrum's bins and the
+/// trigger's refractory period for `shaft_hz` (checked first; on error nothing changes).
+/// Not generic: compiled once, in this crate.
+#[inline(never)]
+fn retune_speed(
+    table: &Table<'_>,
+    spectrum: &mut FaultAnalyzer,
+    trigger: &mut Trigger,
+    shaft_hz: f32,
+) -> Result<(), ConfigError> {
+    check_speed(shaft_hz)?;
+    let freqs = table.geometry().frequencies(f64::from(shaft_hz));
+    spectrum.set_frequencies(&freqs)?;
+    trigger.set_refractory_s(0.5 / freqs.bpfo_hz.max(freqs.bpfi_hz) as f32);
+    Ok(())
+}
+
+/// The shortest dual-impulse interval a band `(low, high)` (Hz) resolves at `fs_hz`, s
+/// ([`RESOLUTION_PER_INVERSE_BAND`] inverse widths, at least [`MIN_RESOLVED_SAMPLES`];
+/// [`Status::BelowResolution`]).
+pub fn resolution_s(fs_hz: f32, (low_hz, high_hz): (f32, f32)) -> f32 {
+    (RESOLUTION_PER_INVERSE_BAND / (high_hz - low_hz)).max(MIN_RESOLVED_SAMPLES / fs_hz)
+}
+
+/// The systematic timing uncertainty of the entry in a band `(low, high)` (Hz), s: it
+/// widens the size bounds. [`BIAS_PER_INVERSE_BAND`] inverse widths where the band times the
+/// entry, two where it does not (`band_limited`, [`Status::BandLimited`]; model recordings:
+/// up to 1.7 there).
+pub fn timing_bias_s((low_hz, high_hz): (f32, f32), band_limited: bool) -> f32 {
+    let per = if band_limited {
+        2.0
+    } else {
+        BIAS_PER_INVERSE_BAND
+    };
+    per / (high_hz - low_hz)
 }
 
 /// The pulse trigger for an envelope at `fs_hz` (the detection rate).
@@ -721,9 +744,7 @@ fn check_tuning(cfg: &Config, hist: usize) -> Result<(), ConfigError> {
         (pos(cfg.max_interval_cv), "max_interval_cv"),
         (cfg.max_decimation >= 1, "max_decimation"),
         (
-            cfg.locate
-                .fraction()
-                .is_none_or(|f| f > 0.0 && f < 1.0),
+            cfg.locate.fraction().is_none_or(|f| f > 0.0 && f < 1.0),
             "locate",
         ),
         (

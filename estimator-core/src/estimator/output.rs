@@ -70,7 +70,7 @@ pub enum Status {
     /// is not a reading of the present.
     Stale,
     /// The median interval is shorter than the band in use resolves
-    /// ([`Estimate::resolution_s`]: [`RESOLUTION_PER_INVERSE_BAND`](super::RESOLUTION_PER_INVERSE_BAND)
+    /// ([`resolution_s`](super::resolution_s): [`RESOLUTION_PER_INVERSE_BAND`](super::RESOLUTION_PER_INVERSE_BAND)
     /// inverse band widths, at least [`MIN_RESOLVED_SAMPLES`](super::MIN_RESOLVED_SAMPLES)):
     /// the two events would merge into one envelope bump, so what was paired may be the
     /// impact's own rise or ringing. `size_high_m` is an upper bound (the size whose
@@ -209,14 +209,6 @@ pub struct Estimate {
     /// The entry's prominence in the impact-aligned average of the captures, a fraction of the
     /// impact (`None` until the average shows an entry; [`Status::WeakEntry`]).
     pub entry_prominence: Option<f32>,
-    /// The systematic timing uncertainty of the entry in the band in use, s: the larger of
-    /// [`BIAS_PER_RISE`](super::BIAS_PER_RISE) × the captured impacts' envelope rise (half
-    /// height to peak) and [`BIAS_PER_INVERSE_BAND`](super::BIAS_PER_INVERSE_BAND) / band
-    /// width ([`Status::BandLimited`]); it widens the bounds. `None` before a capture.
-    pub timing_bias_s: Option<f32>,
-    /// The shortest dual-impulse interval the band resolves, s: [`RESOLUTION_WIDTHS`](super::RESOLUTION_WIDTHS)
-    /// × the impacts' envelope width at half height ([`Status::BelowResolution`]).
-    pub resolution_s: Option<f32>,
 }
 
 /// Size by the paper's Step 4: `L = L0 + v(n)·(T_meas − T_sim(L0, Q, n))`, with `T_sim` from

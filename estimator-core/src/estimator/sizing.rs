@@ -7,8 +7,11 @@
 //! entry points are not inlined, so they keep that optimisation in a link-time-optimised
 //! image.
 
-use super::{Config, Status, BIAS_PER_INVERSE_BAND, MIN_BAND_CYCLES};
+use super::{
+    Config, Status, CAPTURE_MARGIN_S, KEEP_SHAPE, MIN_BAND_CYCLES, WEAK_ENTRY, WEAK_ENTRY_ARC,
+};
 use crate::table::{Axis, Clamp, FaultKind, LookupError, SizeCurve, Table};
+use crate::template::Entry;
 
 /// A size read from the table, with what the estimate reports beside it.
 pub(super) struct Reading {
@@ -21,8 +24,6 @@ pub(super) struct Reading {
     pub high_m: Option<f32>,
     /// The sizes at the ends of [`Config::load_range_n`], m.
     pub range_m: Option<(f32, f32)>,
-    /// The band's timing bias that widened the bounds, s.
-    pub bias_s: Option<f32>,
 }
 
 /// The table at the configured load and speed, for `kind`.
@@ -76,12 +77,7 @@ pub(super) fn size(
         Clamp::Low => Status::BelowDetectionLimit,
         Clamp::High => Status::OutsideTable,
     };
-    // The band's timing bias: half its inverse width where it resolves the entry, twice
-    // where it does not (model recordings: up to 1.7/B there).
-    let bias_s = band_hz.map(|(low_hz, high_hz)| {
-        let per = if resolved { BIAS_PER_INVERSE_BAND } else { 2.0 };
-        per / (high_hz - low_hz)
-    });
+    let bias_s = band_hz.map(|b| super::timing_bias_s(b, !resolved));
     let (low_m, high_m) = bounds(table, cfg, kind, t, spread, used, bias_s.unwrap_or(0.0));
     let range_m = cfg.load_range_n.and_then(|(q_lo, q_hi)| {
         let at = |q: f32| {
@@ -97,7 +93,6 @@ pub(super) fn size(
         low_m,
         high_m,
         range_m,
-        bias_s,
     })
 }
 
@@ -107,6 +102,93 @@ pub(super) fn size(
 /// `L/v − t`.
 fn band_resolves(low_hz: f32, size_m: f32, v: f32, t: f32) -> bool {
     low_hz * (size_m / v - t) >= MIN_BAND_CYCLES
+}
+
+/// The capture's shape for a table, sample rate `fs` (Hz), shaft speed (Hz), detection
+/// decimation `d` and capture length `pulse` ([`Estimator::update_max_gap`](super::Estimator)).
+pub(super) struct CaptureShape {
+    /// What the capture holds before its anchor, s.
+    pub room_s: f32,
+    /// The longest admissible gap, s.
+    pub max_gap_s: f32,
+    /// Samples before and after the anchor.
+    pub pre: usize,
+    pub post: usize,
+    /// The template's length for the new shape, samples.
+    pub template_len: usize,
+    /// Whether the current shape `(pre, post)` is kept ([`KEEP_SHAPE`]).
+    pub kept: bool,
+}
+
+/// The capture's shape: it reaches the longest admissible gap (the largest tabulated size
+/// crossed at the surface speed, `T ≤ L/v`, +10 %, limited to what the capture holds) plus
+/// a margin ([`CAPTURE_MARGIN_S`] and the decimation) before its anchor, the impact, and
+/// that margin after it. The current shape `current` is kept while the gap it holds is within
+/// [`KEEP_SHAPE`] of the needed one (`has_template`: there is a template to keep).
+#[inline(never)]
+pub(super) fn capture_shape(
+    table: &Table<'_>,
+    fs: f32,
+    shaft_hz: f32,
+    d: u32,
+    pulse: usize,
+    current: (usize, usize),
+    has_template: bool,
+) -> CaptureShape {
+    let v = table.geometry().surface_speed_m_s(f64::from(shaft_hz));
+    let l = table.size_axis_m().last().unwrap_or(0.0);
+    let margin = libm::ceilf(CAPTURE_MARGIN_S * fs).clamp(1.0, pulse as f32) as usize;
+    let d = d.max(1) as usize;
+    let post = (margin + d).min(pulse / 4);
+    let room = pulse.saturating_sub(post + margin + 2 * d + 2).max(8);
+    let room_s = room as f32 / fs;
+    let t = (1.1 * l / v) as f32;
+    let mut max_gap_s = if t.is_finite() && t > 0.0 {
+        t.min(room_s)
+    } else {
+        room_s
+    };
+    let need = max_gap_s * fs;
+    let gap = crate::num::clamp(libm::ceilf(need), 1.0, room as f32) as usize;
+    let pre = (gap + margin + d + 1).min(pulse.saturating_sub(1 + post));
+    // The gap the current shape holds before the impact.
+    let held = current.0.saturating_sub(margin + d + 1) as f32;
+    let kept = post == current.1
+        && has_template
+        && (pre == current.0 || (held >= KEEP_SHAPE.0 * need && held <= KEEP_SHAPE.1 * need));
+    if kept {
+        // The template is in samples before the impact: it stays valid across a speed
+        // change that leaves the capture's shape alone (the gap moves by the speed change,
+        // within the per-pulse window).
+        max_gap_s = max_gap_s.min(held / fs);
+    }
+    CaptureShape {
+        room_s,
+        max_gap_s,
+        pre,
+        post,
+        template_len: pre.saturating_sub(d + 1).max(1),
+        kept,
+    }
+}
+
+/// True if the entry is weak ([`WEAK_ENTRY`]) and the interval `t` (s), read as an arc
+/// length at the surface speed of `shaft_hz`, is shorter than [`WEAK_ENTRY_ARC`] of the
+/// table's detection limit `here`: a pit too small to unload the element also shows an
+/// event where the element starts to drop in and one at its exit, at about that spacing.
+#[inline(never)]
+pub(super) fn weak_entry_below_limit(
+    table: &Table<'_>,
+    entry: Entry,
+    here: &Result<SizeCurve<'_, '_, f32>, LookupError>,
+    shaft_hz: f32,
+    t: f32,
+) -> bool {
+    let (Entry::Found { prominence, .. }, Ok(h)) = (entry, here) else {
+        return false;
+    };
+    let v = table.geometry().surface_speed_m_s(f64::from(shaft_hz)) as f32;
+    prominence < WEAK_ENTRY && v * t < WEAK_ENTRY_ARC * h.detection_limit_m()
 }
 
 /// Size bounds: the extreme sizes over the corners of `interval ± u`, `load ± tol`,

@@ -46,6 +46,7 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
     /// The input checks' window moves on by a bucket ([`HEALTH_WINDOW_S`]).
     #[cold]
     #[inline(never)]
+    #[cfg_attr(feature = "optimize-size", optimize(size))]
     fn next_health_bucket(&mut self) {
         self.health_prev = self.health_now;
         self.health_now = Health::ZERO;
@@ -61,19 +62,10 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
     /// or an infinity pays for the buffer.
     #[cold]
     #[inline(never)]
+    #[cfg_attr(feature = "optimize-size", optimize(size))]
     fn accept_substituted(&mut self, block: &[f32]) {
         let mut buf = [0.0f32; CHUNK];
-        let last = f32::from_bits(self.last_bits);
-        let mut prev = if last.is_finite() { last } else { 0.0 };
-        let mut bad = 0u32;
-        for (slot, &x) in buf.iter_mut().zip(block) {
-            if x.is_finite() {
-                prev = x;
-            } else {
-                bad += 1;
-            }
-            *slot = prev;
-        }
+        let bad = substitute(block, self.last_bits, &mut buf);
         self.counters.nonfinite_samples += u64::from(bad);
         self.health_now.nonfinite += bad;
         self.accept(buf.get(..block.len()).unwrap_or_default());
@@ -89,8 +81,8 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
         self.admit(xs);
         let xs = if self.bank.is_some() {
             let (rest, chosen) = self.learn(xs);
-            if let Some((sel, c)) = chosen {
-                self.start_band(sel, c);
+            if let Some(sel) = chosen {
+                self.start_band(sel);
             }
             rest
         } else {
@@ -149,17 +141,17 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
 
     /// Feed the band-selection bank while it learns; returns the samples left for the main
     /// path (all of them once the band is chosen, none while learning) and, when the
-    /// learning window closes on a usable band, that band and its band-pass (for
-    /// [`Estimator::start_band`], which the caller runs with this frame gone). Never
-    /// inlined: its frame (the bank's per-band buffers) is not kept on the main path's
-    /// stack.
+    /// learning window closes on a band, that band (for [`Estimator::start_band`], which the
+    /// caller runs with this frame gone). Never inlined: its frame (the bank's per-band
+    /// buffers) is not kept on the main path's stack, nor under the band's filter design.
     #[inline(never)]
-    fn learn<'x>(&mut self, xs: &'x [f32]) -> (&'x [f32], Option<(Selection, [Coeffs; 4])>) {
+    #[cfg_attr(feature = "optimize-size", optimize(size))]
+    fn learn<'x>(&mut self, xs: &'x [f32]) -> (&'x [f32], Option<Selection>) {
         let Some(bank) = self.bank.as_mut() else {
             return (xs, None);
         };
         let mut from = 0;
-        let (sel, c) = loop {
+        let sel = loop {
             let rest = xs.get(from..).unwrap_or_default();
             let (used, chosen) = bank.process_block(rest);
             from += used;
@@ -167,27 +159,31 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
                 return (&[], None);
             }
             // The window closed. Without a usable band (no band had a kurtosis: a silent
-            // start; or the band cannot be designed) learn again on what follows.
-            let design = |s: Selection| {
-                butterworth_bandpass4(self.cfg.fs_hz, s.low_hz, s.high_hz)
-                    .ok()
-                    .map(|c| (s, c))
-            };
-            match chosen.and_then(design) {
+            // start) learn again on what follows.
+            match chosen {
                 Some(found) => break found,
                 None if used == 0 => return (&[], None),
                 None => bank.restart(),
             }
         };
-        (xs.get(from..).unwrap_or_default(), Some((sel, c)))
+        (xs.get(from..).unwrap_or_default(), Some(sel))
     }
 
-    /// The band is chosen: the bank's memory is freed and the main path set up for it.
-    /// Apart (and never inlined): it runs once, and its frame (filter design, the
-    /// spectrum's retuning) is not kept on the per-block path.
+    /// The band is chosen: its band-pass is designed, the bank's memory is freed and the
+    /// main path set up for it (a band that cannot be designed, which the bank's own check
+    /// at configuration rules out, is learnt again). Apart (and never inlined): it runs
+    /// once, and its frame (filter design, the spectrum's retuning) is not kept on the
+    /// per-block path.
     #[cold]
     #[inline(never)]
-    fn start_band(&mut self, sel: Selection, c: [Coeffs; 4]) {
+    #[cfg_attr(feature = "optimize-size", optimize(size))]
+    fn start_band(&mut self, sel: Selection) {
+        let Ok(c) = butterworth_bandpass4(self.cfg.fs_hz, sel.low_hz, sel.high_hz) else {
+            if let Some(bank) = self.bank.as_mut() {
+                bank.restart();
+            }
+            return;
+        };
         self.bank = None;
         self.bandpass = Cascade::new(c);
         self.band_hz = Some((sel.low_hz, sel.high_hz));
@@ -196,6 +192,7 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
 
     /// Choose the envelope decimation for the band and rebuild the trigger and the spectrum
     /// at that rate (kept at the full rate if either cannot be built there).
+    #[cfg_attr(feature = "optimize-size", optimize(size))]
     pub(super) fn set_detection_rate(&mut self, low_hz: f32, high_hz: f32) {
         let fs = self.cfg.fs_hz;
         let d = libm::floorf(fs / (ENVELOPE_OVERSAMPLING * (high_hz - low_hz)));
@@ -230,6 +227,7 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
     /// search is built on the stack and moved in: only an estimator that searches pays for
     /// that frame (≈ 5 KB), once.
     #[inline(never)]
+    #[cfg_attr(feature = "optimize-size", optimize(size))]
     fn start_speed_search(&mut self, span: f32, freqs: &Frequencies) {
         let mut sc = SpeedConfig::new(self.cfg.shaft_hz);
         sc.span = span;
@@ -433,16 +431,13 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
         };
         if let Entry::Found { .. } = self.entry {
             if (gap - self.hist_gap).abs() > window {
-                // The template settled on (or moved to) an event: keep only the intervals
-                // timed near it.
                 let to_norm = self.cfg.shaft_hz / fs;
-                let (lo, hi) = ((gap - window) * to_norm, (gap + window) * to_norm);
-                let near = |v: &f32| *v >= lo && *v <= hi;
-                self.outer.retain(near);
-                self.inner.retain(near);
-                if self.rev_best.is_some_and(|(_, _, g)| !near(&g)) {
-                    self.rev_best = None;
-                }
+                keep_near(
+                    [&mut self.outer, &mut self.inner],
+                    &mut self.rev_best,
+                    (gap - window) * to_norm,
+                    (gap + window) * to_norm,
+                );
                 self.hist_gap = gap;
             }
         }
@@ -454,14 +449,14 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
         };
         let (t_entry, t_impact) = match self.timing.locate {
             Locate::Peak => (
-                refine(capture, k_entry, self.timing.refine),
-                refine(capture, p, self.timing.refine),
+                refine_log_parabolic(capture, k_entry),
+                refine_log_parabolic(capture, p),
             ),
             Locate::Rise { fraction } => rises(capture, k_entry, p, fraction),
             Locate::PeakLessRise { fraction } => {
                 let (peak_e, peak_i) = (
-                    refine(capture, k_entry, self.timing.refine),
-                    refine(capture, p, self.timing.refine),
+                    refine_log_parabolic(capture, k_entry),
+                    refine_log_parabolic(capture, p),
                 );
                 let (rise_e, rise_i) = rises(capture, k_entry, p, fraction);
                 self.rise_offset.push((peak_i - rise_i) - (peak_e - rise_e));
@@ -490,6 +485,7 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
     /// keeps the trigger above every pulse for good.
     #[cold]
     #[inline(never)]
+    #[cfg_attr(feature = "optimize-size", optimize(size))]
     fn relax_floor(&mut self) {
         self.impact_level *= 0.5;
         self.floor_rev = self.revolution;
@@ -500,6 +496,7 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
     /// history, stored as `T·f`, is rescaled to it), and drop the search. Once per search:
     /// not inlined into the hot loop.
     #[inline(never)]
+    #[cfg_attr(feature = "optimize-size", optimize(size))]
     fn apply_speed_fix(&mut self) {
         let fix = match &self.work {
             Work::Speed(search) => search.fix(),
@@ -542,6 +539,7 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
 /// Each event's rising edge at `fraction` of its rise, from the valley before it: for the
 /// entry at `k_entry`, the lowest point over as far back as it is from the impact; for the
 /// impact at `p`, the valley between the two (fractional samples).
+#[inline(never)]
 fn rises(capture: &[f32], k_entry: usize, p: usize, fraction: f32) -> (f32, f32) {
     let back = p - k_entry;
     let base_e = min_over(capture, k_entry.saturating_sub(back), k_entry);
@@ -550,6 +548,46 @@ fn rises(capture: &[f32], k_entry: usize, p: usize, fraction: f32) -> (f32, f32)
         rise(capture, k_entry, base_e, fraction),
         rise(capture, p, base_i, fraction),
     )
+}
+
+/// The template settled on (or moved to) an event: keep only the intervals (speed-normalised)
+/// within `[lo, hi]` in `histories`, and the revolution's strongest pulse if it is. Cold:
+/// when the template moves.
+#[cold]
+#[inline(never)]
+#[cfg_attr(feature = "optimize-size", optimize(size))]
+fn keep_near<const HIST: usize>(
+    histories: [&mut History<HIST>; 2],
+    rev_best: &mut Option<(u32, f32, f32)>,
+    lo: f32,
+    hi: f32,
+) {
+    let near = |v: &f32| *v >= lo && *v <= hi;
+    for h in histories {
+        h.retain(near);
+    }
+    if rev_best.is_some_and(|(_, _, g)| !near(&g)) {
+        *rev_best = None;
+    }
+}
+
+/// `block` into `buf` with each non-finite sample replaced by the previous finite one (the
+/// sample of bits `last_bits` before the block, 0 if that is not finite); returns how many
+/// were replaced. Not generic: compiled once, in this crate.
+#[inline(never)]
+fn substitute(block: &[f32], last_bits: u32, buf: &mut [f32; CHUNK]) -> u32 {
+    let last = f32::from_bits(last_bits);
+    let mut prev = if last.is_finite() { last } else { 0.0 };
+    let mut bad = 0u32;
+    for (slot, &x) in buf.iter_mut().zip(block) {
+        if x.is_finite() {
+            prev = x;
+        } else {
+            bad += 1;
+        }
+        *slot = prev;
+    }
+    bad
 }
 
 /// Whether every sample of `xs` is finite: its exponent bits are not all ones. In integer

@@ -14,4 +14,4 @@ pub use timing::{
     dual_impulse, interpolate_sq, refine, DualImpulse, Locate, Refine, TimingConfig, TimingError,
     DEFAULT_MAX_VALLEY, SINC_HALF,
 };
-pub(crate) use timing::{min_over, rise};
+pub(crate) use timing::{min_over, refine_log_parabolic, rise};

@@ -300,6 +300,20 @@ fn vertex(a: f32, b: f32, c: f32) -> f32 {
     }
 }
 
+/// [`refine`] by [`Refine::LogParabolic`], the streaming estimator's method, on its own:
+/// the estimator links neither the other methods nor their interpolation.
+#[inline(never)]
+pub(crate) fn refine_log_parabolic(env: &[f32], i: usize) -> f32 {
+    let at = |k: usize| env.get(k).copied().unwrap_or(0.0);
+    let (a, b, c) = (at(i.wrapping_sub(1)), at(i), at(i + 1));
+    let x = i as f32;
+    if a > 0.0 && b > 0.0 && c > 0.0 {
+        x + vertex(libm::logf(a), libm::logf(b), libm::logf(c))
+    } else {
+        x + vertex(a, b, c)
+    }
+}
+
 /// Refined position (in samples) of the local maximum of `env` at `i`.
 pub fn refine(env: &[f32], i: usize, how: Refine) -> f32 {
     let at = |k: usize| env.get(k).copied().unwrap_or(0.0);
