@@ -116,20 +116,21 @@ fn outer_fault_end_to_end() {
     let table = Table::from_bytes(&bytes).unwrap();
     let size = 0.8e-3;
     let t_true = table
-        .interval_s(FaultKind::Outer, 1000.0, 4.0, size)
+        .interval_s(FaultKind::Outer, 1500.0, 4.0, size)
         .unwrap();
     let bpfo = geometry().frequencies(4.0).bpfo_hz;
     let x = train(5.0, bpfo, t_true, Modulation::Constant, 0.03);
-    let mut est: Estimator<'_> = Estimator::new(Config::new(FS, 4.0, 1000.0), table).unwrap();
+    let mut est: Estimator<'_> = Estimator::new(Config::new(FS, 4.0, 1500.0), table).unwrap();
     let start = std::time::Instant::now();
     est.process(&x);
     let ns = start.elapsed().as_nanos() as f64 / x.len() as f64;
     let e = est.estimate();
     std::println!("outer: {e:?}\n  true interval {t_true:.6e} s, {ns:.1} ns/sample");
-    // The highest band with half the best kurtosis: it starts at the 2.8 kHz ring's upper
-    // skirt and reaches well above it.
+    // The band of the largest kurtosis holds the 2.8 kHz ring; at 1500 N its lower edge
+    // times the entry (`MIN_BAND_CYCLES` over the 1.04 ms unloading time; at 1000 N, 0.87 ms,
+    // it would not, `band_limited`).
     let (lo, hi) = e.band_hz.unwrap();
-    assert!(lo < 3100.0 && hi > 2.0 * 2800.0, "{lo}..{hi}");
+    assert!(lo < 2800.0 && hi > 2800.0, "{lo}..{hi}");
     assert_eq!(e.kind, Some(FaultKind::Outer));
     assert_eq!(e.status, Status::Ok);
     let t = f64::from(e.interval_s.unwrap());
@@ -238,6 +239,7 @@ fn outside_table_and_speed_changes() {
     let x = train(3.0, bpfo, t_true, Modulation::Constant, 0.03);
     let mut cfg = Config::new(FS, 4.0, 1000.0);
     cfg.fault = FaultSelect::Outer;
+    cfg.band = TIMING_BAND;
     let mut est: Estimator<'_> = Estimator::new(cfg, table).unwrap();
     est.process(&x);
     let e4 = est.estimate();
@@ -376,7 +378,8 @@ fn configure_in_place_equals_new() {
     let table = Table::from_bytes(&bytes).unwrap();
     let bpfo = geometry().frequencies(4.0).bpfo_hz;
     let x = train(2.5, bpfo, 1.5e-3, Modulation::Constant, 0.03);
-    let cfg = Config::new(FS, 4.0, 1000.0);
+    let mut cfg = Config::new(FS, 4.0, 1000.0);
+    cfg.band = TIMING_BAND;
 
     let mut est: Estimator<'_> = Estimator::EMPTY;
     assert!(!est.is_configured());
