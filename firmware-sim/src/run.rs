@@ -332,7 +332,13 @@ pub fn run_with_table(opts: &RunOptions, table_bytes: Vec<u8>) -> Result<RunOutc
     let faulted = sized
         || (matches!(
             e.status,
-            Status::Measuring | Status::Inconsistent | Status::Unpaired | Status::CaptureTooShort
+            Status::Measuring
+                | Status::Inconsistent
+                | Status::Unpaired
+                | Status::CaptureTooShort
+                | Status::BelowResolution
+                | Status::BandLimited
+                | Status::WeakEntry
         ) && e.kind.is_some());
     let unresolved = (sized && e.interval_s.is_some_and(|t| f64::from(t) < resolution_s))
         || (faulted && limit_crossing_samples.is_some_and(|n| n < MIN_RESOLVED_SAMPLES));

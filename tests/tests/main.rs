@@ -7,6 +7,7 @@
 //! * [`table_bits`]: every single-bit flip of every committed table is rejected;
 //! * [`properties`]: property tests of the table reader and the estimator;
 //! * [`estimator_e2e`]: the estimator's accuracy on model recordings;
+//! * [`model_accuracy`]: the estimator on every shipped table's own model recordings;
 //! * [`estimator_bad_input`], [`bad_input_matrix`] and [`bad_recording_files`]: unusable
 //!   input, each with its own status or error.
 //!
@@ -21,6 +22,7 @@ mod bad_input_matrix;
 mod bad_recording_files;
 mod estimator_bad_input;
 mod estimator_e2e;
+mod model_accuracy;
 mod paper;
 mod properties;
 mod table_accuracy;

@@ -151,11 +151,11 @@ pub const WEAK_ENTRY: f32 = 0.15;
 ///
 /// Measured, not derived: on the five tables' model recordings, faults that do not unload
 /// (or whose loss merges with the impact) pair the element's drop into the pit with its
-/// exit at `v·T` = 0.32–0.78 of the limit with an entry of 2–15 % of the impact (read as
-/// sizes 22–111 % too large), while on the HIT-SM rig the 0.54 and 0.82 mm faults, sized
-/// within 9 %, pair at 0.80–0.99 of the limit with entries of 3–13 %. The model's pit has
-/// sharp edges; a real one is rounded, and its non-unloading crossing is the weaker for it.
-pub const WEAK_ENTRY_ARC: f32 = 0.75;
+/// exit at `v·T` = 0.32–0.55 of the limit with an entry of 2–15 % of the impact (read as
+/// sizes 22–111 % too large); on the HIT-SM rig the 0.54 and 0.82 mm faults, sized within
+/// 13 %, pair at 0.70–0.99 of the limit with entries of 3–13 %. The model's pit has sharp
+/// edges; a real one is rounded, and its non-unloading crossing is the weaker for it.
+pub const WEAK_ENTRY_ARC: f32 = 0.6;
 /// The shortest dual-impulse interval the band in use resolves, in its inverse widths
 /// `1/(high − low)` ([`Status::BelowResolution`]): two events closer than this merge into
 /// one envelope bump, and the impact's own rise can pass for an entry. At least
@@ -169,10 +169,12 @@ pub const MIN_RESOLVED_SAMPLES: f32 = 5.0;
 /// [`Status::BandLimited`]. Why: the loss of compression is the sharp end of a smooth
 /// unloading that lasts part of `t_off`; a band whose lowest frequency is slower than that
 /// sees the unloading as a whole and times the entry early. Model recordings of all five
-/// tables in each of the bank's bands, the entry timed at half its rise: with
-/// `f_low·t_off ≥ 2` the interval is within 5 % in 140 of 153 cases (0.4/B at the 90th
-/// percentile), below it only in 27 of 53 (docs/design.md, "Timing in any band").
-pub const MIN_BAND_CYCLES: f32 = 2.0;
+/// tables in each of the bank's five bands, noise-free and at 20 dB, the entry timed at half
+/// its rise: with `f_low·t_off ≥ 1.3` the interval is within 5 % in 189 of 238 cases, below
+/// it in 34 of 119 (docs/design.md, "Timing in any band"). 2 would leave more of the
+/// first group within 5 % but also makes the HIT-SM rig's correctly sized 0.54 mm fault at
+/// 1200 rpm (1.39 cycles) `band_limited`.
+pub const MIN_BAND_CYCLES: f32 = 1.3;
 /// The systematic timing uncertainty of the entry in a band that resolves it
 /// ([`Estimate::timing_bias_s`]), in inverse band widths: 0.4/B is the 90th percentile of
 /// the bias on model recordings where [`MIN_BAND_CYCLES`] holds; it widens the bounds.

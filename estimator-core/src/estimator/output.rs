@@ -80,7 +80,7 @@ pub enum Status {
     /// than [`MIN_BAND_CYCLES`](super::MIN_BAND_CYCLES) cycles while the element rolls
     /// compressed inside the spall (`L/v − T` for the size read), so the entry's envelope
     /// rises with the whole unloading and reads early (model recordings: the interval up to
-    /// 1.7 inverse band widths long). The bounds cover an entry that early; no size is given.
+    /// 1.7 inverse band widths too long). The bounds cover an entry that early; no size is given.
     BandLimited,
     /// The entry is weak (its prominence in the impact-aligned average below
     /// [`WEAK_ENTRY`](super::WEAK_ENTRY) of the impact) and the interval, read as an arc

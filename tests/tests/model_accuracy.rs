@@ -1,0 +1,85 @@
+//! The estimator on every shipped table's own model recordings, at the sampling rate of the
+//! data set the table is for (`spallgauge_tests::model_suite`: kinds × four sizes across
+//! the table's axis × two loads, 4 s each, white noise at ∞, 20 and 10 dB, seeds of this
+//! test's own), streamed as a user would: automatic band and fault kind, the true load and
+//! speed. `cargo run --release -p spallgauge-tests --example model_accuracy` prints every
+//! case (README, "Accuracy on every shipped table").
+//!
+//! What is asserted, per table and noise level (regression guards at what is measured
+//! today; issue 20's goal, no `ok` more than 10 % off anywhere, is not met yet):
+//! * at most the `ok`s more than 10 % off measured today: none at 10 dB; at 20 dB one on
+//!   6205 and one on MFPT (a band whose lower edge barely times the entry); without noise
+//!   three on 6205 and one on 6203, faults of 0.5–1 mm that do not unload, or whose loss
+//!   merges with the impact, at 200–1000 N (docs/design.md, "Timing in any band");
+//! * at least as many `ok` sizes within 5 % as today (a regression guard), and none wrong
+//!   in kind.
+
+use spallgauge_tests::model_suite::{benches, run_bench, Outcome};
+
+/// Seeds of this test (the example's default is 1000).
+const SEED: u64 = 5000;
+
+/// Per table: (`ok` more than 10 % off at ∞, 20 and 10 dB, at most; `ok` within 5 % at
+/// ∞, 20 and 10 dB, at least), as measured at `SEED`.
+fn guard(table: &str) -> ([usize; 3], [usize; 3]) {
+    match table {
+        "NU1007" => ([0, 0, 0], [14, 14, 12]),
+        "HIT-SM" => ([0, 0, 0], [7, 0, 0]),
+        "6205" => ([3, 1, 0], [11, 2, 0]),
+        "6203" => ([1, 0, 0], [12, 4, 2]),
+        "MFPT" => ([0, 1, 0], [13, 3, 1]),
+        other => panic!("no guard for table {other}"),
+    }
+}
+
+fn off_by_more_than(out: &[&Outcome], limit: f64) -> Vec<String> {
+    out.iter()
+        .filter(|o| o.ok_error().is_some_and(|e| e.abs() > limit))
+        .map(|o| {
+            format!(
+                "{:?} {} mm {} N: {:+.1} %",
+                o.case.kind,
+                o.case.size_mm,
+                o.case.load_n,
+                100.0 * o.ok_error().unwrap_or(f64::NAN)
+            )
+        })
+        .collect()
+}
+
+#[test]
+fn every_shipped_table_on_its_own_model_recordings() {
+    let snrs = [None, Some(20.0), Some(10.0)];
+    let mut failures = Vec::new();
+    for bench in benches() {
+        let out = run_bench(&bench, 4.0, &snrs, SEED);
+        let (max_wrong, min_within) = guard(bench.name);
+        for (i, snr) in snrs.iter().enumerate() {
+            let at: Vec<&Outcome> = out.iter().filter(|o| o.snr_db == *snr).collect();
+            let wrong = off_by_more_than(&at, 0.10);
+            let allowed = max_wrong[i];
+            if wrong.len() > allowed {
+                failures.push(format!(
+                    "{} at {snr:?} dB: {} ok sizes more than 10 % off (at most {allowed}): {wrong:?}",
+                    bench.name,
+                    wrong.len()
+                ));
+            }
+            let within = at
+                .iter()
+                .filter(|o| o.ok_error().is_some_and(|e| e.abs() <= 0.05))
+                .count();
+            if within < min_within[i] {
+                failures.push(format!(
+                    "{} at {snr:?} dB: {within} ok sizes within 5 %, at least {} expected",
+                    bench.name, min_within[i]
+                ));
+            }
+            let kinds = at.iter().filter(|o| o.wrong_kind()).count();
+            if kinds > 0 {
+                failures.push(format!("{} at {snr:?} dB: {kinds} wrong kinds", bench.name));
+            }
+        }
+    }
+    assert!(failures.is_empty(), "{failures:#?}");
+}
