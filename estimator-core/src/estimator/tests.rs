@@ -257,11 +257,11 @@ fn outside_table_and_speed_changes() {
     let t4 = f64::from(e4.interval_s.unwrap());
     assert!((t4 - t_true).abs() < 5e-6, "{t4} vs {t_true}");
     // A speed change keeps the (speed-normalised) history. At 8 Hz the element unloads in
-    // half the time, 0.43 ms, too fast for the learnt band's lower edge to time the entry:
-    // the interval is reported, the size only as bounds.
+    // half the time, 0.43 ms: the band's lower edge still completes 1.4 cycles over it
+    // (`MIN_BAND_CYCLES`).
     est.set_speed_hz(8.0).unwrap();
     let e = est.estimate();
-    assert_eq!(e.status, Status::BandLimited);
+    assert_eq!(e.status, Status::Ok);
     let t8 = f64::from(e.interval_s.unwrap());
     assert!((t8 - t4 / 2.0).abs() < 1e-7, "{t8} vs {t4}");
     assert_eq!(est.set_speed_hz(f32::NAN), Err(ConfigError::BadSpeed));
