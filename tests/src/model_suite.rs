@@ -4,12 +4,12 @@
 //! compared with the size simulated.
 //!
 //! A [`Bench`] is one table with its data-set rate, speed, loads and sizes; [`Bench::cases`]
-//! crosses kinds × sizes × loads, [`record`] simulates a case once without noise, and
+//! crosses kinds × sizes × loads, [`record()`] simulates a case once without noise, and
 //! [`run`] adds white noise at an SNR (over the whole record, as `table-gen simulate
 //! --noise-snr-db` does) from a seed and streams the result through
-//! `Estimator<'_, 1024>` (the harness's instance). [`Summary`] counts what the issue's
-//! acceptance asks for: `ok` sizes by error, confident wrong sizes, and the well-resolved
-//! cases (interval ≥ 20 samples and ≥ 3 ringing periods).
+//! `Estimator<'_, 1024>` (the harness's instance). [`Outcome`] holds each estimate with its
+//! truth: the `ok` size's error, the kind, and whether the case is well resolved (interval
+//! ≥ 20 samples and ≥ 3 periods of the seat mode).
 
 use std::path::PathBuf;
 

@@ -176,7 +176,7 @@ pub const MIN_RESOLVED_SAMPLES: f32 = 5.0;
 /// 1200 rpm (1.39 cycles) `band_limited`.
 pub const MIN_BAND_CYCLES: f32 = 1.3;
 /// The systematic timing uncertainty of the entry in a band that resolves it
-/// ([`Estimate::timing_bias_s`]), in inverse band widths: 0.4/B is the 90th percentile of
+/// ([`timing_bias_s`]), in inverse band widths: 0.4/B is the 90th percentile of
 /// the bias on model recordings where [`MIN_BAND_CYCLES`] holds; it widens the bounds.
 pub const BIAS_PER_INVERSE_BAND: f32 = 0.5;
 /// The trigger floor ([`IMPACT_FLOOR`] of the accepted impacts' running mean) halves every

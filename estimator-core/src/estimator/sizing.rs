@@ -57,6 +57,7 @@ pub(super) fn capture_too_short(
 /// The size of median interval `t` (s) at `here`, with its bounds from the interval's
 /// per-pulse `spread` (s) over `used` pulses and the configured load and speed tolerances.
 #[inline(never)]
+#[allow(clippy::too_many_arguments)] // the estimate's inputs, read once; a struct would be built for this call only
 pub(super) fn size(
     table: &Table<'_>,
     cfg: &Config,
