@@ -72,6 +72,12 @@ echo "running the same scenario on the host"
 
 status=0
 bit_identical=yes
+# Both modes' estimates must be there to compare (two empty outputs are equal).
+if [ "$(grep -c '^estimate ' "$tmp/host.out")" -ne 2 ]; then
+  echo "FAIL: the host run printed $(grep -c '^estimate ' "$tmp/host.out") estimate lines, 2 expected" >&2
+  bit_identical=no
+  status=1
+fi
 for board in mps2-an386 mps2-an500; do
   if ! diff <(grep '^estimate ' "$tmp/host.out") <(grep '^estimate ' "$tmp/$board.out") >"$tmp/diff"; then
     echo "FAIL: the estimate on $board differs from the host's:" >&2
@@ -124,9 +130,18 @@ echo "firmware: m4_instr_per_sample_fixed=$fixed m4_instr_per_sample_auto=$auto"
 echo "flash by source (bytes of .text): $flash_parts"
 
 over() { awk -v v="$1" -v m="$2" 'BEGIN { exit !(v > m) }'; }
-budget() { # budget <name> <value> <max>
-  if over "$2" "$3"; then echo "FAIL: $1 = $2 exceeds $3" >&2; status=1; fi
+budget() { # budget <name> <value> <max>: a missing or malformed figure fails too
+  if ! [[ "$2" =~ ^[0-9]+(\.[0-9]+)?$ ]]; then
+    echo "FAIL: $1 = '$2' is not a measured figure" >&2
+    status=1
+  elif over "$2" "$3"; then
+    echo "FAIL: $1 = $2 exceeds $3" >&2
+    status=1
+  fi
 }
+# The sum's parts are figures of their own (an empty one would count as 0 in it).
+budget static_ram_bytes "$static_ram" "$MAX_RAM_BYTES"
+budget peak_stack_bytes "$peak_stack" "$MAX_RAM_BYTES"
 budget m4_instr_per_sample_fixed "$fixed" "$MAX_M4_INSTR_FIXED"
 budget m4_instr_per_sample_auto "$auto" "$MAX_M4_INSTR_AUTO"
 budget estimate_instr "$estimate_instr" "$MAX_ESTIMATE_INSTR"

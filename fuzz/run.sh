@@ -41,8 +41,8 @@ if [ "${#targets[@]}" -eq 0 ]; then
 fi
 
 if ! cargo +nightly --version >/dev/null 2>&1; then
-    echo "fuzz: SKIPPED: no nightly Rust toolchain here (cargo +nightly fails); cargo-fuzz needs nightly"
-    exit 0
+    echo "FAIL: fuzz: no nightly Rust toolchain here (cargo +nightly fails); cargo-fuzz needs nightly" >&2
+    exit 1
 fi
 
 if ! cargo fuzz --version >/dev/null 2>&1; then
