@@ -39,6 +39,10 @@ pub const LARGEST_BEFORE: f32 = 2.0;
 /// Before an entry candidate (over as far back as it is from the impact) the template must
 /// come down to within this fraction of the candidate's height above the floor.
 pub const RISE_FROM_FLOOR: f32 = 0.5;
+/// An event on the tail of the most prominent entry candidate, between it and the impact,
+/// with at least this fraction of its prominence is the loss of compression, and the
+/// candidate the element's entering the spall.
+pub const LATER_EVENT: f32 = 0.5;
 /// Candidates kept by [`ImpactTemplate::entry`].
 const TOP: usize = 6;
 
@@ -367,20 +371,50 @@ impl Cells<'_> {
                 }
             }
         }
-        let best = top.first().copied().filter(|&(_, p)| p.is_finite());
-        // The runner-up: the most prominent other candidate that is a different event, i.e.
-        // separated from the best by a valley below half its height above the floor.
         let distinct = |a: usize, b: usize| {
             let (x, y) = (a.min(b), a.max(b));
             let valley = (x..=y).map(at).fold(f32::INFINITY, f32::min);
             let lower = at(a).min(at(b));
             valley - floor_mean <= 0.5 * (lower - floor_mean)
         };
+        let first = top.first().copied().filter(|&(_, p)| p.is_finite());
+        // Between losing and regaining compression the element is in free flight: nothing
+        // happens. The unloading before it is one smooth event from the element's entering
+        // the spall (its path's curvature changes at the leading edge, `(L/v + T)/2` before
+        // the impact) to the loss, its sharp end. So an event between the most prominent
+        // candidate and the impact, on the candidate's tail (not `distinct` from it) and at
+        // least `LATER_EVENT` as prominent above the valleys around it, is the loss, and the
+        // candidate the entering (6203 inner 0.5 mm at 200 N, 64 kHz: entering 17 samples
+        // before the impact, the loss 10 samples before it, never back at the floor).
+        let later = first.and_then(|(bc, bp)| {
+            let mut found: Option<(usize, f32)> = None;
+            let mut right = peak;
+            for c in (bc + res + 1..=w1).rev() {
+                let v = at(c);
+                right = right.min(v);
+                if !(v > at(c - 1) && v >= at(c + 1)) {
+                    continue;
+                }
+                let left = (bc..c).map(at).fold(f32::INFINITY, f32::min);
+                let prom = (v - right.max(left).max(floor_mean)) / peak;
+                if prom >= LATER_EVENT * bp
+                    && !distinct(bc, c)
+                    && found.is_none_or(|(_, f)| prom > f)
+                {
+                    found = Some((c, prom));
+                }
+            }
+            found
+        });
+        let best = later.or(first);
+        // The runner-up: the most prominent other candidate that is a different event, i.e.
+        // separated from the best by a valley below half its height above the floor (not
+        // the entering the later event was preferred to).
         let second = best.and_then(|(bc, _)| {
             top.iter()
-                .skip(1)
                 .copied()
                 .filter(|&(_, p)| p.is_finite())
+                .filter(|&(c, _)| later.is_none() || first.is_none_or(|(fc, _)| fc != c))
                 .find(|&(c, _)| c.abs_diff(bc) > res && distinct(bc, c))
         });
         let Some((c, prom)) = best else {
@@ -482,6 +516,39 @@ mod tests {
         assert_eq!(t.average(&mut avg).last().copied(), Some(1.0));
         match t.entry(&search()) {
             Entry::Found { gap, .. } => assert!((gap - 286.0).abs() < 4.0, "{gap}"),
+            other => panic!("{other:?}"),
+        }
+    }
+
+    /// 6203 inner 0.5 mm at 200 N, 64 kHz: the element's entering the spall is the most
+    /// prominent candidate; the loss of compression rides on its tail, never back at the
+    /// floor. The event next to the impact is the loss. The capture is that template's
+    /// shape (cells 12 … 0 before the impact, normalised to it), three samples a cell.
+    #[test]
+    fn loss_on_the_entering_tail_is_the_entry() {
+        const SHAPE: [f32; 13] = [
+            0.030, 0.092, 0.180, 0.296, 0.352, 0.365, 0.334, 0.410, 0.524, 0.396, 0.251, 0.132,
+            0.366,
+        ];
+        let mut t = ImpactTemplate::<512>::new();
+        t.reset(450);
+        for seed in 0..40 {
+            let mut c = capture(600, 500, 20.0, 0.0, seed);
+            for (k, v) in c.iter_mut().enumerate() {
+                // Linear interpolation of SHAPE at 3 samples a cell, ending a cell before
+                // the impact.
+                let x = (k as f32 - (500.0 - 3.0 - 36.0)) / 3.0;
+                if (0.0..12.0).contains(&x) {
+                    let i = x as usize;
+                    let f = x - i as f32;
+                    *v += SHAPE[i] * (1.0 - f) + SHAPE[i + 1] * f;
+                }
+            }
+            assert!(t.add(&c, 500));
+        }
+        // The loss is cell 4 before the impact (15 samples), the entering cell 7 (24).
+        match t.entry(&search()) {
+            Entry::Found { gap, .. } => assert!((gap - 15.0).abs() < 1.5, "{gap}"),
             other => panic!("{other:?}"),
         }
     }

@@ -5,7 +5,8 @@
 //! any band".
 //!
 //! `cargo run --release -p spallgauge-tests --example band_bias [TABLE] > bias.csv`
-//! (`RISE=0.5`, `PEAK=1`: time each event at half its rise, or at its peak).
+//! (the estimator's default timing; `RISE=0.5`, `PEAK=1`: each event at half its rise, or at
+//! its peak).
 #![allow(clippy::unwrap_used)]
 
 use estimator_core::estimator::{BandSelect, FaultSelect};
@@ -16,11 +17,11 @@ use spallgauge_tests::model_suite::{benches, noisy, record, run_with};
 fn main() {
     let only = std::env::args().nth(1);
     let locate = if std::env::var("PEAK").is_ok() {
-        Locate::Peak
+        Some(Locate::Peak)
     } else {
-        Locate::Rise {
-            fraction: std::env::var("RISE").map_or(0.5, |f| f.parse().unwrap()),
-        }
+        std::env::var("RISE").ok().map(|f| Locate::Rise {
+            fraction: f.parse().unwrap(),
+        })
     };
     println!("table,kind,size_mm,load_n,snr_db,band_low_hz,band_high_hz,true_samples,bias_samples,band_cycles,status");
     for b in benches() {
@@ -46,7 +47,9 @@ fn main() {
                             low_hz: a,
                             high_hz: h,
                         };
-                        cfg.locate = locate;
+                        if let Some(l) = locate {
+                            cfg.locate = l;
+                        }
                         cfg.fault = match c.kind {
                             FaultKind::Outer => FaultSelect::Outer,
                             FaultKind::Inner => FaultSelect::Inner,

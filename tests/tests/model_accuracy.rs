@@ -8,9 +8,10 @@
 //! What is asserted, per table and noise level (regression guards at what is measured
 //! today; issue 20's goal, no `ok` more than 10 % off anywhere, is not met yet):
 //! * at most the `ok`s more than 10 % off measured today: none at 10 dB; at 20 dB one on
-//!   6205 and one on MFPT (a band whose lower edge barely times the entry); without noise
-//!   three on 6205 and one on 6203, faults of 0.5–1 mm that do not unload, or whose loss
-//!   merges with the impact, at 200–1000 N (docs/design.md, "Timing in any band");
+//!   6205 and one on MFPT (a band that does not tell the element's entering the spall from
+//!   its loss of compression, 1 mm at 200 N); without noise two on 6205, 0.5 mm faults at
+//!   200 N whose loss merges with the impact, so the entering pairs with it
+//!   (docs/design.md, "Timing in any band");
 //! * at least as many `ok` sizes within 5 % as today (a regression guard), and none wrong
 //!   in kind.
 
@@ -25,8 +26,8 @@ fn guard(table: &str) -> ([usize; 3], [usize; 3]) {
     match table {
         "NU1007" => ([0, 0, 0], [14, 14, 12]),
         "HIT-SM" => ([0, 0, 0], [7, 0, 0]),
-        "6205" => ([3, 1, 0], [11, 2, 0]),
-        "6203" => ([1, 0, 0], [12, 4, 2]),
+        "6205" => ([2, 1, 0], [12, 2, 0]),
+        "6203" => ([0, 0, 0], [13, 4, 2]),
         "MFPT" => ([0, 1, 0], [13, 3, 1]),
         other => panic!("no guard for table {other}"),
     }

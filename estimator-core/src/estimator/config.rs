@@ -93,7 +93,9 @@ pub struct Config {
     pub snr_threshold_db: f32,
     /// Pulse trigger at `level + k·spread` (default 8).
     pub threshold_k: f32,
-    /// Minimum separation of the two impulses, s (default 0.15 ms).
+    /// Minimum separation of the two impulses, s (default 0.15 ms). Where the band resolves
+    /// finer (1.5/B, at least 3 samples) the entry is searched down to that: a loss of
+    /// compression closer to the impact is timed, not the element's entering the spall.
     pub min_gap_s: f32,
     /// Intervals farther than `outlier_k·MAD` from the median are rejected (default 3).
     pub outlier_k: f32,

@@ -402,7 +402,9 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
         let band = self.band_hz.map_or(fs, |(a, b)| b - a);
         let resolution = (1.5 * fs / band).max(3.0);
         let search = EntrySearch {
-            min_gap: self.timing.min_gap_s * fs,
+            // Down to what the band resolves: where the loss of compression is closer to
+            // the impact than `min_gap_s` the entering would be taken for it.
+            min_gap: (self.timing.min_gap_s * fs).min(resolution),
             max_gap: self.timing.max_gap_s * fs,
             min_count: self.cfg.min_pulses as u32,
             resolution,

@@ -1,0 +1,59 @@
+//! One model case's impact-aligned average (the template the entry is searched in), one cell
+//! a line as `gap_cells value` (the impact last, 1), after a header with the truth and the
+//! estimate: `cargo run --release -p spallgauge-tests --example probe_template -- TABLE
+//! outer|inner SIZE_MM LOAD_N SNR_DB SEED` (an SNR above 200 dB: no noise). The evidence
+//! behind docs/design.md, "The entering and the loss".
+#![allow(clippy::unwrap_used)]
+use estimator_core::estimator::{Config, Estimator};
+use estimator_core::FaultKind;
+use spallgauge_tests::model_suite::{benches, noisy, record, Case};
+fn main() {
+    let a: Vec<String> = std::env::args().collect();
+    let b = benches().into_iter().find(|b| b.name == a[1]).unwrap();
+    let kind = if a[2] == "outer" {
+        FaultKind::Outer
+    } else {
+        FaultKind::Inner
+    };
+    let c = Case {
+        kind,
+        size_mm: a[3].parse().unwrap(),
+        load_n: a[4].parse().unwrap(),
+        speed_hz: b.speed_hz,
+        fs_hz: b.fs_hz,
+        duration_s: 4.0,
+    };
+    let snr: f64 = a[5].parse().unwrap();
+    let x = noisy(
+        &record(&b.toml(), &c),
+        if snr > 200.0 { None } else { Some(snr) },
+        a[6].parse().unwrap(),
+    );
+    let bytes = b.table_bytes();
+    let table = estimator_core::table::Table::from_bytes(&bytes).unwrap();
+    let t = table
+        .interval_s(kind, c.load_n, c.speed_hz, c.size_mm * 1e-3)
+        .unwrap();
+    let cfg = Config::new(c.fs_hz as f32, c.speed_hz as f32, c.load_n as f32);
+    let mut est: Estimator<'_, 1024> = Estimator::new(cfg, table).unwrap();
+    for blk in x.chunks(512) {
+        est.process(blk);
+    }
+    let e = est.estimate();
+    println!(
+        "# true T {:.4} ms = {:.1} samp; est {:?} T {:?} band {:?} entry {:?} dec {}",
+        t * 1e3,
+        t * c.fs_hz,
+        e.status,
+        e.interval_s,
+        e.band_hz,
+        est.entry(),
+        est.envelope_decimation()
+    );
+    let mut buf = [0f32; 1024];
+    let tp = est.template(&mut buf);
+    let n = tp.len();
+    for (i, v) in tp.iter().enumerate() {
+        println!("{} {:.4}", i as i64 - (n as i64 - 1), v);
+    }
+}
