@@ -29,6 +29,7 @@ pub mod bearing;
 pub mod model;
 pub mod plot;
 pub mod record;
+pub mod schedule;
 pub mod signal;
 pub mod signal_out;
 pub mod sweep;
