@@ -18,6 +18,8 @@ struct Cli {
 #[derive(Subcommand, Debug)]
 enum Command {
     /// Simulate one operating point: a passage window or a full record; print, write, plot.
+    // Negative numbers are values (`--size-mm -1`), so that the range check names them.
+    #[command(allow_negative_numbers = true)]
     Simulate(Box<cmd::simulate::Args>),
     /// Sweep each bearing's grid into `<name>.tbl` (on all cores).
     Build(cmd::build::BuildArgs),

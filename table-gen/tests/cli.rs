@@ -100,34 +100,68 @@ fn simulate_full_record_reports_the_dominant_frequency_and_writes_signals() {
     assert_eq!(r.len(), 4000);
 }
 
+/// Each bad argument exits with clap's usage code (2) when it does not parse, or the
+/// tool's error code (1) when it parses but is out of range; either way stderr names the
+/// argument or its value, and nothing panics.
 #[test]
 fn bad_arguments_fail_cleanly() {
-    for args in [
-        vec!["simulate", "--size-mm", "-1"],
-        vec!["simulate", "--size-mm", "20"],
-        vec!["simulate", "--load-n", "nan"],
-        vec!["simulate", "--load-n", "0"],
-        vec!["simulate", "--speed-hz", "-4"],
-        vec!["simulate", "--fault", "cage"],
-        vec!["simulate", "--bearing", "tables/none.toml"],
-        vec!["simulate", "--dt-s", "1"],
-        vec!["simulate", "--fs-hz", "0"],
-        vec!["simulate", "--out", "/tmp/x.xyz"],
-        vec![
-            "simulate",
-            "--excitation",
-            "half-sine",
-            "--half-sine-amplitude-um",
-            "-3",
-        ],
-        vec!["build", "tables/none.toml"],
-        vec!["inspect", "tables/none.tbl"],
-    ] {
-        let out = run(&args);
+    // (arguments, exit code, what stderr must contain)
+    let rows: [(&[&str], i32, &[&str]); 13] = [
+        (
+            &["simulate", "--size-mm", "-1"],
+            1,
+            &["fault size", "-1 mm"],
+        ),
+        (
+            &["simulate", "--size-mm", "20"],
+            1,
+            &["fault size", "20.000 mm"],
+        ),
+        (&["simulate", "--load-n", "nan"], 1, &["load", "NaN"]),
+        (&["simulate", "--load-n", "0"], 1, &["load", "got 0"]),
+        (
+            &["simulate", "--speed-hz", "-4"],
+            1,
+            &["shaft speed", "-4 Hz"],
+        ),
+        (&["simulate", "--fault", "cage"], 2, &["'cage'", "--fault"]),
+        (
+            &["simulate", "--bearing", "tables/none.toml"],
+            1,
+            &["tables/none.toml", "No such file"],
+        ),
+        (&["simulate", "--dt-s", "1"], 1, &["step", "got 1"]),
+        (&["simulate", "--fs-hz", "0"], 1, &["sample rate", "0 Hz"]),
+        (
+            &["simulate", "--out", "/tmp/x.xyz"],
+            1,
+            &["/tmp/x.xyz", ".xyz"],
+        ),
+        (
+            &[
+                "simulate",
+                "--excitation",
+                "half-sine",
+                "--half-sine-amplitude-um",
+                "-3",
+            ],
+            1,
+            &["amplitude", "-3 µm"],
+        ),
+        (&["build", "tables/none.toml"], 1, &["tables/none.toml"]),
+        (&["inspect", "tables/none.tbl"], 1, &["tables/none.tbl"]),
+    ];
+    for (args, code, names) in rows {
+        let out = run(args);
         let err = String::from_utf8_lossy(&out.stderr);
-        assert!(!out.status.success(), "{args:?} succeeded");
+        assert_eq!(out.status.code(), Some(code), "{args:?}: {err}");
         assert!(!err.contains("panicked"), "{args:?} panicked: {err}");
-        assert!(!err.trim().is_empty(), "{args:?} said nothing");
+        for n in names {
+            assert!(
+                err.contains(n),
+                "{args:?}: stderr does not name {n:?}: {err}"
+            );
+        }
     }
 }
 
