@@ -43,6 +43,18 @@ fn within(value: f64, target: f64, rel: f64) -> bool {
     (value / target - 1.0).abs() <= rel
 }
 
+/// The regression guard at the model's own figure (README, "What it reproduces"): `value`
+/// rounds to `figure` at the precision it is stated with, `half_unit` (half its last digit).
+/// The model is deterministic (no noise, no seed), so rounding is the only margin: a change
+/// that moves a figure past it makes the README's table out of date.
+fn assert_model_figure(what: &str, value: f64, figure: f64, half_unit: f64) {
+    eprintln!("{what}: {value} (README {figure})");
+    assert!(
+        (value - figure).abs() <= half_unit * (1.0 + 1e-9),
+        "{what}: the model gives {value}, the README states {figure} (± {half_unit})"
+    );
+}
+
 #[test]
 fn fault_frequencies_at_4_hz() {
     let f = nu1007().geometry.frequencies(4.0);
@@ -60,7 +72,9 @@ fn dominant_response_is_the_2800_hz_housing_mode() {
     let tr = out.trace.unwrap();
     let x = signal::resample(&tr.seat_accel_y_m_s2, tr.dt_s, 20_000.0);
     let f = signal::dominant_frequency_hz(&x, 20_000.0, 200.0).unwrap();
+    // The paper reads ≈ 2800 Hz off a spectrum plot.
     assert!((2700.0..=2900.0).contains(&f), "dominant {f} Hz");
+    assert_model_figure("dominant response, Hz", f, 2799.0, 0.5);
     assert_eq!(
         out.passages.len(),
         28,
@@ -71,7 +85,13 @@ fn dominant_response_is_the_2800_hz_housing_mode() {
 #[test]
 fn outer_interval_against_load_figure_14d() {
     let model = Model::new(&nu1007());
-    for (q, paper_ms) in [(10.0, 1.42), (1000.0, 0.70), (2000.0, 0.40)] {
+    // The paper's figures are read off its plot (figure 14d): 8 % against them; the model's
+    // own (1.50 / 0.73 / 0.41 ms) to the 0.01 ms the README states them with.
+    for (q, paper_ms, model_ms) in [
+        (10.0, 1.42, 1.50),
+        (1000.0, 0.70, 0.73),
+        (2000.0, 0.40, 0.41),
+    ] {
         let t = interval(
             &model,
             &scenario(FaultKind::Outer, 0.48, q, 4.0, Excitation::Paper),
@@ -80,6 +100,12 @@ fn outer_interval_against_load_figure_14d() {
             within(t * 1e3, paper_ms, 0.08),
             "{q} N: {} ms vs paper {paper_ms}",
             t * 1e3
+        );
+        assert_model_figure(
+            &format!("outer 0.48 mm, {q} N, ms"),
+            t * 1e3,
+            model_ms,
+            0.005,
         );
     }
 }
@@ -92,6 +118,7 @@ fn inner_interval_at_1000_n() {
         &scenario(FaultKind::Inner, 0.50, 1000.0, 4.0, Excitation::Paper),
     );
     assert!(within(t * 1e3, 0.91, 0.08), "{} ms", t * 1e3);
+    assert_model_figure("inner 0.50 mm, 1000 N, ms", t * 1e3, 0.91, 0.005);
 }
 
 #[test]
@@ -113,6 +140,8 @@ fn step_baseline_is_load_independent() {
         assert!((1.56e-3..=1.62e-3).contains(&t), "step interval {t}");
     }
     assert!((t10 / t2000 - 1.0).abs() < 0.02);
+    assert_model_figure("step baseline, 10 N, ms", t10 * 1e3, 1.604, 0.0005);
+    assert_model_figure("step baseline, 2000 N, ms", t2000 * 1e3, 1.604, 0.0005);
 }
 
 #[test]
@@ -122,6 +151,7 @@ fn half_sine_baseline_with_12_um_amplitude() {
     let hs = Excitation::HalfSine { amplitude_m: 12e-6 };
     let t = interval(&model, &scenario(FaultKind::Outer, 0.48, 1000.0, 4.0, hs));
     assert!(within(t * 1e3, 1.41, 0.08), "{} ms", t * 1e3);
+    assert_model_figure("half-sine baseline, 1000 N, ms", t * 1e3, 1.40, 0.005);
 }
 
 #[test]
@@ -158,6 +188,7 @@ fn interval_is_linear_in_size_with_slope_one_over_v() {
         .collect();
     let mean = offsets.iter().sum::<f64>() / offsets.len() as f64;
     assert!(within(mean, 0.2618e-3, 0.03), "offset {mean}");
+    assert_model_figure("L − v·T, mm", mean * 1e3, 0.261, 0.0005);
     for o in &offsets {
         assert!(within(*o, mean, 0.01), "L − vT = {offsets:?}");
     }
