@@ -43,26 +43,16 @@ fn grid(loads: &[f64], speeds: &[f64], sizes_mm: &[f64]) -> Vec<GridPoint> {
     v
 }
 
-/// What `check` measured.
-struct Worst {
-    /// Points checked.
-    checked: usize,
-    /// Worst forward error, fraction of the crossing time.
-    fwd: f64,
-    /// Worst inverse (size) error, fraction.
-    inv: f64,
-}
-
-/// Checks `points` of table `name` against `tol` (forward, as a fraction of the crossing time,
-/// and inverse); `rig` selects the points whose relative interval error is reported
-/// separately.
+/// Checks `points` of table `name` against `tol`: the forward error (as a fraction of the
+/// crossing time) and the inverse error, each a fraction; `rig` selects the points whose
+/// relative interval error is reported separately. Returns the number of points checked.
 fn check(
     name: &str,
     label: &str,
     points: &[GridPoint],
-    tol: f64,
+    tol: (f64, f64),
     rig: impl Fn(&GridPoint) -> bool,
-) -> Worst {
+) -> usize {
     let (b, bytes) = load(name);
     let table = Table::from_bytes(&bytes).unwrap();
     table.check_bearing(&b.name, b.definition_hash()).unwrap();
@@ -97,7 +87,7 @@ fn check(
         if rig(p) {
             worst_rig = worst_rig.max(rel);
         }
-        if ef >= tol || ei >= tol {
+        if ef >= tol.0 || ei >= tol.1 {
             bad.push(format!(
                 "{} {:.3} mm, {} N, {} Hz: table {:.4} ms vs simulated {:.4} ms ({:+.3} % of the \
                  crossing), inverse {:.4} mm ({:+.3} %)",
@@ -126,15 +116,12 @@ fn check(
     );
     assert!(
         bad.is_empty(),
-        "{name} {label}: beyond {:.3} %:\n{}",
-        tol * 100.0,
+        "{name} {label}: beyond {:.3} % forward or {:.3} % inverse:\n{}",
+        tol.0 * 100.0,
+        tol.1 * 100.0,
         bad.join("\n")
     );
-    Worst {
-        checked,
-        fwd: worst_fwd,
-        inv: worst_inv,
-    }
+    checked
 }
 
 #[test]
@@ -151,55 +138,66 @@ fn hitsm_table_interpolates_within_half_a_percent() {
         &[0.375, 0.543, 0.82, 1.357, 2.171, 3.28, 4.5, 6.5],
     );
     // Reported separately: the recordings' range, 10-20 Hz and up to about 150 N.
-    let w = check("HIT-SM", "whole grid", &points, 5e-3, |p| {
+    let checked = check("HIT-SM", "whole grid", &points, (5e-3, 5e-3), |p| {
         p.load_n <= 175.0 && (8.5..=18.75).contains(&p.speed_hz)
     });
-    assert!(
-        w.checked > 1000,
-        "only {} points were measurable",
-        w.checked
-    );
+    assert!(checked > 1000, "only {checked} points were measurable");
 }
 
 /// The CWRU and MFPT grids are not held to 0.5 % anywhere: between their load and speed nodes
-/// their 0.1-2 mm sizes already interpolate to about 0.6 %. The 2-4 mm sizes (0.25 mm steps)
-/// must be no worse than that: within the 0.1-2 mm range's worst error at the same loads and
-/// speeds, or
-/// 0.5 %, whichever is larger. (Below 20 Hz their speed axis, 10 then 20 Hz, is coarser still:
-/// not tested here, reported in docs/fault-depth.md.)
+/// their sizes interpolate to 0.5-2.1 %. Each table and size range is held to the worst
+/// forward and inverse errors docs/fault-depth.md states for it ("The other ball tables"),
+/// plus half the last digit they are stated with (0.005 points; 0.05 for MFPT's 2.1 %):
+/// the model and the points are deterministic, so rounding is the only margin. (Below 20 Hz
+/// their speed axis, 10 then 20 Hz, is coarser still: not tested here, reported there.)
 #[test]
-fn cwru_and_mfpt_sizes_beyond_2_mm_interpolate_as_well_as_those_below() {
+fn cwru_and_mfpt_sizes_interpolate_as_documented() {
     let below = [0.65, 0.95, 1.3, 1.7, 1.9];
     let beyond = [2.1, 2.6, 3.1, 3.6, 3.9];
-    for (name, loads, speeds) in [
+    // Per table: loads, speeds, and the documented worst (forward, inverse) error in %
+    // for 0.65-1.9 mm and for 2.1-3.9 mm.
+    type Documented = ((f64, f64), (f64, f64));
+    let rows: [(&str, &[f64], &[f64], Documented); 3] = [
         (
             "6205",
-            &[35.0, 175.0, 600.0, 1750.0][..],
-            &[22.5, 27.5, 32.5][..],
+            &[35.0, 175.0, 600.0, 1750.0],
+            &[22.5, 27.5, 32.5],
+            ((0.49, 0.49), (0.49, 0.45)),
         ),
-        ("6203", &[35.0, 175.0, 600.0, 1750.0], &[22.5, 27.5, 32.5]),
-        ("MFPT", &[30.0, 370.0, 700.0, 1100.0], &[17.5, 22.5, 27.5]),
-    ] {
-        let w_below = check(
+        (
+            "6203",
+            &[35.0, 175.0, 600.0, 1750.0],
+            &[22.5, 27.5, 32.5],
+            ((0.59, 0.53), (0.50, 0.52)),
+        ),
+        (
+            "MFPT",
+            &[30.0, 370.0, 700.0, 1100.0],
+            &[17.5, 22.5, 27.5],
+            ((2.1, 2.1), (0.81, 0.81)),
+        ),
+    ];
+    // Half the last stated digit, as a fraction.
+    let tol = |(f, i): (f64, f64), half_unit: f64| ((f + half_unit) * 1e-2, (i + half_unit) * 1e-2);
+    for (name, loads, speeds, (doc_below, doc_beyond)) in rows {
+        let half_unit = if name == "MFPT" { 0.05 } else { 0.005 };
+        let n_below = check(
             name,
             "0.65-1.9 mm",
             &grid(loads, speeds, &below),
-            1.0,
+            tol(doc_below, half_unit),
             |_| true,
         );
-        let tol = w_below.fwd.max(w_below.inv).max(5e-3) + 1e-9;
-        let w_beyond = check(
+        let n_beyond = check(
             name,
             "2.1-3.9 mm",
             &grid(loads, speeds, &beyond),
-            tol,
+            tol(doc_beyond, 0.005),
             |_| true,
         );
-        assert!(
-            w_beyond.checked > 80,
-            "{name}: only {} points were measurable",
-            w_beyond.checked
-        );
+        for (range, n) in [("0.65-1.9 mm", n_below), ("2.1-3.9 mm", n_beyond)] {
+            assert!(n > 80, "{name} {range}: only {n} points were measurable");
+        }
     }
 }
 
