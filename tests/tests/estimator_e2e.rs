@@ -205,19 +205,50 @@ fn cases(fs: f64) -> Vec<Case> {
     ]
 }
 
+/// What README.md ("The estimator", the accuracy row) states for the 16 cases at one sample
+/// rate: the mean and the worst absolute size error, %.
+struct Documented {
+    mean_pct: f64,
+    worst_pct: f64,
+}
+
+/// The recordings are seeded, so on one platform the figures repeat to the last digit. The
+/// margins over the README's figures, 0.05 points on the mean and 0.1 on the worst case, are
+/// for last-bit differences of another platform's libm in the model; a change that moves a
+/// figure further makes the README out of date.
+const MEAN_MARGIN_PCT: f64 = 0.05;
+const WORST_MARGIN_PCT: f64 = 0.1;
+
 #[test]
-fn size_within_3_percent_on_model_recordings() {
-    let outcomes = accuracy(20_000.0);
+fn size_error_per_case_and_mean_as_documented_at_20_khz() {
+    let outcomes = accuracy(
+        20_000.0,
+        Documented {
+            mean_pct: 1.14,
+            worst_pct: 3.1,
+        },
+    );
     // At 20 kHz the chosen bands are wide enough that detection runs at the full rate
     // (decimation 1) in most cases.
-    assert!(outcomes.iter().any(|o| o.decimation == 1));
+    let full_rate = outcomes.iter().filter(|o| o.decimation == 1).count();
+    assert!(
+        2 * full_rate > outcomes.len(),
+        "only {full_rate} of {} cases detect at the full rate",
+        outcomes.len()
+    );
 }
 
 /// The same recordings at 48 kHz: detection then runs on a decimated envelope (every 2nd to
 /// 8th sample) while the timing uses the full-rate envelope of each capture.
 #[test]
-fn size_within_3_percent_at_48_khz() {
-    let outcomes = accuracy(48_000.0);
+fn size_error_per_case_and_mean_as_documented_at_48_khz() {
+    let outcomes = accuracy(
+        48_000.0,
+        Documented {
+            mean_pct: 0.77,
+            worst_pct: 1.8,
+        },
+    );
     let decimated = outcomes.iter().filter(|o| o.decimation > 1).count();
     assert!(
         decimated >= outcomes.len() / 2,
@@ -225,8 +256,10 @@ fn size_within_3_percent_at_48_khz() {
     );
 }
 
-/// Run every case at sample rate `fs`, print the table, and assert the accuracy goals.
-fn accuracy(fs: f64) -> Vec<Outcome> {
+/// Run every case at sample rate `fs`, print the table, and assert the README's figures: every
+/// case `ok` with its bound holding the true size (16/16), each case's error within the
+/// documented worst, and the mean within the documented mean (margins above).
+fn accuracy(fs: f64, doc: Documented) -> Vec<Outcome> {
     let cases = cases(fs);
     let threads = std::thread::available_parallelism()
         .map_or(2, |n| n.get())
@@ -259,6 +292,7 @@ fn accuracy(fs: f64) -> Vec<Outcome> {
     );
     let mut abs_err = Vec::new();
     let mut inside = 0;
+    let mut failures = Vec::new();
     for o in &outcomes {
         let c = &o.case;
         let e = &o.est;
@@ -270,6 +304,17 @@ fn accuracy(fs: f64) -> Vec<Outcome> {
         let ok = lo <= c.size_mm && c.size_mm <= hi;
         inside += usize::from(ok);
         abs_err.push(if err.is_finite() { err.abs() } else { 100.0 });
+        if !ok {
+            failures.push(format!(
+                "{c:?}: bound [{lo:.3}, {hi:.3}] mm misses the true size"
+            ));
+        }
+        if !(err.abs() <= doc.worst_pct + WORST_MARGIN_PCT) {
+            failures.push(format!(
+                "{c:?}: {err:+.2} %, beyond the documented worst {} %",
+                doc.worst_pct
+            ));
+        }
         eprintln!(
             "{:>5} {:>5.2} {:>6.0} {:>4.1} {:>5} {:>7} | {:>7.4} {:>7.4} {:>7.1} | {:>6.3} {:>+6.2} | [{:.3}, {:.3}] {:>3} {:>7} {:>4} {:>9} {:>3}",
             c.kind.as_str(),
@@ -293,18 +338,22 @@ fn accuracy(fs: f64) -> Vec<Outcome> {
         );
     }
     let mae = abs_err.iter().sum::<f64>() / abs_err.len() as f64;
-    let coverage = inside as f64 / outcomes.len() as f64;
+    let worst = abs_err.iter().fold(0.0f64, |a, &e| a.max(e));
     eprintln!(
-        "mean |error| {mae:.2} %, bound coverage {:.0} %",
-        100.0 * coverage
+        "mean |error| {mae:.2} %, worst {worst:.2} %, bound holds the true size {inside}/{}",
+        outcomes.len()
     );
     for o in &outcomes {
         assert_eq!(o.est.status, Status::Ok, "{:?}", o.case);
         assert!(o.est.pulses_used >= 16, "{:?}", o.case);
         assert!(o.est.counters.pulses >= 20, "{:?}", o.case);
     }
-    assert!(mae <= 3.0, "mean absolute error {mae:.2} % at {fs} Hz");
-    assert!(coverage >= 0.9, "bound coverage {coverage} at {fs} Hz");
+    assert!(failures.is_empty(), "at {fs} Hz:\n{}", failures.join("\n"));
+    assert!(
+        mae <= doc.mean_pct + MEAN_MARGIN_PCT,
+        "mean absolute error {mae:.2} % at {fs} Hz, documented {} %",
+        doc.mean_pct
+    );
     outcomes
 }
 
@@ -384,14 +433,15 @@ fn nominal_speed_is_refined_from_the_signal() {
     assert_eq!(e.status, Status::Ok, "{e:?}");
     let err = f64::from(e.size_m.unwrap()) * 1e3 / c.size_mm - 1.0;
     assert!(err.abs() < 0.03, "{e:?}");
+    // At the nominal speed the same pulses are sized, and `ok`, but 4.5 % short: beyond
+    // the 3 % the refined size is held to.
     let unrefined = size_with(None);
     assert_eq!(unrefined.shaft_hz, nominal);
-    if let Some(s) = unrefined.size_m {
-        assert!(
-            (f64::from(s) * 1e3 / c.size_mm - 1.0).abs() > err.abs(),
-            "{unrefined:?}"
-        );
-    }
+    assert_eq!(unrefined.status, Status::Ok, "{unrefined:?}");
+    let s = unrefined.size_m.expect("sized at the nominal speed");
+    let err_unrefined = f64::from(s) * 1e3 / c.size_mm - 1.0;
+    assert!(err_unrefined.abs() > 0.03, "{unrefined:?}");
+    assert!(err_unrefined.abs() > err.abs(), "{unrefined:?}");
 }
 
 /// A load known only to lie in a range: the bounds cover the sizes at both ends, which
