@@ -12,6 +12,10 @@ const BIN: &str = env!("CARGO_BIN_EXE_firmware-sim");
 const NU1007: &str = "tables/NU1007.tbl";
 const SAMPLE: &str = "tables/samples/NU1007_outer_0.62mm_1200N_3Hz.wav";
 const TRUE_SIZE_MM: f64 = 0.62;
+/// What README.md gives for the sample at 3 Hz and 1200 N (the Python example's
+/// `estimate()` and `report["size_mm"]`, the same numbers as `run`), mm.
+const SAMPLE_SIZE_MM: f64 = 0.617;
+const SAMPLE_BOUND_MM: (f64, f64) = (0.578, 0.656);
 
 fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
@@ -93,17 +97,36 @@ fn run_on_the_sample_recording() {
     assert_eq!(v["band_hz"].as_array().unwrap().len(), 2);
     assert!(v["estimator_ram_bytes"].as_u64().unwrap() > 0);
     let size = v["size_mm"].as_f64().unwrap();
-    let err = (size - TRUE_SIZE_MM) / TRUE_SIZE_MM;
-    assert!(
-        err.abs() < 0.05,
-        "size {size} mm, {:.1} % off {TRUE_SIZE_MM} mm",
-        100.0 * err
-    );
     let (lo, hi) = (
         v["size_low_mm"].as_f64().unwrap(),
         v["size_high_mm"].as_f64().unwrap(),
     );
-    assert!(lo <= size && size <= hi);
+    // The true size inside the bound, and the size within the worst error README.md states
+    // on model recordings at 20 kHz (3.1 %, `tests/tests/estimator_e2e.rs`; this sample is
+    // one, 10 s long).
+    assert!(
+        lo <= TRUE_SIZE_MM && TRUE_SIZE_MM <= hi,
+        "bound [{lo}, {hi}] mm misses {TRUE_SIZE_MM} mm"
+    );
+    let err = (size - TRUE_SIZE_MM) / TRUE_SIZE_MM;
+    assert!(
+        err.abs() <= 0.031,
+        "size {size} mm, {:.1} % off {TRUE_SIZE_MM} mm",
+        100.0 * err
+    );
+    // The figures README.md prints for this run (the Python example: size 0.617 mm, bound
+    // 0.578-0.656 mm), to the 1 µm they are stated with: the replay is deterministic, so
+    // rounding is the only margin.
+    for (what, got, readme) in [
+        ("size", size, SAMPLE_SIZE_MM),
+        ("low bound", lo, SAMPLE_BOUND_MM.0),
+        ("high bound", hi, SAMPLE_BOUND_MM.1),
+    ] {
+        assert!(
+            (got - readme).abs() <= 0.0005,
+            "{what} {got} mm, README.md states {readme} mm"
+        );
+    }
 }
 
 #[test]

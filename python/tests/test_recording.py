@@ -20,8 +20,12 @@ def test_run_recording_equals_the_cli_report():
     py = sg.run_recording(SAMPLE, table, speed_hz=3, load_n=1200)
     assert py == cli
     assert py["status"] == "ok" and py["fault_kind"] == "outer"
-    # The sample is a 0.62 mm outer fault.
-    assert abs(py["size_mm"] - 0.62) < 0.62 * 0.02
+    # The sample is a 0.62 mm outer fault: inside the bound; and the README's figures for
+    # this run (size 0.617 mm, bound 0.578-0.656 mm) to the 1 µm they are stated with.
+    assert py["size_low_mm"] <= 0.62 <= py["size_high_mm"]
+    for got, readme in [(py["size_mm"], 0.617), (py["size_low_mm"], 0.578),
+                        (py["size_high_mm"], 0.656)]:
+        assert abs(got - readme) <= 0.0005, (got, readme)
 
 
 def test_run_recording_takes_a_table_file_name():

@@ -22,8 +22,9 @@ def test_simulate_equals_the_cli(tmp_path):
     assert accel.dtype == np.float64 and accel.shape == cli_accel.shape == (60_000,)
     assert np.array_equal(accel, cli_accel)
     assert np.array_equal(t, np.arange(len(accel)) / 20_000.0)
-    # The model's interval at 1000 N, 4 Hz (the paper: 0.70 ms; README: 0.73 ms).
-    assert abs(info["interval_s"] - 0.73e-3) < 0.05e-3
+    # The model's interval at 1000 N, 4 Hz (the paper: 0.70 ms; README: 0.73 ms), to the
+    # 0.01 ms the README states it with: the model is deterministic, rounding is the margin.
+    assert abs(info["interval_s"] - 0.73e-3) <= 0.005e-3
 
 
 def test_estimator_on_a_simulated_record_equals_the_cli(tmp_path):
@@ -40,7 +41,10 @@ def test_estimator_on_a_simulated_record_equals_the_cli(tmp_path):
     e = est.estimate()
     assert e.status == cli["status"] == "ok"
     assert e.size_mm == cli["size_mm"]
-    assert abs(e.size_mm - 0.48) < 0.48 * 0.05
+    # The true size inside the bound, and the size within the worst error the README states
+    # on model recordings at 20 kHz (3.1 %, tests/tests/estimator_e2e.rs).
+    assert e.size_low_mm <= 0.48 <= e.size_high_mm
+    assert abs(e.size_mm - 0.48) <= 0.48 * 0.031
 
 
 def test_passage_window_by_default():
