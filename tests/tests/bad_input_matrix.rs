@@ -79,11 +79,26 @@ fn spall_train_with(seconds: f64, every: usize, value: f32) -> Vec<f32> {
     x
 }
 
-/// `est` is `Ok` with a size within 50 µm of [`SIZE_M`].
-fn assert_sized(est: &Estimate) {
+/// The size error allowed on the clean train, a fraction: the 1 % the estimator's unit tests
+/// hold such a train to (`estimator::tests`). The train's 3 % uniform noise is seeded; the
+/// rows measure within 0.1 %, so 1 % is the noise margin.
+const SIZE_TOL: f64 = 0.01;
+
+/// `est` is `Ok` with a size within [`SIZE_TOL`] of `size_m`, inside its bound.
+fn assert_sized_at(est: &Estimate, size_m: f64) {
     assert_eq!(est.status, Status::Ok, "{est:?}");
     let size = f64::from(est.size_m.unwrap());
-    assert!((size - SIZE_M).abs() < 0.05e-3, "{est:?}");
+    assert!((size / size_m - 1.0).abs() <= SIZE_TOL, "{est:?}");
+    let (lo, hi) = (est.size_low_m.unwrap(), est.size_high_m.unwrap());
+    assert!(
+        f64::from(lo) <= size_m && size_m <= f64::from(hi),
+        "{est:?}"
+    );
+}
+
+/// `est` is `Ok` with a size within [`SIZE_TOL`] of [`SIZE_M`], inside its bound.
+fn assert_sized(est: &Estimate) {
+    assert_sized_at(est, SIZE_M);
 }
 
 // ---------------------------------------------------------------------------------------
@@ -362,17 +377,16 @@ fn speed_changes_mid_recording() {
     e.set_speed_hz(6.0).unwrap();
     e.process(&outer_train(1.0, 6.0, 1000.0, size, 1.0));
     let after = e.estimate();
-    // The history is kept speed-normalised, so the estimate stays right (within 50 µm) with
-    // status Ok, rather than merely saying that it is unsure.
-    assert_eq!(after.status, Status::Ok, "{after:?}");
-    let s = f64::from(after.size_m.unwrap());
-    assert!((s - size).abs() < 0.05e-3, "{after:?}");
-    // The median interval is reported at the new speed.
+    // The history is kept speed-normalised, so the estimate stays right (within 1 %, inside
+    // its bound) with status Ok, rather than merely saying that it is unsure.
+    assert_sized_at(&after, size);
+    // The median interval is reported at the new speed, to the same 1 % (0.08 % measured):
+    // the 4 Hz one (1.5 times longer) would be 50 % off.
     let t6 = nu1007_table()
         .interval_s(FaultKind::Outer, 1000.0, 6.0, size)
         .unwrap();
     let t = f64::from(after.interval_s.unwrap());
-    assert!((t / t6 - 1.0).abs() < 0.1, "{t} vs {t6}");
+    assert!((t / t6 - 1.0).abs() <= SIZE_TOL, "{t} vs {t6}");
 }
 
 #[test]
