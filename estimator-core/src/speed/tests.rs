@@ -333,45 +333,104 @@ fn bad_config_is_a_typed_error() {
     );
 }
 
+/// The accuracy docs/design.md states ("Accuracy on synthetic envelopes": 6205, 20 Hz
+/// nominal, 2 s, 20 seeds per case, true speeds 0.90-1.10 of nominal): at noise σ 0.2 the
+/// error is at most rms 0.17 %, worst 0.6 %; at σ 0.3 rms 0.32 %, worst 1.2 %; pure noise
+/// keeps the nominal speed 120/120. The envelopes are seeded, so each figure is held to half
+/// its last stated digit. A fault case's fix comes from its own family or keeps the nominal
+/// speed (never a wrong family), and keeps it at most once in 20.
 #[test]
-#[ignore]
-fn explore() {
+fn accuracy_on_synthetic_envelopes_as_documented() {
     let bpfo = f64::from(ratios().bpfo);
     let bpfi = f64::from(ratios().bpfi);
-    let observe: f32 = std::env::var("OBSERVE")
-        .map(|v| v.parse().unwrap())
-        .unwrap_or(2.0);
-    for (name, ratio, m, noise) in [
-        ("outer", bpfo, 0.0, 0.3),
-        ("outer", bpfo, 0.0, 0.2),
-        ("inner", bpfi, 0.8, 0.3),
-        ("inner", bpfi, 0.8, 0.2),
-        ("noise", 0.0, 0.0, 0.3),
-    ] {
-        for factor in [0.90, 0.94, 1.0, 1.03, 1.07, 1.10] {
+    // (name, impulse rate ratio, modulation, noise σ, the family that must find it,
+    // documented (rms, worst) error %)
+    let cases = [
+        (
+            "outer",
+            bpfo,
+            0.0,
+            0.3,
+            SpeedSource::OuterHarmonics,
+            (0.32, 1.2),
+        ),
+        (
+            "outer",
+            bpfo,
+            0.0,
+            0.2,
+            SpeedSource::OuterHarmonics,
+            (0.17, 0.6),
+        ),
+        (
+            "inner",
+            bpfi,
+            0.8,
+            0.3,
+            SpeedSource::InnerHarmonics,
+            (0.32, 1.2),
+        ),
+        (
+            "inner",
+            bpfi,
+            0.8,
+            0.2,
+            SpeedSource::InnerHarmonics,
+            (0.17, 0.6),
+        ),
+    ];
+    let factors = [0.90, 0.94, 1.0, 1.03, 1.07, 1.10];
+    let fix_at = |truth: f64, ratio: f64, m: f64, noise: f64, seed: u64| {
+        let mut sig = Signal::new(truth, ratio);
+        sig.modulation = m;
+        sig.noise = noise;
+        sig.seed = seed;
+        run_cfg(SpeedConfig::new(20.0), sig, true).0
+    };
+    for (name, ratio, m, noise, family, (rms_doc, worst_doc)) in cases {
+        for factor in factors {
             let truth = 20.0 * factor;
             let mut errs = std::vec::Vec::new();
-            let mut srcs = [0usize; 4];
+            let mut kept = 0;
             for seed in 1..=20 {
-                let mut sig = Signal::new(truth, ratio);
-                sig.modulation = m;
-                sig.noise = noise;
-                sig.seed = seed;
-                let mut cfg = SpeedConfig::new(20.0);
-                cfg.observe_s = observe;
-                let (fix, _) = run_cfg(cfg, sig, true);
-                srcs[fix.source as usize] += 1;
-                if fix.source != SpeedSource::Nominal {
-                    errs.push(100.0 * (f64::from(fix.shaft_hz) / truth - 1.0));
+                let fix = fix_at(truth, ratio, m, noise, seed);
+                if fix.source == SpeedSource::Nominal {
+                    kept += 1;
+                    continue;
                 }
+                assert_eq!(fix.source, family, "{name} σ {noise} x{factor} seed {seed}");
+                errs.push(100.0 * (f64::from(fix.shaft_hz) / truth - 1.0));
             }
-            let max = errs.iter().fold(0.0f64, |a, &e| a.max(e.abs()));
-            let rms = (errs.iter().map(|e| e * e).sum::<f64>() / errs.len().max(1) as f64).sqrt();
-            println!("{name} noise {noise} x{factor}: nominal/outer/inner/shaft {srcs:?}  err rms {rms:.3} % max {max:.3} %");
+            let worst = errs.iter().fold(0.0f64, |a, &e| a.max(e.abs()));
+            let rms = libm::sqrt(errs.iter().map(|e| e * e).sum::<f64>() / errs.len() as f64);
+            println!(
+                "{name} σ {noise} x{factor}: kept nominal {kept}/20, err rms {rms:.3} % worst {worst:.3} %"
+            );
+            assert!(
+                kept <= 1,
+                "{name} σ {noise} x{factor}: nominal kept {kept}/20"
+            );
+            assert!(
+                rms <= rms_doc + 0.005 && worst <= worst_doc + 0.05,
+                "{name} σ {noise} x{factor}: rms {rms:.3} %, worst {worst:.3} % (docs: {rms_doc} / {worst_doc} %)"
+            );
+        }
+    }
+    for factor in factors {
+        for seed in 1..=20 {
+            let fix = fix_at(20.0 * factor, 0.0, 0.0, 0.3, seed);
+            assert_eq!(
+                fix.source,
+                SpeedSource::Nominal,
+                "noise x{factor} seed {seed}"
+            );
+            assert_eq!(fix.shaft_hz, 20.0);
         }
     }
 }
 
+/// The sizes docs/design.md states ("Cost": `SpeedSearch<16>` 2 400 B, `<12>` 1 888 B), and
+/// the observation the default 2 s gives at this envelope rate.
 #[test]
 fn sizes_and_cost() {
     let s = search(20.0);
@@ -384,4 +443,11 @@ fn sizes_and_cost() {
         s.bins(),
         s.observation_samples(),
     );
+    assert_eq!(core::mem::size_of::<SpeedSearch<16>>(), 2400);
+    assert_eq!(core::mem::size_of::<SpeedSearch<12>>(), 1888);
+    assert_eq!(s.bins(), 16 * 8, "16 candidates, 8 lines");
+    // The default 2 s at 6.4 kHz is 12 800 envelope samples; the observation is the longest
+    // line's whole blocks within it (12 719 here, 99.4 %), never more and not much less.
+    let obs = s.observation_samples() as f64;
+    assert!((0.98 * 2.0 * ENV_FS..=2.0 * ENV_FS).contains(&obs), "{obs}");
 }
