@@ -26,6 +26,11 @@ pub(crate) struct WavSource {
 
 fn map_err(e: hound::Error, path: &Path) -> RecordingError {
     match e {
+        // hound's own short read ("Failed to read enough bytes."): a chunk that declares more
+        // bytes than the file holds.
+        hound::Error::IoError(e) if e.kind() == io::ErrorKind::Other => {
+            RecordingError::truncated(F, "file ends inside a chunk it declares")
+        }
         hound::Error::IoError(e) => RecordingError::read(F, path, e, "the header or data chunk"),
         hound::Error::FormatError(s) => RecordingError::malformed(F, s),
         hound::Error::Unsupported => RecordingError::unsupported(

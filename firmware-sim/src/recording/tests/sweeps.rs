@@ -17,17 +17,43 @@ pub(super) fn truncation_sweep(name: &str, bytes: &[u8], o: &OpenOptions) {
     }
 }
 
-/// Overwrite each byte in turn with a few values: no panic, whatever the result.
+/// Overwrite each byte in turn with a few values: an error that says what is wrong with the
+/// file's contents (it exists and its extension is known, so never `Io` or `UnknownFormat`),
+/// or samples as many as the reader stated, at a positive finite rate where it states one.
 pub(super) fn corruption_sweep(name: &str, bytes: &[u8], o: &OpenOptions) {
     let dir = tempfile::tempdir().unwrap();
+    let (mut errors, mut reads) = (0usize, 0usize);
     for i in 0..bytes.len() {
         for v in [0x00, 0xff, bytes[i] ^ 0x01, 0x80] {
             let mut b = bytes.to_vec();
             b[i] = v;
             let p = write(dir.path(), name, &b);
-            let _ = try_read(&p, o);
+            match try_read(&p, o) {
+                Err(e @ (RecordingError::Io { .. } | RecordingError::UnknownFormat { .. })) => {
+                    panic!("{name}: byte {i} = {v:#04x}: {e:?}, not an error of the contents")
+                }
+                Err(_) => errors += 1,
+                Ok((rec, got)) => {
+                    reads += 1;
+                    if let Some(n) = rec.samples {
+                        assert_eq!(
+                            got.len() as u64,
+                            n,
+                            "{name}: byte {i} = {v:#04x}: read other than the stated count"
+                        );
+                    }
+                    if let Some(fs) = rec.fs_hz {
+                        assert!(
+                            fs.is_finite() && fs > 0.0,
+                            "{name}: byte {i} = {v:#04x}: sample rate {fs}"
+                        );
+                    }
+                }
+            }
         }
     }
+    assert_eq!(errors + reads, 4 * bytes.len());
+    assert!(errors > 0, "{name}: no corruption was detected");
 }
 
 #[test]
