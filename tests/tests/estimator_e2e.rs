@@ -309,7 +309,7 @@ fn accuracy(fs: f64, doc: Documented) -> Vec<Outcome> {
                 "{c:?}: bound [{lo:.3}, {hi:.3}] mm misses the true size"
             ));
         }
-        if !(err.abs() <= doc.worst_pct + WORST_MARGIN_PCT) {
+        if !err.is_finite() || err.abs() > doc.worst_pct + WORST_MARGIN_PCT {
             failures.push(format!(
                 "{c:?}: {err:+.2} %, beyond the documented worst {} %",
                 doc.worst_pct

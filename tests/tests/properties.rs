@@ -13,7 +13,7 @@
 use std::sync::OnceLock;
 
 use estimator_core::estimator::{Config, Estimate, Estimator, FaultSelect, Status};
-use estimator_core::table::{Clamp, FaultKind, Table};
+use estimator_core::table::{Clamp, FaultKind, Table, TableError};
 use estimator_core::testing::{reseal, DualImpulseTrain, Noise};
 use proptest::prelude::*;
 
@@ -55,7 +55,13 @@ proptest! {
 
     #[test]
     fn any_bytes_load_or_error(bytes in proptest::collection::vec(any::<u8>(), 0..600)) {
-        if let Ok(t) = Table::from_bytes(&bytes) {
+        // Random bytes pass the magic with probability 2^-32: the error is the first check's.
+        let got = Table::from_bytes(&bytes);
+        if bytes.len() < 4 {
+            prop_assert_eq!(got.err(), Some(TableError::Truncated));
+        } else if bytes[..4] != *b"SPGT" {
+            prop_assert_eq!(got.err(), Some(TableError::BadMagic));
+        } else if let Ok(t) = got {
             prop_assert!(t.len_bytes() <= bytes.len());
             poke(&t);
         }
@@ -98,8 +104,18 @@ proptest! {
             b.truncate(c.index(b.len() + 1));
         }
         reseal(&mut b);
-        if let Ok(t) = Table::from_bytes(&b) {
-            poke(&t);
+        // The CRC is repaired, so a table that is long enough and keeps its magic and
+        // version is refused only by the header and payload checks; one that parses answers.
+        match Table::from_bytes(&b) {
+            Ok(t) => poke(&t),
+            Err(TableError::CrcMismatch { .. }) => {
+                prop_assert!(false, "the CRC was repaired");
+            }
+            Err(TableError::BadMagic) => prop_assert!(b.len() >= 4 && b[..4] != *b"SPGT"),
+            Err(TableError::UnsupportedVersion { found }) => {
+                prop_assert_ne!(found, estimator_core::table::FORMAT_VERSION);
+            }
+            Err(_) => {}
         }
     }
 }
@@ -333,8 +349,17 @@ proptest! {
     ) {
         let x = signal_with_gaps();
         let want = references()[usize::from(auto)];
-        if !auto {
+        // The reference has done the work the blocks could disturb (so the comparison is of
+        // a working estimator, not of two that saw nothing): with the fixed band it sizes the
+        // 0.8 mm spall to 1 % (the unit tests' figure); learning the band takes part of the
+        // 1 s, after which it has a band and pulses, still measuring.
+        prop_assert!(want.counters.pulses >= 10 && want.band_hz.is_some(), "{:?}", want);
+        if auto {
+            prop_assert_eq!(want.status, Status::Measuring, "{:?}", want);
+        } else {
             prop_assert_eq!(want.status, Status::Ok, "{:?}", want);
+            let size = f64::from(want.size_m.unwrap());
+            prop_assert!((size / 0.8e-3 - 1.0).abs() <= 0.01, "{:?}", want);
         }
         let mut cuts = cuts;
         if tiny {

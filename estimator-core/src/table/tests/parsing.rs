@@ -154,7 +154,24 @@ fn no_panics_on_garbage() {
             b[6..10].copy_from_slice(&(len as u32).to_le_bytes());
             reseal(&mut b);
         }
-        let _ = Table::from_bytes(&b);
+        let got = Table::from_bytes(&b);
+        if round % 2 == 0 && len >= 14 {
+            // Past the preamble and the CRC: only the header and payload checks can refuse it.
+            assert!(
+                !matches!(
+                    got,
+                    Err(TableError::BadMagic
+                        | TableError::UnsupportedVersion { .. }
+                        | TableError::CrcMismatch { .. }
+                        | TableError::Truncated)
+                ),
+                "round {round}: {got:?}"
+            );
+        } else if len < 4 {
+            assert_eq!(got.err(), Some(TableError::Truncated), "round {round}");
+        } else if b[..4] != *b"SPGT" {
+            assert_eq!(got.err(), Some(TableError::BadMagic), "round {round}");
+        }
         // Mutate a real table in a few bytes, reseal: must parse or be rejected cleanly, and
         // any table that parses must answer lookups without panicking.
         let mut m = sample.clone();
@@ -165,21 +182,46 @@ fn no_panics_on_garbage() {
             }
         }
         reseal(&mut m);
-        if let Ok(t) = Table::from_bytes(&m) {
+        // The preamble is never edited (i >= 10) and the CRC is repaired: only the header
+        // and payload checks can refuse it.
+        let got = Table::from_bytes(&m);
+        assert!(
+            !matches!(
+                got,
+                Err(TableError::BadMagic
+                    | TableError::UnsupportedVersion { .. }
+                    | TableError::CrcMismatch { .. })
+            ),
+            "round {round}: {got:?}"
+        );
+        if let Ok(t) = got {
             for kind in FaultKind::ALL {
-                let _ = t.interval_s(
+                // Answers are finite and non-negative, or typed errors.
+                if let Ok(iv) = t.interval_s(
                     kind,
                     rng.range(0.0, 3000.0),
                     rng.range(0.0, 10.0),
                     rng.range(0.0, 2e-3),
-                );
-                let _ = t.size_m(
+                ) {
+                    assert!(iv.is_finite() && iv >= 0.0, "round {round}: interval {iv}");
+                }
+                if let Ok(e) = t.size_m(
                     kind,
                     rng.range(0.0, 3000.0),
                     rng.range(0.0, 10.0),
                     rng.range(-1e-4, 3e-3),
-                );
-                let _ = t.detection_limit_m(kind, rng.range(0.0, 3000.0), rng.range(0.0, 10.0));
+                ) {
+                    assert!(
+                        e.size_m.is_finite() && e.size_m >= 0.0,
+                        "round {round}: size {}",
+                        e.size_m
+                    );
+                }
+                if let Ok(l) =
+                    t.detection_limit_m(kind, rng.range(0.0, 3000.0), rng.range(0.0, 10.0))
+                {
+                    assert!(l.is_finite() && l >= 0.0, "round {round}: limit {l}");
+                }
             }
         }
     }
