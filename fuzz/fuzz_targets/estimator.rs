@@ -18,7 +18,7 @@ use estimator_core::estimator::{
     DEFAULT_TEMPLATE,
 };
 use estimator_core::speed::SpeedSource;
-use estimator_core::table::Table;
+use estimator_core::table::{FaultKind, Table};
 use estimator_core::testing::{DualImpulseTrain, Lcg, Noise};
 use libfuzzer_sys::fuzz_target;
 use std::sync::OnceLock;
@@ -30,12 +30,29 @@ const TABLES: [&[u8]; 4] = [
     include_bytes!("../../tables/MFPT.tbl"),
 ];
 
-/// Total samples per input: keeps one execution near half a millisecond (≈ 1.3 k
-/// executions/s per core; the fuzzer grows its inputs to the limit: at 12 000 it ran at
-/// 700/s, at 6 000 at 850/s). Enough for the pulse trigger's 0.5 s warm-up and captures at
-/// sample rates up to ≈ 4 kHz (the fuzzer also picks raw rates, lower still); at higher
-/// rates the band learning, detection and error paths are reached.
+/// Samples per input at the lowest rates: keeps one execution near half a millisecond
+/// (≈ 1.3 k executions/s per core; the fuzzer grows its inputs to the limit: at 12 000 it
+/// ran at 700/s, at 6 000 at 850/s).
 const MAX_SAMPLES: usize = 4_000;
+
+/// Seconds of signal an input may feed at any rate: the pulse trigger's 0.5 s warm-up, then
+/// pulses enough for a size at a fault rate of tens of Hz (`ok` at the product's 20-51.2
+/// kHz). The budget is the larger of this and [`MAX_SAMPLES`], and at most
+/// [`MAX_SAMPLES_ANY_RATE`]: 1.2 s at 20 kHz is 24 000 samples, about 3 ms per execution.
+const BUDGET_S: f32 = 1.2;
+
+/// The budget's ceiling, samples (1.2 s at 51.2 kHz is 61 440).
+const MAX_SAMPLES_ANY_RATE: usize = 64_000;
+
+/// The sample budget of an input at `fs` Hz (see [`BUDGET_S`]).
+fn sample_budget(fs: f32) -> usize {
+    let at_rate = if fs.is_finite() && fs > 0.0 {
+        (fs * BUDGET_S).min(MAX_SAMPLES_ANY_RATE as f32) as usize
+    } else {
+        0
+    };
+    at_rate.max(MAX_SAMPLES)
+}
 
 /// A number: mostly from a list of sensible values (so construction succeeds and the
 /// streaming code is reached), sometimes raw.
@@ -141,6 +158,51 @@ fn axis_range(a: estimator_core::table::Axis<'_>) -> Option<(f64, f64)> {
 /// τ = 0.2 ms) is 0.14 cycles and 4 samples there. The estimator may be configured at any
 /// other rate: the samples are only numbers to it.
 const SYNTH_FS_HZ: f64 = 20_000.0;
+
+/// A fault the table describes, as the estimator is configured: the outer-race (`period`
+/// odd: inner) dual impulses at the fault rate of `shaft_hz`, their interval the table's at
+/// `load_n` for a size `period / 65 535` of the way along its size axis, sampled at `fs_hz`,
+/// from sample `pos`. `None` where the table has no such interval.
+fn table_fault(
+    table: Table<'_>,
+    cfg: &Config,
+    amp: f32,
+    seed: u32,
+    period: u16,
+    pos: usize,
+) -> Option<DualImpulseTrain> {
+    let kind = if period % 2 == 0 {
+        FaultKind::Outer
+    } else {
+        FaultKind::Inner
+    };
+    let sizes = table.size_axis_m();
+    let (lo, hi) = (sizes.first()?, sizes.last()?);
+    let size = lo + (hi - lo) * f64::from(period) / f64::from(u16::MAX);
+    let (shaft, load, fs) = (
+        f64::from(cfg.shaft_hz),
+        f64::from(cfg.load_n),
+        f64::from(cfg.fs_hz),
+    );
+    let interval = table.interval_s(kind, load, shaft, size).ok()?;
+    let f = table.geometry().frequencies(shaft);
+    let rate = match kind {
+        FaultKind::Outer => f.bpfo_hz,
+        FaultKind::Inner => f.bpfi_hz,
+    };
+    if !(rate.is_finite() && rate > 0.0 && interval > 0.0 && fs.is_finite() && fs > 0.0) {
+        return None;
+    }
+    let amp = f64::from(amp);
+    Some(DualImpulseTrain {
+        entry_amp: 0.8 * amp,
+        exit_amp: amp,
+        noise: Noise::Uniform(0.03 * amp.abs()),
+        seed,
+        start_s: pos as f64 / fs,
+        ..DualImpulseTrain::new(fs, 1.0 / rate, interval)
+    })
+}
 
 /// A dual-impulse train from the test kit: one every `period` samples (from 8), `gap`
 /// samples (from 1) between its two events, each weighted `amp`·`entry` and `amp`·`exit`,
@@ -321,7 +383,7 @@ fn run<const P: usize, const H: usize, const T: usize>(
     let top = table.size_axis_m().last().unwrap() as f32;
     let loads = axis_range(table.load_axis_n());
     let speeds = axis_range(table.speed_axis_hz());
-    let (mut fed, mut nonfinite, mut budget) = (0u64, 0u64, MAX_SAMPLES);
+    let (mut fed, mut nonfinite, mut budget) = (0u64, 0u64, sample_budget(cfg.fs_hz));
     let mut feed = |est: &mut Estimator<'_, P, H, T>, x: &[f32]| {
         est.process(x);
         fed += x.len() as u64;
@@ -344,9 +406,28 @@ fn run<const P: usize, const H: usize, const T: usize>(
                 period,
                 gap,
             } => {
-                let n = usize::from(*len).min(budget);
-                budget -= n;
-                let x = synth(*kind, n, *amp, *seed, *period, *gap, counts.0 as usize);
+                let pos = counts.0 as usize;
+                // Kind 1 with no gap: the table's own fault at the configured rate, speed
+                // and load, for a whole second or more (`len` in ms), so that `ok` and the
+                // sizing paths are reached at the product's rates.
+                let fault = if kind % 12 == 1 && *gap == 0 {
+                    table_fault(table, est.config(), *amp, *seed, *period, pos)
+                } else {
+                    None
+                };
+                let x: Vec<f32> = match fault {
+                    Some(t) => {
+                        let fs = f64::from(est.config().fs_hz);
+                        let n = ((f64::from(*len) * 1e-3 * fs) as usize).min(budget);
+                        budget -= n;
+                        t.samples().take(n).collect()
+                    }
+                    None => {
+                        let n = usize::from(*len).min(budget);
+                        budget -= n;
+                        synth(*kind, n, *amp, *seed, *period, *gap, pos)
+                    }
+                };
                 counts = feed(&mut est, &x);
             }
             Op::SetSpeed(p) => {
