@@ -11,7 +11,8 @@
 //!   between the shaft-rate sidebands), combined by their **median** so that a few bins that
 //!   happen to land on another line do not raise the floor.
 //!
-//! Powers are summed over blocks. `SNR_kind = 10 log10(mean line power / median noise
+//! Powers are summed over blocks, older blocks fading (a horizon of [`HORIZON_BLOCKS`]
+//! blocks). `SNR_kind = 10 log10(mean line power / median noise
 //! power)`, in dB. Decision: the kind with the larger SNR if it exceeds the threshold
 //! (default [`DEFAULT_SNR_THRESHOLD_DB`]), else no fault found.
 //!
@@ -28,6 +29,10 @@ pub const HARMONICS: usize = 3;
 pub const NOISE_OFFSETS: [f32; 4] = [-1.5, -0.5, 0.5, 1.5];
 /// Largest block, decimated samples.
 pub const MAX_BLOCK: u32 = 16_384;
+/// The spectrum's horizon, blocks: each block's powers decay by `1 − 1/HORIZON_BLOCKS` with
+/// every later block (about 64 revolutions: 21 s at 3 Hz), so the verdict is the recent
+/// past's, not the lifetime's.
+pub const HORIZON_BLOCKS: f32 = 16.0;
 /// Default decision threshold, dB.
 pub const DEFAULT_SNR_THRESHOLD_DB: f32 = 6.0;
 /// A speed change that moves every line by at most this fraction of a bin over one block
@@ -331,10 +336,13 @@ impl FaultAnalyzer {
             *n = g.power();
             g.reset();
         }
-        self.outer_acc += sum(&mut self.outer) / OUTER_BINS as f32;
-        self.inner_acc += sum(&mut self.inner) / INNER_BINS as f32;
-        self.noise_acc += median_mad_n::<NOISE_BINS>(&noise).map_or(0.0, |(m, _)| m);
-        self.blocks += 1;
+        // Older blocks fade: the powers are those of about the last HORIZON_BLOCKS blocks.
+        let keep = 1.0 - 1.0 / HORIZON_BLOCKS;
+        self.outer_acc = self.outer_acc * keep + sum(&mut self.outer) / OUTER_BINS as f32;
+        self.inner_acc = self.inner_acc * keep + sum(&mut self.inner) / INNER_BINS as f32;
+        self.noise_acc = self.noise_acc * keep
+            + median_mad_n::<NOISE_BINS>(&noise).map_or(0.0, |(m, _)| m);
+        self.blocks = self.blocks.saturating_add(1);
     }
 
     /// The evidence so far.

@@ -9,8 +9,9 @@
 //!
 //! * [`ImpactTemplate`] sums the envelope of every capture over the `len` samples up to and
 //!   including its impact (the capture's largest maximum), each capture normalised by its
-//!   impact's height, aligned on the impact sample. Noise and the previous pulse's ringing
-//!   average out (`1/√n`); the entry, at a fixed distance before the impact, adds up.
+//!   impact's height, aligned on the impact sample, the older ones decaying with a horizon
+//!   of [`HORIZON`] captures. Noise and the previous pulse's ringing average out (`1/√n`);
+//!   the entry, at a fixed distance before the impact, adds up.
 //! * [`ImpactTemplate::entry`] looks for the entry only *before* the impact, between
 //!   `min_gap` and `max_gap` samples (the table's smallest and largest intervals at this
 //!   speed), as the most *prominent* maximum (height above the deeper of the two valleys
@@ -43,6 +44,11 @@ pub const RISE_FROM_FLOOR: f32 = 0.5;
 /// with at least this fraction of its prominence is the loss of compression, and the
 /// candidate the element's entering the spall.
 pub const LATER_EVENT: f32 = 0.5;
+/// The template's horizon, captures: each capture's weight decays by `1 − 1/HORIZON` with
+/// every later one, so the average is that of about the last `HORIZON` captures (the entry
+/// follows a spall that grows, or a speed within the capture's shape; the sum stays below
+/// `HORIZON`, where an `f32` still adds a capture's cells).
+pub const HORIZON: f32 = 256.0;
 /// Candidates kept by [`ImpactTemplate::entry`].
 const TOP: usize = 6;
 
@@ -119,6 +125,13 @@ impl<const N: usize> ImpactTemplate<N> {
         self.count = 0;
     }
 
+    /// Empty the template, keeping its shape (the evidence it held was measured at
+    /// other conditions: a load change).
+    pub fn restart(&mut self) {
+        self.sum.fill(0.0);
+        self.count = 0;
+    }
+
     /// Empty the template and cover `samples` capture samples up to the impact: in cells of
     /// `stride = ⌈samples / N⌉` samples (their mean; the impact's cell is the impact sample
     /// alone), so a template of `N` cells serves any capture length. The entry is only
@@ -153,15 +166,14 @@ impl<const N: usize> ImpactTemplate<N> {
         self.count
     }
 
-    /// The average so far (`values()[len − 1]` is the impact, 1 once a capture was added),
-    /// written into `out` (its first `len` samples); returns the filled part.
+    /// The average so far, over about the last [`HORIZON`] captures (`values()[len − 1]` is
+    /// the impact, 1 once a capture was added), written into `out` (its first `len`
+    /// samples); returns the filled part.
     pub fn average<'o>(&self, out: &'o mut [f32]) -> &'o [f32] {
         let n = self.len.min(out.len());
-        let scale = if self.count > 0 {
-            1.0 / self.count as f32
-        } else {
-            0.0
-        };
+        // The impact's cell holds the captures' total weight (each adds 1 there).
+        let weight = self.sum.get(self.len - 1).copied().unwrap_or(0.0);
+        let scale = if weight > 0.0 { 1.0 / weight } else { 0.0 };
         let (dst, _) = out.split_at_mut(n);
         for (d, s) in dst.iter_mut().zip(self.sum.iter()) {
             *d = s * scale;
@@ -191,15 +203,16 @@ impl<const N: usize> ImpactTemplate<N> {
             return false;
         }
         let inv = 1.0 / peak;
+        let keep = 1.0 - 1.0 / HORIZON;
         if st == 1 {
             for (s, &e) in self.sum.iter_mut().zip(seg) {
-                *s += e * inv;
+                *s = *s * keep + e * inv;
             }
         } else {
             // seg[0..] is the oldest; cell j covers seg[j·st .. j·st + st] for j < len − 1.
             let scale = inv / st as f32;
             for (s, chunk) in self.sum.iter_mut().zip(seg.chunks_exact(st.max(1))) {
-                *s += chunk.iter().sum::<f32>() * scale;
+                *s = *s * keep + chunk.iter().sum::<f32>() * scale;
             }
             if let Some(last) = self.sum.get_mut(self.len - 1) {
                 // The last chunk (cell len − 1) was the st samples ending at the impact;

@@ -58,7 +58,7 @@
 //! | band | the demodulation band | nothing until [`Estimator::configure`] (a learning window without a usable band is learnt again) |
 //! | trigger noise floor ([`Trigger`]) | lower quartile of the detection envelope | multiplicatively, time constant `adapt_s` 0.5 s: a ×0.01 step in ≈ 0.8 s, ×100 in ≈ 2.3 s, a 1 ms knock at once |
 //! | trigger floor ([`IMPACT_FLOOR`]) | running mean of the accepted impacts' peaks (≈ 8 captures) | halves every [`FLOOR_HALVING_REVS`] revolutions without an accepted capture |
-//! | template, entry | impact-aligned sum of the captures | all, when the capture's shape changes: a speed change outside [`KEEP_SHAPE`] (≈ −5 %…+10 %), the band, `configure` |
+//! | template, entry | impact-aligned average of about the last [`crate::template::HORIZON`] (256) captures | each capture's weight decays by 1/256 with every later one; all when the capture's shape changes (a speed change outside [`KEEP_SHAPE`], ≈ −5 %…+10 %, the band, `configure`) and on a load change beyond [`Config::load_tolerance`] |
 //! | interval histories | the last `HIST` intervals, `T·f_shaft` | the oldest with each new one; those away from a moved template entry; all on a load change beyond [`Config::load_tolerance`] ([`Estimator::set_load_n`]) |
 //! | revolution's strongest pulse | one candidate inner interval | each revolution; on a load change |
 //! | envelope spectrum | Goertzel powers summed over blocks of `≈ 4/f_shaft` | all, on a retune (a speed change moving a line by more than [`crate::fault_kind::RETUNE_DRIFT_BINS`] of a bin per block) |
@@ -141,6 +141,11 @@ pub const FAR_FIX_DB: f32 = 4.0;
 /// would otherwise trigger captures that keep the trigger busy when the next fault pulse
 /// comes (model recordings without noise: 150 of 227 captures were such events).
 pub const IMPACT_FLOOR: f32 = 0.1;
+/// The envelope spectrum reads the envelope capped at this many times the typical impact
+/// (the running mean of the accepted impacts' peaks): a knock 200× the impacts counts as one
+/// more pulse there (NU1007 at 3 Hz, 6 dB: uncapped, one 1 ms knock made the verdict
+/// `no_fault_found` for 12 s).
+pub const SPECTRUM_CAP: f32 = 4.0;
 /// An entry whose prominence in the impact-aligned average is below this fraction of the
 /// impact is weak ([`Status::WeakEntry`]).
 pub const WEAK_ENTRY: f32 = 0.15;
@@ -560,10 +565,12 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
     }
 
     /// Change the radial load, N. A change of more than [`Config::load_tolerance`] from the
-    /// load the interval history was measured at segments the history: the intervals (and
+    /// load the interval history was measured at segments the evidence: the intervals (and
     /// the revolution's strongest pulse) are dropped, since an interval means another size
-    /// at another load, and the history starts over at the new load. The template (in
-    /// samples, a shape that does not depend on the load) and the band are kept.
+    /// at another load, and the history starts over at the new load; so does the impact
+    /// template, whose entry sits at the old load's interval before the impact (1200 → 300 N
+    /// on NU1007 at 3 Hz: kept, it timed the old place, `ok` 14–19 % small for 30 s). The
+    /// band is kept.
     #[cfg_attr(feature = "optimize-size", optimize(size))]
     pub fn set_load_n(&mut self, load_n: f32) -> Result<(), ConfigError> {
         check_load(load_n)?;
@@ -583,6 +590,9 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
         self.rev_best = None;
         self.timed_at = None;
         self.hist_load_n = load_n;
+        self.template.restart();
+        self.entry = Entry::NotReady;
+        self.hist_gap = 0.0;
     }
 }
 

@@ -267,13 +267,21 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
         let d = u64::from(self.decimation.max(1));
         let step = d as f32 * self.cfg.shaft_hz / self.cfg.fs_hz;
         let mut i = first + u64::from(self.dec_left);
+        // The spectrum sees the envelope capped at SPECTRUM_CAP typical impacts: a knock is
+        // one more pulse there, not a block of broadband power that outweighs the lines.
+        let cap = if self.impact_level > 0.0 {
+            SPECTRUM_CAP * self.impact_level
+        } else {
+            f32::INFINITY
+        };
         while i < stop {
             self.complete_before(i);
             let e = match self.ring.window(i) {
                 Some(w) => self.hilbert.at_window(&w),
                 None => f32::NAN,
             };
-            self.spectrum.push(e);
+            // NaN stays NaN (the spectrum skips it).
+            self.spectrum.push(if e > cap { cap } else { e });
             if let Work::Speed(search) = &mut self.work {
                 search.feed(e);
                 if search.is_done() {
