@@ -33,6 +33,10 @@ pub const MAX_BLOCK: u32 = 16_384;
 /// every later block (about 64 revolutions: 21 s at 3 Hz), so the verdict is the recent
 /// past's, not the lifetime's.
 pub const HORIZON_BLOCKS: f32 = 16.0;
+/// A block whose noise power exceeds this many times the recent blocks' mean is scaled down
+/// to it, line powers alike (a knock on the machine 1000× the impacts for 10 ms made the
+/// verdict `no_fault_found` for the whole horizon).
+pub const BLOCK_WEIGHT_CAP: f32 = 4.0;
 /// Default decision threshold, dB.
 pub const DEFAULT_SNR_THRESHOLD_DB: f32 = 6.0;
 /// A speed change that moves every line by at most this fraction of a bin over one block
@@ -40,6 +44,10 @@ pub const DEFAULT_SNR_THRESHOLD_DB: f32 = 6.0;
 /// with a little jitter would otherwise restart the block every time, and at low speed,
 /// where a block lasts 4 revolutions, no block would ever complete.
 pub const RETUNE_DRIFT_BINS: f32 = 0.125;
+/// A retune that moves a line by at most this many bins keeps the accumulated evidence (the
+/// line is still inside the Hann window's main lobe, ±2 bins: a tachometer's ±0.5 % jitter
+/// moves NU1007's third BPFI harmonic at 3 Hz by 0.6 bins); a larger one clears it.
+pub const RETUNE_CLEAR_BINS: f32 = 1.0;
 
 const OUTER_BINS: usize = HARMONICS;
 const INNER_BINS: usize = 3 * HARMONICS;
@@ -123,7 +131,7 @@ pub struct FaultAnalyzer {
     decimation: u32,
     threshold_db: f32,
     dec_sum: f32,
-    dec_n: u32,
+    dec_n: u16,
     mean: f32,
     mean_alpha: f32,
     window: Window,
@@ -136,6 +144,9 @@ pub struct FaultAnalyzer {
     blocks: u32,
     /// Shaft frequency, BPFO and BPFI the bins are tuned to, Hz (zeros before the first).
     tuned_hz: [f32; 3],
+    /// The shaft frequency the bins are retuned to at the end of the running block, Hz (0:
+    /// none): a block is analysed at one tuning.
+    pending_hz: f32,
 }
 
 impl FaultAnalyzer {
@@ -158,6 +169,7 @@ impl FaultAnalyzer {
         noise_acc: 0.0,
         blocks: 0,
         tuned_hz: [0.0; 3],
+        pending_hz: 0.0,
     };
 
     /// Analyser for a full-rate envelope at `fs_hz` and the bearing's frequencies.
@@ -224,6 +236,12 @@ impl FaultAnalyzer {
 
     /// Apply a tuning; the accumulated evidence and the current block are cleared.
     fn retune(&mut self, t: &Tuning) {
+        self.tune(t);
+        self.clear();
+    }
+
+    /// Set the bins, the block and the decimation of tuning `t`.
+    fn tune(&mut self, t: &Tuning) {
         self.fs_hz = t.fs_hz;
         self.decimation = t.decimation;
         self.window = t.window;
@@ -238,25 +256,63 @@ impl FaultAnalyzer {
             g.set_coefficient(c);
         }
         self.tuned_hz = t.tuned_hz;
-        self.clear();
+        self.pending_hz = 0.0;
+        self.outer.iter_mut().for_each(Goertzel::reset);
+        self.inner.iter_mut().for_each(Goertzel::reset);
+        self.noise.iter_mut().for_each(Goertzel::reset);
+        self.window.reset();
+        self.dec_sum = 0.0;
+        self.dec_n = 0;
     }
 
-    /// Retune to new frequencies (e.g. after a speed change); clears the accumulated
-    /// evidence. A change within [`RETUNE_DRIFT_BINS`] of the tuned frequencies is ignored
-    /// (the bins stay where they are and the evidence is kept). On error the analyser is
-    /// left unchanged.
-    pub fn set_frequencies(&mut self, freqs: &Frequencies) -> Result<(), FaultError> {
-        let plan = Self::plan(self.fs_hz, freqs)?;
-        // Largest line shift, Hz, times the block's duration: the shift in bins.
+    /// The largest line shift between tuning `plan` and the bins', in bins of the block.
+    fn shift_bins(&self, plan: &Tuning) -> f32 {
         let ([fr, bpfo, bpfi], [fr0, bpfo0, bpfi0]) = (plan.tuned_hz, self.tuned_hz);
         let shift_hz = HARMONICS as f32 * (bpfo - bpfo0).abs().max((bpfi - bpfi0).abs())
             + 1.5 * (fr - fr0).abs();
         let block_s = self.window.len() as f32 * self.decimation as f32 / self.fs_hz;
-        if fr0 > 0.0 && shift_hz * block_s <= RETUNE_DRIFT_BINS {
-            return Ok(());
+        shift_hz * block_s
+    }
+
+    /// Retune to new frequencies (a speed change, a tachometer reading). A change within
+    /// [`RETUNE_DRIFT_BINS`] of the tuned frequencies is ignored; a larger one is applied at
+    /// the end of the running block (a block is analysed at one tuning), keeping the
+    /// accumulated evidence if no line moves more than [`RETUNE_CLEAR_BINS`], else clearing
+    /// it. Frequencies are taken as proportional to the shaft's (as a bearing's are). On
+    /// error the analyser is left unchanged.
+    pub fn set_frequencies(&mut self, freqs: &Frequencies) -> Result<(), FaultError> {
+        let plan = Self::plan(self.fs_hz, freqs)?;
+        if self.tuned_hz[0] <= 0.0 {
+            self.retune(&plan);
+        } else if self.shift_bins(&plan) <= RETUNE_DRIFT_BINS {
+            self.pending_hz = 0.0;
+        } else {
+            self.pending_hz = plan.tuned_hz[0];
         }
-        self.retune(&plan);
         Ok(())
+    }
+
+    /// At a block's end: the pending retune, if any (see [`FaultAnalyzer::set_frequencies`]).
+    #[inline(never)]
+    fn apply_pending(&mut self) {
+        let [fr0, bpfo0, bpfi0] = self.tuned_hz;
+        let fr = self.pending_hz;
+        if !(fr > 0.0 && fr0 > 0.0) {
+            return;
+        }
+        let k = f64::from(fr / fr0);
+        let freqs = Frequencies {
+            shaft_hz: f64::from(fr),
+            ftf_hz: 0.0,
+            bpfo_hz: f64::from(bpfo0) * k,
+            bpfi_hz: f64::from(bpfi0) * k,
+            bsf_hz: 0.0,
+        };
+        match Self::plan(self.fs_hz, &freqs) {
+            Ok(plan) if self.shift_bins(&plan) <= RETUNE_CLEAR_BINS => self.tune(&plan),
+            Ok(plan) => self.retune(&plan),
+            Err(_) => self.pending_hz = 0.0,
+        }
     }
 
     /// Forget the accumulated evidence and the current block.
@@ -290,8 +346,8 @@ impl FaultAnalyzer {
             return;
         }
         self.dec_sum += e;
-        self.dec_n += 1;
-        if self.dec_n < self.decimation {
+        self.dec_n = self.dec_n.saturating_add(1);
+        if u32::from(self.dec_n) < self.decimation {
             return;
         }
         let x = self.dec_sum / self.dec_n as f32;
@@ -336,13 +392,26 @@ impl FaultAnalyzer {
             *n = g.power();
             g.reset();
         }
+        let (mut o, mut i) = (
+            sum(&mut self.outer) / OUTER_BINS as f32,
+            sum(&mut self.inner) / INNER_BINS as f32,
+        );
+        let mut n = median_mad_n::<NOISE_BINS>(&noise).map_or(0.0, |(m, _)| m);
+        // A block far louder than the recent ones (a knock: broadband power) weighs as
+        // BLOCK_WEIGHT_CAP of them, its three powers scaled alike: a gain step keeps its
+        // line-to-noise ratio, a transient cannot outweigh the horizon.
+        let recent = self.noise_acc / (self.blocks.min(HORIZON_BLOCKS as u32)).max(1) as f32;
+        if self.blocks >= 2 && n > BLOCK_WEIGHT_CAP * recent {
+            let k = BLOCK_WEIGHT_CAP * recent / n;
+            (o, i, n) = (o * k, i * k, n * k);
+        }
         // Older blocks fade: the powers are those of about the last HORIZON_BLOCKS blocks.
         let keep = 1.0 - 1.0 / HORIZON_BLOCKS;
-        self.outer_acc = self.outer_acc * keep + sum(&mut self.outer) / OUTER_BINS as f32;
-        self.inner_acc = self.inner_acc * keep + sum(&mut self.inner) / INNER_BINS as f32;
-        self.noise_acc = self.noise_acc * keep
-            + median_mad_n::<NOISE_BINS>(&noise).map_or(0.0, |(m, _)| m);
+        self.outer_acc = self.outer_acc * keep + o;
+        self.inner_acc = self.inner_acc * keep + i;
+        self.noise_acc = self.noise_acc * keep + n;
         self.blocks = self.blocks.saturating_add(1);
+        self.apply_pending();
     }
 
     /// The evidence so far.
@@ -449,10 +518,21 @@ mod tests {
         let (v, e) = run_with_tachometer(bpfo, 0.0, 0.5, jitter);
         assert_eq!(v, Some(Verdict::Outer), "{e:?}");
         assert!(e.blocks >= 3, "{e:?}");
-        // A real speed change (4 → 4.4 Hz, 10 %) retunes and starts over.
-        let step = |n: usize| (n == 70_000).then_some(4.4);
+        // ±0.5 % every 0.1 s (the third BPFI harmonic moves up to 0.6 bins): retuned at
+        // block ends, the evidence kept.
+        let every = 2_000;
+        let jitter = |n: usize| {
+            n.is_multiple_of(every)
+                .then(|| 4.0 * (1.0 + 0.005 * (((n / every) % 5) as f64 - 2.0) / 2.0))
+        };
+        let (v, e) = run_with_tachometer(bpfo, 0.0, 0.5, jitter);
+        assert_eq!(v, Some(Verdict::Outer), "{e:?}");
+        assert!(e.blocks >= 3, "{e:?}");
+        // A real speed change (4 → 4.4 Hz, 10 %) at 2.5 s retunes at the end of the running
+        // block (3 s) and starts over: one block (3–4 s) of evidence at the end.
+        let step = |n: usize| (n == 50_000).then_some(4.4);
         let (_, e) = run_with_tachometer(bpfo, 0.0, 0.5, step);
-        assert_eq!(e.blocks, 0, "{e:?}");
+        assert_eq!(e.blocks, 1, "{e:?}");
     }
 
     #[test]

@@ -226,7 +226,10 @@ impl Schedule {
         let mut t0 = 0.0;
         for (i, s) in self.stretches.iter().enumerate() {
             if !(s.duration_s.is_finite() && s.duration_s > 0.0) {
-                return bad(format!("stretch {i}: duration_s {} must be positive", s.duration_s));
+                return bad(format!(
+                    "stretch {i}: duration_s {} must be positive",
+                    s.duration_s
+                ));
             }
             let ramp = [s.to_size_mm, s.to_load_n, s.to_speed_hz, s.to_gain]
                 .iter()
@@ -330,9 +333,13 @@ pub fn render(bearing: &Bearing, schedule: &Schedule) -> Result<Rendered, Simula
     }
     if let Some(snr) = schedule.snr_db {
         if !snr.is_finite() {
-            return Err(SimulateError::Invalid("schedule: snr_db must be finite".into()));
+            return Err(SimulateError::Invalid(
+                "schedule: snr_db must be finite".into(),
+            ));
         }
-        let first = truth.first().map_or(0, |t| ((t.end_s * fs).round() as usize).min(signal.len()));
+        let first = truth
+            .first()
+            .map_or(0, |t| ((t.end_s * fs).round() as usize).min(signal.len()));
         let head = signal.get(..first.max(1)).unwrap_or_default();
         let power = head.iter().map(|v| v * v).sum::<f64>() / head.len().max(1) as f64;
         let sigma = (power / 10f64.powf(snr / 10.0)).sqrt();

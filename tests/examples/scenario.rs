@@ -40,7 +40,10 @@ fn main() {
         );
     }
     let v = judge(&reps, &table, s.fault, 0.05, 100.0, 32.0, &[]);
-    println!("first ok {:?} s, ok fraction after it {:.2}", v.first_ok_s, v.ok_fraction);
+    println!(
+        "first ok {:?} s, ok fraction after it {:.2}",
+        v.first_ok_s, v.ok_fraction
+    );
     for f in v.failures() {
         println!("FAIL {f}");
     }

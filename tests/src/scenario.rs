@@ -168,9 +168,33 @@ pub struct Change {
     pub what: &'static str,
 }
 
+/// The end of each of `schedule`'s events, as a change to recover from.
+pub fn event_ends(schedule: &Schedule) -> Vec<Change> {
+    schedule
+        .events
+        .iter()
+        .map(|e| {
+            let (at_s, duration_s, what) = match *e {
+                schedule::Event::Knock {
+                    at_s, duration_s, ..
+                } => (at_s, duration_s, "knock"),
+                schedule::Event::Dropout { at_s, duration_s } => (at_s, duration_s, "dropout"),
+                schedule::Event::Nan { at_s, duration_s } => (at_s, duration_s, "NaN"),
+                schedule::Event::Clip {
+                    at_s, duration_s, ..
+                } => (at_s, duration_s, "clipping"),
+            };
+            Change {
+                t_s: at_s + duration_s,
+                what,
+            }
+        })
+        .collect()
+}
+
 /// Judge `reports` of a `kind` fault on `geometry`'s bearing: no `ok` off the truth by more
 /// than `tolerance` or on stale evidence (`max_age_periods` BPFO periods), and after each of
-/// `changes` (plus every change of the truth's size, load or speed) an `ok` within
+/// `changes` (plus every change of the truth's size, load, speed or gain) an `ok` within
 /// `tolerance` within `passages` fault periods, where the stream lasts that long.
 pub fn judge(
     reports: &[Report],
@@ -222,7 +246,11 @@ pub fn judge(
     let mut all: Vec<Change> = Vec::new();
     for w in reports.windows(2) {
         let (a, b) = (w[0].truth, w[1].truth);
-        if a.size_m != b.size_m || a.load_n != b.load_n || a.speed_hz != b.speed_hz {
+        if a.size_m != b.size_m
+            || a.load_n != b.load_n
+            || a.speed_hz != b.speed_hz
+            || a.gain != b.gain
+        {
             all.push(Change {
                 t_s: b.start_s.max(a.end_s),
                 what: "conditions",

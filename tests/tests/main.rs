@@ -25,5 +25,6 @@ mod estimator_e2e;
 mod model_accuracy;
 mod paper;
 mod properties;
+mod scenarios;
 mod table_accuracy;
 mod table_bits;

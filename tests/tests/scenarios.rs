@@ -1,0 +1,209 @@
+//! The estimator under changing conditions (issue 21): model recordings of NU1007 (outer
+//! 0.62 mm, 1200 N, 3 Hz, 20 kHz, 6 dB SNR) whose speed, load, gain and fault size change
+//! over time, with knocks, dropouts, NaN and clipping laid over, streamed in 512-sample
+//! blocks with a tachometer and a load signal, the estimate read every second and judged
+//! against the truth of its moment (`spallgauge_tests::scenario`, docs/scenarios.md):
+//! * no `ok` more than 5 % off the truth of its moment, none on evidence older than the
+//!   freshness bound (32 BPFO periods);
+//! * after every change, and after every event, an `ok` within 5 % again within 100 fault
+//!   passages (4.8 s at 3 Hz).
+
+use estimator_core::estimator::Config;
+use estimator_core::table::Table;
+use spallgauge_tests::scenario::{bearing, event_ends, judge, render, stream, Feed, Report};
+use table_gen::schedule::Schedule;
+
+/// Size tolerance of an `ok`, relative.
+const TOLERANCE: f64 = 0.05;
+/// Passages within which a change must be recovered from.
+const PASSAGES: f64 = 100.0;
+/// The freshness bound, BPFO periods (`Config::max_evidence_age_periods`' default).
+const MAX_AGE_PERIODS: f64 = 32.0;
+
+/// Render `toml` on NU1007 and stream it as `feed` says.
+fn run(toml: &str, feed: &Feed) -> (Schedule, Vec<Report>, Vec<u8>) {
+    let (b, bytes) = bearing("NU1007");
+    let s = Schedule::from_toml(toml).unwrap();
+    let r = render(&b, &s);
+    let t0 = r.truth[0];
+    let table = Table::from_bytes(&bytes).unwrap();
+    let cfg = Config::new(s.fs_hz as f32, t0.speed_hz as f32, t0.load_n as f32);
+    let reps = stream(table, cfg, &r, s.fs_hz, feed);
+    (s, reps, bytes)
+}
+
+/// Run and judge; panics with every failure.
+fn assert_followed(toml: &str, feed: &Feed) -> Vec<Report> {
+    let (s, reps, bytes) = run(toml, feed);
+    let table = Table::from_bytes(&bytes).unwrap();
+    let v = judge(
+        &reps,
+        &table,
+        s.fault,
+        TOLERANCE,
+        PASSAGES,
+        MAX_AGE_PERIODS,
+        &event_ends(&s),
+    );
+    let f = v.failures();
+    assert!(f.is_empty(), "{} failures:\n{}", f.len(), f.join("\n"));
+    assert!(v.first_ok_s.is_some(), "never ok");
+    reps
+}
+
+/// A stretch of the reference operating point.
+const HEAD: &str = r#"
+fault = "outer"
+fs_hz = 20000
+snr_db = 6
+"#;
+
+fn stretch(duration_s: f64, size_mm: f64, load_n: f64, speed_hz: f64, gain: f64) -> String {
+    format!(
+        "[[stretch]]\nduration_s = {duration_s}\nsize_mm = {size_mm}\nload_n = {load_n}\n\
+         speed_hz = {speed_hz}\ngain = {gain}\n"
+    )
+}
+
+#[test]
+fn a_knock_does_not_stop_the_sizing() {
+    let toml = format!(
+        "{HEAD}{}[[event]]\nkind = \"knock\"\nat_s = 10\nduration_s = 0.001\npeak = 200\n\
+         [[event]]\nkind = \"knock\"\nat_s = 30\nduration_s = 0.01\npeak = 1000\n",
+        stretch(50.0, 0.62, 1200.0, 3.0, 1.0)
+    );
+    assert_followed(&toml, &Feed::default());
+}
+
+#[test]
+fn gain_steps_from_a_hundredth_to_a_hundredfold_are_followed() {
+    let mut toml = HEAD.to_string();
+    for g in [1.0, 0.05, 1.0, 100.0, 1.0, 0.01, 1.0] {
+        toml += &stretch(20.0, 0.62, 1200.0, 3.0, g);
+    }
+    assert_followed(&toml, &Feed::default());
+}
+
+#[test]
+fn load_steps_and_ramps_are_followed() {
+    let toml = format!(
+        "{HEAD}{}{}{}steps = 8\nto_load_n = 1500\n{}",
+        stretch(30.0, 0.62, 1200.0, 3.0, 1.0),
+        stretch(30.0, 0.62, 300.0, 3.0, 1.0),
+        stretch(40.0, 0.62, 300.0, 3.0, 1.0),
+        stretch(30.0, 0.62, 1500.0, 3.0, 1.0),
+    );
+    assert_followed(&toml, &Feed::default());
+}
+
+#[test]
+fn speed_steps_and_ramps_are_followed_with_a_tachometer() {
+    let toml = format!(
+        "{HEAD}{}{}steps = 8\nto_speed_hz = 4\n{}{}",
+        stretch(30.0, 0.62, 1200.0, 3.0, 1.0),
+        stretch(40.0, 0.62, 1200.0, 3.0, 1.0),
+        stretch(30.0, 0.62, 1200.0, 4.0, 1.0),
+        stretch(30.0, 0.62, 1200.0, 2.5, 1.0),
+    );
+    let feed = Feed {
+        tacho_every_s: Some(0.25),
+        tacho_jitter: 0.005,
+        ..Feed::default()
+    };
+    assert_followed(&toml, &feed);
+}
+
+#[test]
+fn dropouts_nan_and_clipping_are_recovered_from() {
+    let toml = format!(
+        "{HEAD}{}\
+         [[event]]\nkind = \"dropout\"\nat_s = 10\nduration_s = 5\n\
+         [[event]]\nkind = \"nan\"\nat_s = 30\nduration_s = 5\n\
+         [[event]]\nkind = \"nan\"\nat_s = 50\nduration_s = 0.05\n\
+         [[event]]\nkind = \"nan\"\nat_s = 52\nduration_s = 0.05\n\
+         [[event]]\nkind = \"clip\"\nat_s = 70\nduration_s = 10\nlevel = 0.3\n",
+        stretch(100.0, 0.62, 1200.0, 3.0, 1.0)
+    );
+    assert_followed(&toml, &Feed::default());
+}
+
+/// A tachometer updating every 0.1–1 s with ±0.5 % jitter reaches `ok` as fast (within 20 %)
+/// as a speed told once, and stays `ok`.
+#[test]
+fn tachometer_jitter_reaches_ok_as_fast_as_a_constant_speed() {
+    let toml = format!("{HEAD}{}", stretch(40.0, 0.62, 1200.0, 3.0, 1.0));
+    let fine = Feed {
+        report_every_s: 0.05,
+        ..Feed::default()
+    };
+    let first = |feed: &Feed| {
+        let reps = assert_followed(&toml, feed);
+        let t0 = reps
+            .iter()
+            .find(|r| r.ok_error().is_some_and(|e| e.abs() <= TOLERANCE))
+            .map(|r| r.t_s)
+            .unwrap();
+        let after: Vec<_> = reps.iter().filter(|r| r.t_s >= t0).collect();
+        let ok = after.iter().filter(|r| r.ok_error().is_some()).count();
+        (t0, ok as f64 / after.len() as f64)
+    };
+    let (constant, _) = first(&fine);
+    for every in [0.1, 0.25, 1.0] {
+        let (t, kept) = first(&Feed {
+            tacho_every_s: Some(every),
+            tacho_jitter: 0.005,
+            ..fine
+        });
+        assert!(
+            t <= 1.2 * constant,
+            "tachometer every {every} s: first ok at {t:.2} s, constant speed {constant:.2} s"
+        );
+        assert!(
+            kept >= 0.99,
+            "tachometer every {every} s: ok {kept:.3} of the time after"
+        );
+    }
+}
+
+/// The soak: a spall growing linearly 0.5 → 1.0 mm over a simulated hour, with the load,
+/// the speed and the gain changing every few minutes; followed with a lag under a minute.
+#[test]
+fn soak_an_hour_of_growth_under_changing_conditions() {
+    let mut toml = HEAD.to_string();
+    // 24 stretches of 150 s; the size grows by the same step each, inside each stretch in
+    // 3 steps (0.5 → 1.0 mm over 3600 s).
+    let conditions = [
+        (1200.0, 3.0, 1.0),
+        (800.0, 3.0, 1.0),
+        (800.0, 3.5, 0.5),
+        (1200.0, 3.5, 2.0),
+    ];
+    let n = 24;
+    for k in 0..n {
+        let (a, b) = (
+            0.5 + 0.5 * k as f64 / n as f64,
+            0.5 + 0.5 * (k + 1) as f64 / n as f64,
+        );
+        let (load, speed, gain) = conditions[k % conditions.len()];
+        toml += &stretch(150.0, a, load, speed, gain);
+        toml += &format!("to_size_mm = {b}\nsteps = 3\n");
+    }
+    toml += "[[event]]\nkind = \"knock\"\nat_s = 1000\nduration_s = 0.002\npeak = 300\n";
+    toml += "[[event]]\nkind = \"nan\"\nat_s = 2000\nduration_s = 3\n";
+    let feed = Feed {
+        tacho_every_s: Some(0.5),
+        tacho_jitter: 0.005,
+        ..Feed::default()
+    };
+    let reps = assert_followed(&toml, &feed);
+    // Lag: after each size step, an ok within 5 % within 60 s.
+    let mut t = 0.0;
+    while t < 3600.0 {
+        let back = reps
+            .iter()
+            .filter(|r| r.t_s > t && r.t_s <= t + 60.0)
+            .any(|r| r.ok_error().is_some_and(|e| e.abs() <= TOLERANCE));
+        assert!(back, "no ok within 5 % in the minute after {t} s");
+        t += 50.0;
+    }
+}
