@@ -128,7 +128,7 @@ pub struct Tuning {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FaultAnalyzer {
     fs_hz: f32,
-    decimation: u32,
+    decimation: u16,
     threshold_db: f32,
     dec_sum: f32,
     dec_n: u16,
@@ -243,7 +243,8 @@ impl FaultAnalyzer {
     /// Set the bins, the block and the decimation of tuning `t`.
     fn tune(&mut self, t: &Tuning) {
         self.fs_hz = t.fs_hz;
-        self.decimation = t.decimation;
+        // At most 4096 (`plan`).
+        self.decimation = t.decimation.min(u32::from(u16::MAX)) as u16;
         self.window = t.window;
         self.mean_alpha = 1.0 / t.window.len() as f32;
         for (g, &c) in self.outer.iter_mut().zip(&t.outer) {
@@ -270,7 +271,7 @@ impl FaultAnalyzer {
         let ([fr, bpfo, bpfi], [fr0, bpfo0, bpfi0]) = (plan.tuned_hz, self.tuned_hz);
         let shift_hz = HARMONICS as f32 * (bpfo - bpfo0).abs().max((bpfi - bpfi0).abs())
             + 1.5 * (fr - fr0).abs();
-        let block_s = self.window.len() as f32 * self.decimation as f32 / self.fs_hz;
+        let block_s = self.window.len() as f32 * f32::from(self.decimation) / self.fs_hz;
         shift_hz * block_s
     }
 
@@ -290,6 +291,17 @@ impl FaultAnalyzer {
             self.pending_hz = plan.tuned_hz[0];
         }
         Ok(())
+    }
+
+    /// Apply the pending retune now and clear the evidence (the tuning it was gathered at is
+    /// known to be wrong: a refined speed).
+    #[cold]
+    pub fn retune_now(&mut self) {
+        let pending = self.pending_hz;
+        self.apply_pending();
+        if pending > 0.0 {
+            self.clear();
+        }
     }
 
     /// At a block's end: the pending retune, if any (see [`FaultAnalyzer::set_frequencies`]).
@@ -331,7 +343,7 @@ impl FaultAnalyzer {
 
     /// Decimation factor from the full-rate envelope.
     pub fn decimation(&self) -> u32 {
-        self.decimation
+        u32::from(self.decimation)
     }
 
     /// Block length, decimated samples.
@@ -346,8 +358,9 @@ impl FaultAnalyzer {
             return;
         }
         self.dec_sum += e;
-        self.dec_n = self.dec_n.saturating_add(1);
-        if u32::from(self.dec_n) < self.decimation {
+        // Below `decimation` (≤ 4096) here: reset at every decimated sample.
+        self.dec_n += 1;
+        if self.dec_n < self.decimation {
             return;
         }
         let x = self.dec_sum / self.dec_n as f32;

@@ -35,8 +35,15 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
     pub fn estimate(&self) -> Estimate {
         let mut est = self.assess();
         // A kind is only reported with a status that rests on it: while still measuring
-        // the spectrum's lean is not a decision (HIT-SM healthy 900 rpm read `inner`).
-        if est.status == Status::Measuring && self.cfg.fault == FaultSelect::Auto {
+        // the spectrum's lean is not a decision (HIT-SM healthy 900 rpm read `inner`) until
+        // the time domain corroborates it with `min_pulses` paired pulses (MFPT inner,
+        // vload 3: 61 paired, too few intervals at the template's entry to size).
+        let c = self.counters;
+        let paired = c.pulses.saturating_sub(c.unpaired_pulses) as usize;
+        if est.status == Status::Measuring
+            && self.cfg.fault == FaultSelect::Auto
+            && paired < self.cfg.min_pulses
+        {
             est.kind = None;
         }
         est

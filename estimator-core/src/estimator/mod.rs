@@ -61,7 +61,7 @@
 //! | template, entry | impact-aligned average of about the last [`crate::template::HORIZON`] (256) captures | each capture's weight decays by 1/256 with every later one; all when the capture's shape changes (a speed change outside [`KEEP_SHAPE`], ≈ −5 %…+10 %, the band, `configure`) and on a load change beyond [`Config::load_tolerance`] |
 //! | interval histories | the last `HIST` intervals, `T·f_shaft` | the oldest with each new one; those away from a moved template entry; all on a load change beyond [`Config::load_tolerance`] ([`Estimator::set_load_n`]) |
 //! | revolution's strongest pulse | one candidate inner interval | each revolution; on a load change |
-//! | envelope spectrum | Goertzel powers summed over blocks of `≈ 4/f_shaft` | all, on a retune (a speed change moving a line by more than [`crate::fault_kind::RETUNE_DRIFT_BINS`] of a bin per block) |
+//! | envelope spectrum | Goertzel powers over blocks of `≈ 4/f_shaft`, the envelope capped at [`SPECTRUM_CAP`] typical impacts | each block's weight decays by `1/`[`crate::fault_kind::HORIZON_BLOCKS`] per block, a block louder than [`crate::fault_kind::BLOCK_WEIGHT_CAP`]× the recent ones is scaled down to that; a speed change beyond [`crate::fault_kind::RETUNE_DRIFT_BINS`] retunes at the block's end, clearing the evidence only beyond [`crate::fault_kind::RETUNE_CLEAR_BINS`] |
 //! | input checks | non-finite and clipped samples in two buckets of [`HEALTH_WINDOW_S`] | the older bucket every 0.5 s: the checks read the last 0.5–1 s |
 //! | flat run ([`InputProblem::Silent`]) | samples since the value last changed | at any change |
 //! | [`Counters`] | lifetime totals | nothing until `configure` |

@@ -536,6 +536,9 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
         };
         self.speed_fix = Some(fix);
         if fix.source != SpeedSource::Nominal && self.set_speed_hz(fix.shaft_hz).is_ok() {
+            // The spectrum so far was tuned to the nominal speed, now known to be off: it
+            // starts over at the fix (a tachometer reading's retune keeps it).
+            self.spectrum.retune_now();
             let k = self.cfg.shaft_hz / old;
             self.outer.scale(k);
             self.inner.scale(k);
