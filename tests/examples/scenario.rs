@@ -16,6 +16,8 @@ fn main() {
     let table = Table::from_bytes(&bytes).unwrap();
     let s = Schedule::from_toml(&std::fs::read_to_string(&a[2]).unwrap()).unwrap();
     let r = render(&b, &s);
+    let peak = r.signal.iter().fold(0.0f64, |m, v| if v.is_finite() { m.max(v.abs()) } else { m });
+    println!("signal peak {peak:.3e}");
     let t0 = r.truth[0];
     let feed = Feed {
         tacho_every_s: a.get(3).map(|v| v.parse().unwrap()),

@@ -207,3 +207,25 @@ fn soak_an_hour_of_growth_under_changing_conditions() {
         t += 50.0;
     }
 }
+
+/// Scale invariance: the same stream scaled by 10⁻⁶…10⁹ (the model's peak is 4.7 m/s²: a
+/// float ADC reading in g, or 24-bit counts left-aligned in an `i32`, 2·10⁹) gives the same
+/// status and size, with the band learnt. Above about 10¹⁰ the band bank's fourth powers
+/// overflow `f32` and no band is learnt (`measuring`): the limit is said in docs/design.md.
+#[test]
+fn the_same_signal_scaled_from_1e_minus_6_to_1e9_gives_the_same_estimate() {
+    let at = |gain: f64| {
+        let toml = format!("{HEAD}{}", stretch(12.0, 0.62, 1200.0, 3.0, gain));
+        let (_, reps, _) = run(&toml, &Feed::default());
+        reps.last().map(|r| r.est).unwrap()
+    };
+    let one = at(1.0);
+    assert_eq!(one.status, estimator_core::estimator::Status::Ok, "{one:?}");
+    for gain in [1e-6, 1e-3, 1e3, 1e6, 1e9] {
+        let e = at(gain);
+        assert_eq!(e.status, one.status, "gain {gain}: {e:?}");
+        assert_eq!(e.band_hz, one.band_hz, "gain {gain}");
+        let (a, b) = (e.size_m.unwrap(), one.size_m.unwrap());
+        assert!((a / b - 1.0).abs() < 1e-4, "gain {gain}: {a} against {b}");
+    }
+}
