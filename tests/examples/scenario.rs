@@ -16,7 +16,10 @@ fn main() {
     let table = Table::from_bytes(&bytes).unwrap();
     let s = Schedule::from_toml(&std::fs::read_to_string(&a[2]).unwrap()).unwrap();
     let r = render(&b, &s);
-    let peak = r.signal.iter().fold(0.0f64, |m, v| if v.is_finite() { m.max(v.abs()) } else { m });
+    let peak = r.signal.iter().fold(
+        0.0f64,
+        |m, v| if v.is_finite() { m.max(v.abs()) } else { m },
+    );
     println!("signal peak {peak:.3e}");
     let t0 = r.truth[0];
     let feed = Feed {
