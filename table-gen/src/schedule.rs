@@ -204,6 +204,36 @@ impl Rendered {
     }
 }
 
+impl Rendered {
+    /// The truth as CSV: a header `start_s,end_s,size_mm,load_n,speed_hz,gain`, then one row
+    /// per held stretch (full `f64` precision).
+    pub fn truth_csv(&self) -> String {
+        let mut s = String::from("start_s,end_s,size_mm,load_n,speed_hz,gain\n");
+        for t in &self.truth {
+            s.push_str(&format!(
+                "{},{},{},{},{},{}\n",
+                t.start_s,
+                t.end_s,
+                t.size_m * 1e3,
+                t.load_n,
+                t.speed_hz,
+                t.gain
+            ));
+        }
+        s
+    }
+
+    /// The operating conditions as the CSV `firmware-sim run --conditions` reads: a header
+    /// `t_s,speed_hz,load_n`, then the speed and load at every held stretch's start.
+    pub fn conditions_csv(&self) -> String {
+        let mut s = String::from("t_s,speed_hz,load_n\n");
+        for t in &self.truth {
+            s.push_str(&format!("{},{},{}\n", t.start_s, t.speed_hz, t.load_n));
+        }
+        s
+    }
+}
+
 impl Schedule {
     /// Parse a schedule file's text.
     pub fn from_toml(text: &str) -> Result<Self, SimulateError> {
@@ -419,6 +449,25 @@ duration_s = 0.1
         assert!((h[4].size_m - 0.93e-3).abs() < 1e-12);
         assert!((h[4].end_s - 6.0).abs() < 1e-12);
         assert_eq!(h[2].gain, 0.5);
+    }
+
+    #[test]
+    fn truth_and_conditions_csv_have_a_row_per_held_stretch() {
+        let s = Schedule::from_toml(FILE).unwrap();
+        let r = Rendered {
+            signal: Vec::new(),
+            truth: s.held().unwrap(),
+        };
+        let truth = r.truth_csv();
+        let lines: Vec<&str> = truth.lines().collect();
+        assert_eq!(lines[0], "start_s,end_s,size_mm,load_n,speed_hz,gain");
+        assert_eq!(lines.len(), 6);
+        assert_eq!(lines[1], "0,2,0.62,1200,3,1");
+        assert!(lines[5].starts_with("5,6,0.93"), "{}", lines[5]);
+        let cond = r.conditions_csv();
+        let lines: Vec<&str> = cond.lines().collect();
+        assert_eq!(lines[0], "t_s,speed_hz,load_n");
+        assert_eq!(lines[1..], ["0,3,1200", "2,3,1200", "3,3,1200", "4,3,1200", "5,3,1200"]);
     }
 
     #[test]

@@ -1,6 +1,7 @@
-//! `table-gen simulate`: run the model at one operating point and show the result.
+//! `table-gen simulate`: run the model at one operating point and show the result, or render
+//! a schedule of changing conditions (`--schedule`) with its truth and conditions files.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context, Result};
 use clap::ValueEnum;
@@ -9,6 +10,7 @@ use serde_json::json;
 use table_gen::bearing::Bearing;
 use table_gen::model::{quasistatic, Integrator, Model, Scenario};
 use table_gen::record::{self, ExcitationLaw, IntegratorChoice, Record, SimulateSpec};
+use table_gen::schedule::{self, Schedule};
 use table_gen::{plot, signal_out};
 
 /// Which ring carries the fault.
@@ -108,7 +110,47 @@ pub struct Args {
     /// Print one JSON object on stdout instead of text.
     #[arg(long)]
     pub json: bool,
+    /// Render a schedule of changing conditions (docs/scenarios.md) to --out instead of one
+    /// operating point: the file gives the fault, sizes, loads, speeds, gains, sample rate,
+    /// noise and seed.
+    #[arg(
+        long,
+        value_name = "FILE.toml",
+        requires = "out",
+        conflicts_with_all = CONFLICTS_WITH_SCHEDULE
+    )]
+    pub schedule: Option<PathBuf>,
+    /// With --schedule: write the truth (`start_s,end_s,size_mm,load_n,speed_hz,gain`, one row
+    /// per held stretch) to FILE (default: `<out stem>.truth.csv` beside --out).
+    #[arg(long, value_name = "FILE.csv", requires = "schedule")]
+    pub truth: Option<PathBuf>,
+    /// With --schedule: write the speed and load at every stretch start
+    /// (`t_s,speed_hz,load_n`, what `firmware-sim run --conditions` reads) to FILE (default:
+    /// `<out stem>.conditions.csv` beside --out).
+    #[arg(long, value_name = "FILE.csv", requires = "schedule")]
+    pub conditions: Option<PathBuf>,
 }
+
+/// The options a schedule file takes the place of (the file sets them, or the schedule's
+/// renderer does not use them): given with --schedule they are refused, not ignored.
+const CONFLICTS_WITH_SCHEDULE: [&str; 16] = [
+    "fault",
+    "size_mm",
+    "load_n",
+    "speed_hz",
+    "fault_depth_mm",
+    "excitation",
+    "half_sine_amplitude_um",
+    "step_amplitude_um",
+    "impact",
+    "duration_s",
+    "fs_hz",
+    "integrator",
+    "dt_s",
+    "noise_snr_db",
+    "seed",
+    "sweep_load_n",
+];
 
 impl Args {
     /// The library's spec of these options (SI units).
@@ -151,6 +193,9 @@ impl Args {
 pub fn run(args: &Args) -> Result<()> {
     let bearing = Bearing::load(&args.bearing)
         .with_context(|| format!("reading bearing definition {}", args.bearing.display()))?;
+    if let Some(path) = &args.schedule {
+        return simulate_schedule(args, &bearing, path);
+    }
     let spec = args.spec();
     if let Some(loads) = &args.sweep_load_n {
         let bearing = record::prepare(bearing, &spec)?;
@@ -189,6 +234,75 @@ pub fn run(args: &Args) -> Result<()> {
         .with_context(|| format!("plotting {}", path.display()))?;
     }
     report(args, &rec);
+    Ok(())
+}
+
+/// `path` beside `out`, named `<out stem><suffix>`.
+fn beside(out: &Path, suffix: &str) -> PathBuf {
+    let stem = out
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    out.with_file_name(format!("{stem}{suffix}"))
+}
+
+/// `table-gen simulate --schedule`: render the schedule, write the recording, its truth and
+/// its conditions.
+fn simulate_schedule(args: &Args, bearing: &Bearing, path: &Path) -> Result<()> {
+    let out = args
+        .out
+        .as_deref()
+        .context("--schedule needs --out FILE (.wav, .csv or .npy)")?;
+    let text = std::fs::read_to_string(path)
+        .with_context(|| format!("reading schedule {}", path.display()))?;
+    let sched = Schedule::from_toml(&text).with_context(|| format!("schedule {}", path.display()))?;
+    let rendered = schedule::render(bearing, &sched)
+        .with_context(|| format!("rendering schedule {}", path.display()))?;
+    signal_out::write_signal(out, sched.fs_hz, &rendered.signal)
+        .with_context(|| format!("writing {}", out.display()))?;
+    let truth = args
+        .truth
+        .clone()
+        .unwrap_or_else(|| beside(out, ".truth.csv"));
+    std::fs::write(&truth, rendered.truth_csv())
+        .with_context(|| format!("writing {}", truth.display()))?;
+    let conditions = args
+        .conditions
+        .clone()
+        .unwrap_or_else(|| beside(out, ".conditions.csv"));
+    std::fs::write(&conditions, rendered.conditions_csv())
+        .with_context(|| format!("writing {}", conditions.display()))?;
+    let duration_s = rendered.signal.len() as f64 / sched.fs_hz;
+    if args.json {
+        println!(
+            "{}",
+            json!({
+                "bearing": bearing.name,
+                "schedule": path.display().to_string(),
+                "fault": sched.fault.as_str(),
+                "fs_hz": sched.fs_hz,
+                "samples": rendered.signal.len(),
+                "duration_s": duration_s,
+                "stretches": rendered.truth.len(),
+                "out": out.display().to_string(),
+                "truth": truth.display().to_string(),
+                "conditions": conditions.display().to_string(),
+            })
+        );
+    } else {
+        println!(
+            "{} {} fault, schedule {}: {} samples ({duration_s:.3} s at {} Hz), {} held stretches",
+            bearing.name,
+            sched.fault.as_str(),
+            path.display(),
+            rendered.signal.len(),
+            sched.fs_hz,
+            rendered.truth.len()
+        );
+        println!("  recording  {}", out.display());
+        println!("  truth      {}", truth.display());
+        println!("  conditions {}", conditions.display());
+    }
     Ok(())
 }
 
