@@ -176,6 +176,8 @@ mod tests {
             load_n: 200.0,
             load_source: LoadSource::Given,
             load_known: true,
+            conditions: None,
+            trace: None,
             fault_select: FaultSelect::Auto,
             fault_kind: FaultFinding::Kind(FaultKind::Outer),
             status,

@@ -6,6 +6,7 @@
 
 pub mod batch;
 pub mod batch_plot;
+pub mod conditions;
 pub mod explain;
 pub mod manifest;
 pub mod plots;

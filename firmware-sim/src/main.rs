@@ -92,6 +92,20 @@ struct RunArgs {
     /// Write PNG plots (envelope spectrum, averaged pulse, size over time) into DIR
     #[arg(long, value_name = "DIR")]
     plot: Option<PathBuf>,
+    /// Time-varying speed and load: a CSV `t_s,speed_hz,load_n` (header required, rows in
+    /// time order, an empty cell keeps the previous value), applied between blocks as the
+    /// stream reaches each row. Its rows at t = 0 give the initial values, else
+    /// --speed-hz/--speed-rpm/--load-n (or the file) do
+    #[arg(long, value_name = "FILE.csv", conflicts_with = "load_range_n")]
+    conditions: Option<PathBuf>,
+    /// Write the estimate every --trace-every-s of stream (and at the end) to FILE as CSV:
+    /// t_s,status,input_problem,kind,size_mm,size_low_mm,size_high_mm,interval_s,
+    /// evidence_age_s,speed_hz,load_n,pulses,pulses_used,unpaired_pulses
+    #[arg(long, value_name = "FILE.csv")]
+    trace: Option<PathBuf>,
+    /// Seconds of stream between the rows of --trace
+    #[arg(long, default_value_t = 1.0, requires = "trace")]
+    trace_every_s: f64,
 }
 
 #[derive(clap::Args, Debug)]
@@ -191,6 +205,8 @@ fn cmd_run(a: RunArgs) -> Result<()> {
         block: a.block,
         clip_level: a.clip_level,
         keep_trace: a.plot.is_some(),
+        conditions: a.conditions,
+        trace_every_s: a.trace.is_some().then_some(a.trace_every_s),
         progress: true,
         ..RunOptions::new(a.table, a.recording)
     };
@@ -199,6 +215,11 @@ fn cmd_run(a: RunArgs) -> Result<()> {
         let files = firmware_sim::plots::write_all(dir, &out)
             .with_context(|| format!("writing plots to {}", dir.display()))?;
         out.report.plots = files.iter().map(|p| p.display().to_string()).collect();
+    }
+    if let (Some(path), Some(t)) = (&a.trace, &out.trace) {
+        t.write_csv(path)
+            .with_context(|| format!("writing the trace {}", path.display()))?;
+        out.report.trace = Some(path.display().to_string());
     }
     if a.json {
         println!("{}", out.report.to_json());

@@ -47,6 +47,8 @@ pub enum LoadSource {
     Unknown,
     /// Only a range is known: the rig load clamped into it is used, bounds cover it.
     Range,
+    /// From a conditions file (`--conditions`), changing over the recording.
+    Conditions,
 }
 
 impl LoadSource {
@@ -57,6 +59,7 @@ impl LoadSource {
             LoadSource::File => "file",
             LoadSource::Unknown => "unknown: rig load from table",
             LoadSource::Range => "range: rig load within the given range",
+            LoadSource::Conditions => "conditions file",
         }
     }
 }
@@ -64,7 +67,10 @@ impl LoadSource {
 impl LoadSource {
     /// Whether the load is known: given, or stated in the file.
     pub fn is_known(&self) -> bool {
-        matches!(self, LoadSource::Given | LoadSource::File)
+        matches!(
+            self,
+            LoadSource::Given | LoadSource::File | LoadSource::Conditions
+        )
     }
 }
 
@@ -75,14 +81,17 @@ pub enum SpeedOrigin {
     Given,
     /// Stated in the recording file.
     File,
+    /// From a conditions file (`--conditions`), changing over the recording.
+    Conditions,
 }
 
 impl SpeedOrigin {
-    /// `given` or `file`.
+    /// `given`, `file` or `conditions file`.
     pub fn as_str(&self) -> &'static str {
         match self {
             SpeedOrigin::Given => "given",
             SpeedOrigin::File => "file",
+            SpeedOrigin::Conditions => "conditions file",
         }
     }
 }
@@ -247,15 +256,20 @@ pub struct RunReport {
     pub fs_hz: f64,
     /// Shaft speed, Hz.
     pub shaft_hz: f64,
-    /// `given` or `file`; where the speed was refined, how (see [`SpeedProvenance`]).
+    /// `given`, `file` or `conditions file`; where the speed was refined, how (see
+    /// [`SpeedProvenance`]).
     pub speed_source: SpeedProvenance,
-    /// Radial load the estimator ran with, N.
+    /// Radial load the estimator ran with at the end, N.
     pub load_n: f64,
-    /// `given`, `file`, `unknown: rig load from table` or `range: rig load within the given
-    /// range` ([`LoadSource`]).
+    /// `given`, `file`, `conditions file`, `unknown: rig load from table` or `range: rig
+    /// load within the given range` ([`LoadSource`]).
     pub load_source: LoadSource,
-    /// Whether the load is known (given or from the file).
+    /// Whether the load is known (given, from the file or from the conditions file).
     pub load_known: bool,
+    /// The conditions file that changed the speed and load over the recording, if any.
+    pub conditions: Option<String>,
+    /// The trace file written (`--trace`), if any.
+    pub trace: Option<String>,
     /// `auto`, `outer` or `inner`.
     #[serde(serialize_with = "fault_select_name")]
     pub fault_select: FaultSelect,
@@ -462,6 +476,12 @@ impl fmt::Display for RunReport {
             self.samples,
             self.block
         )?;
+        if let Some(c) = &self.conditions {
+            writeln!(
+                f,
+                "           speed and load over time from the conditions file {c} (shaft and load above: at the end)"
+            )?;
+        }
         if self.nonfinite_samples > 0 || self.clipped_samples > 0 {
             writeln!(
                 f,
@@ -513,6 +533,9 @@ impl fmt::Display for RunReport {
         writeln!(f, "estimator  {} bytes of RAM", self.estimator_ram_bytes)?;
         for p in &self.plots {
             writeln!(f, "plot       {p}")?;
+        }
+        if let Some(t) = &self.trace {
+            writeln!(f, "trace      {t}")?;
         }
         Ok(())
     }

@@ -5,12 +5,16 @@
 //! reader (no look-ahead, no whole-file buffering unless plots are asked for). The outcome is a
 //! [`RunReport`].
 //!
+//! A conditions file ([`RunOptions::conditions`]) changes the speed and the load while the
+//! recording plays, and [`RunOptions::trace_every_s`] keeps the estimate every so often of
+//! stream ([`Trace::points`], written by [`Trace::write_csv`]).
+//!
 //! Where the radial load is unknown, the estimator runs at the table's rig load and the report
 //! also gives the size inverted at both ends of the table's load axis from the same interval.
 //! Where the measured interval spans too few samples (or is shorter than the envelope's time
 //! resolution) the status is [`RunStatus::IntervalUnresolved`] and no size is given.
 
-use std::io::IsTerminal;
+use std::io::{IsTerminal, Write as _};
 use std::path::{Path, PathBuf};
 
 use estimator_core::estimator::{
@@ -18,6 +22,7 @@ use estimator_core::estimator::{
 };
 use estimator_core::table::{Table, TableError};
 
+use crate::conditions::{self, Conditions};
 use crate::recording::{open, OpenOptions, RecordingError};
 pub use crate::report::{speed_fix_str, LoadSource, RunStatus};
 use crate::report::{FaultFinding, RunReport, SpeedOrigin, SpeedProvenance, TableInfo};
@@ -62,6 +67,15 @@ pub struct RunOptions {
     pub clip_level: Option<f32>,
     /// Keep the samples and the estimate after every block (for plots).
     pub keep_trace: bool,
+    /// Time-varying speed and load (a CSV, [`crate::conditions`]): applied between blocks,
+    /// a row inside a block before that block. Where it gives a speed (a load), it is the
+    /// source of the speed (the load) after t = 0; its rows at t = 0 give the initial
+    /// values, else `speed_hz` / `load_n` (or the file) do and are then required. Where it
+    /// gives a load, `load_range_n` is not used.
+    pub conditions: Option<PathBuf>,
+    /// Keep the estimate (with the speed and load in use) every this many seconds of stream,
+    /// and at the end, in [`Trace::points`].
+    pub trace_every_s: Option<f64>,
     /// Show a progress bar (only drawn if stderr is a terminal).
     pub progress: bool,
 }
@@ -82,6 +96,8 @@ impl RunOptions {
             block: DEFAULT_BLOCK,
             clip_level: None,
             keep_trace: false,
+            conditions: None,
+            trace_every_s: None,
             progress: false,
         }
     }
@@ -133,6 +149,44 @@ pub enum RunError {
     /// A block size of 0.
     #[error("block size must be at least 1 sample")]
     BadBlock,
+    /// The conditions file could not be read or is refused.
+    #[error("conditions file {}", path.display())]
+    Conditions {
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        #[source]
+        source: conditions::ReadError,
+    },
+    /// The conditions file gives a speed or load from a later time only, and nothing else
+    /// gives its value at t = 0.
+    #[error("conditions file {}: no {what} at t = 0 (the file's first {what} is at {first_s} s): pass {flag}", path.display())]
+    ConditionsStart {
+        /// The file.
+        path: PathBuf,
+        /// `speed` or `load`.
+        what: &'static str,
+        /// The time of the file's first value of it, s.
+        first_s: f64,
+        /// The option to pass.
+        flag: &'static str,
+    },
+    /// The estimator refused a row of the conditions file.
+    #[error("conditions file {} line {line} (t {t_s} s)", path.display())]
+    ConditionRefused {
+        /// The file.
+        path: PathBuf,
+        /// The line.
+        line: usize,
+        /// Its time, s.
+        t_s: f64,
+        /// The estimator's reason.
+        #[source]
+        source: ConfigError,
+    },
+    /// A trace period that is not positive and finite.
+    #[error("the trace period must be positive and finite, got {0} s")]
+    BadTraceEvery(f64),
     /// The estimator refused the settings.
     #[error("estimator settings (fs {fs_hz} Hz, shaft {shaft_hz} Hz, load {load_n} N)")]
     Config {
@@ -161,13 +215,66 @@ pub enum RefineSpeed {
     UnlessInFile,
 }
 
-/// Samples and per-block estimates kept for plots ([`RunOptions::keep_trace`]).
+/// What a run keeps of its course: samples and per-block estimates for plots
+/// ([`RunOptions::keep_trace`]), and the estimate every so often of stream
+/// ([`RunOptions::trace_every_s`]).
 #[derive(Debug, Clone, Default)]
 pub struct Trace {
-    /// Every sample fed to the estimator.
+    /// Every sample fed to the estimator (with `keep_trace`).
     pub samples: Vec<f32>,
-    /// `(time at the end of the block s, estimate)` after every block.
+    /// `(time at the end of the block s, estimate)` after every block (with `keep_trace`).
     pub estimates: Vec<(f64, Estimate)>,
+    /// The estimate every `trace_every_s` of stream and at the end (with `trace_every_s`).
+    pub points: Vec<TracePoint>,
+}
+
+/// One estimate of [`Trace::points`] and the conditions it was made under.
+#[derive(Debug, Clone, Copy)]
+pub struct TracePoint {
+    /// Stream time at the end of the block after which the estimate was read, s.
+    pub t_s: f64,
+    /// The estimator's estimate (its own status: no harness resolution check).
+    pub estimate: Estimate,
+    /// The radial load in use, N.
+    pub load_n: f64,
+}
+
+/// The columns of [`Trace::write_csv`].
+pub const TRACE_HEADER: &str = "t_s,status,input_problem,kind,size_mm,size_low_mm,size_high_mm,interval_s,evidence_age_s,speed_hz,load_n,pulses,pulses_used,unpaired_pulses";
+
+impl Trace {
+    /// Write [`Trace::points`] as CSV: [`TRACE_HEADER`], one row per point, an empty cell
+    /// where the estimate has no value.
+    pub fn write_csv(&self, path: &Path) -> std::io::Result<()> {
+        let mut w = std::io::BufWriter::new(std::fs::File::create(path)?);
+        writeln!(w, "{TRACE_HEADER}")?;
+        let cell = |v: Option<f32>, scale: f32| v.map(|v| (v * scale).to_string()).unwrap_or_default();
+        for p in &self.points {
+            let e = &p.estimate;
+            writeln!(
+                w,
+                "{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+                p.t_s,
+                e.status.as_str(),
+                match e.status {
+                    Status::InputProblem(q) => q.as_str(),
+                    _ => "",
+                },
+                e.kind.map(|k| k.as_str()).unwrap_or_default(),
+                cell(e.size_m, 1e3),
+                cell(e.size_low_m, 1e3),
+                cell(e.size_high_m, 1e3),
+                cell(e.interval_s, 1.0),
+                cell(e.evidence_age_s, 1.0),
+                e.shaft_hz,
+                p.load_n,
+                e.counters.pulses,
+                e.pulses_used,
+                e.counters.unpaired_pulses
+            )?;
+        }
+        w.flush()
+    }
 }
 
 /// A finished run: the report plus what plots need.
@@ -233,10 +340,46 @@ pub fn run_with_table(opts: &RunOptions, table_bytes: Vec<u8>) -> Result<RunOutc
     })?;
     let meta = reader.recording().clone();
     let fs_hz = reader.fs_hz();
-    let (nominal_hz, speed_source) = match (opts.speed_hz, meta.shaft_hz) {
-        (Some(s), _) => (s, SpeedOrigin::Given),
-        (None, Some(s)) => (s, SpeedOrigin::File),
-        (None, None) => return Err(RunError::UnknownSpeed { path: rec_path }),
+    if let Some(every) = opts.trace_every_s {
+        if !(every.is_finite() && every > 0.0) {
+            return Err(RunError::BadTraceEvery(every));
+        }
+    }
+    let conds = match &opts.conditions {
+        Some(path) => Some(Conditions::read(path).map_err(|source| RunError::Conditions {
+            path: path.clone(),
+            source,
+        })?),
+        None => None,
+    };
+    let (cond_speed, cond_load) = conds.as_ref().map_or((None, None), Conditions::initial);
+    // The first time the file gives `what`: for the error where nothing gives it at t = 0.
+    let late = |what: &'static str, flag: &'static str, of: fn(&conditions::Condition) -> bool| {
+        let first_s = conds
+            .as_ref()
+            .and_then(|c| c.rows.iter().find(|r| of(r)))
+            .map_or(0.0, |r| r.t_s);
+        RunError::ConditionsStart {
+            path: opts.conditions.clone().unwrap_or_default(),
+            what,
+            first_s,
+            flag,
+        }
+    };
+    let speed_from_conditions = conds.as_ref().is_some_and(Conditions::has_speed);
+    let load_from_conditions = conds.as_ref().is_some_and(Conditions::has_load);
+    let (nominal_hz, speed_source) = match (cond_speed, opts.speed_hz, meta.shaft_hz) {
+        (Some(s), _, _) => (s, SpeedOrigin::Conditions),
+        (None, Some(s), _) if speed_from_conditions => (s, SpeedOrigin::Conditions),
+        (None, None, Some(s)) if speed_from_conditions => (s, SpeedOrigin::Conditions),
+        (None, None, None) if speed_from_conditions => {
+            return Err(late("speed", "--speed-hz or --speed-rpm", |r| {
+                r.speed_hz.is_some()
+            }))
+        }
+        (None, Some(s), _) => (s, SpeedOrigin::Given),
+        (None, None, Some(s)) => (s, SpeedOrigin::File),
+        (None, None, None) => return Err(RunError::UnknownSpeed { path: rec_path }),
     };
     let refine = match opts.refine_speed {
         RefineSpeed::No => false,
@@ -246,11 +389,25 @@ pub fn run_with_table(opts: &RunOptions, table_bytes: Vec<u8>) -> Result<RunOutc
     let loads: Vec<f64> = table.load_axis_n().iter().collect();
     let mid = loads.get(loads.len() / 2).copied().unwrap_or(0.0);
     let rig = table.rig_load_n().unwrap_or(mid);
-    let (load_n, load_source) = match (opts.load_n, meta.radial_load_n, opts.load_range_n) {
-        (Some(q), _, _) => (q, LoadSource::Given),
-        (None, _, Some((lo, hi))) => (rig.clamp(lo, hi.max(lo)), LoadSource::Range),
-        (None, Some(q), None) => (q, LoadSource::File),
-        (None, None, None) => (rig, LoadSource::Unknown),
+    let initial_load = if load_from_conditions {
+        match cond_load.or(opts.load_n).or(meta.radial_load_n) {
+            Some(q) => Some(q),
+            None => return Err(late("load", "--load-n", |r| r.load_n.is_some())),
+        }
+    } else {
+        None
+    };
+    let (load_n, load_source) = match (
+        initial_load,
+        opts.load_n,
+        meta.radial_load_n,
+        opts.load_range_n,
+    ) {
+        (Some(q), ..) => (q, LoadSource::Conditions),
+        (None, Some(q), _, _) => (q, LoadSource::Given),
+        (None, None, _, Some((lo, hi))) => (rig.clamp(lo, hi.max(lo)), LoadSource::Range),
+        (None, None, Some(q), None) => (q, LoadSource::File),
+        (None, None, None, None) => (rig, LoadSource::Unknown),
     };
     let mut cfg = Config::new(fs_hz as f32, nominal_hz as f32, load_n as f32);
     // The size bounds cover the load's uncertainty: a given range, or, where the load is
@@ -259,7 +416,7 @@ pub fn run_with_table(opts: &RunOptions, table_bytes: Vec<u8>) -> Result<RunOutc
     cfg.load_range_n = match load_source {
         LoadSource::Range => opts.load_range_n,
         LoadSource::Unknown => loads.first().copied().zip(loads.last().copied()),
-        LoadSource::Given | LoadSource::File => None,
+        LoadSource::Given | LoadSource::File | LoadSource::Conditions => None,
     }
     .map(|(a, b)| (a as f32, b as f32));
     cfg.speed_span = refine.then_some(estimator_core::speed::DEFAULT_SPAN);
@@ -276,8 +433,14 @@ pub fn run_with_table(opts: &RunOptions, table_bytes: Vec<u8>) -> Result<RunOutc
         })?;
 
     let bar = progress_bar(opts.progress, reader.len_hint());
-    let mut trace = opts.keep_trace.then(Trace::default);
+    let mut trace = (opts.keep_trace || opts.trace_every_s.is_some()).then(Trace::default);
     let mut buf = vec![0.0_f32; opts.block];
+    // The conditions after t = 0, applied as the stream reaches them.
+    let rows = conds.as_ref().map_or(&[][..], |c| c.rows.as_slice());
+    let mut pending = rows.iter().skip_while(|r| r.t_s <= 0.0).peekable();
+    let (mut speed_now, mut load_now) = (nominal_hz, load_n);
+    let mut samples_done: u64 = 0;
+    let mut next_point: u64 = 1;
     loop {
         let n = reader
             .read_block(&mut buf)
@@ -289,11 +452,44 @@ pub fn run_with_table(opts: &RunOptions, table_bytes: Vec<u8>) -> Result<RunOutc
             break;
         }
         let block = buf.get(..n).unwrap_or_default();
+        let end_s = (samples_done + n as u64) as f64 / fs_hz;
+        while let Some(r) = pending.next_if(|r| r.t_s < end_s) {
+            let refused = |source| RunError::ConditionRefused {
+                path: opts.conditions.clone().unwrap_or_default(),
+                line: r.line,
+                t_s: r.t_s,
+                source,
+            };
+            // A value equal to the one in use changes nothing (as a tachometer reading the
+            // same speed).
+            if let Some(s) = r.speed_hz.filter(|&s| s != speed_now) {
+                est.set_speed_hz(s as f32).map_err(refused)?;
+                speed_now = s;
+            }
+            if let Some(q) = r.load_n.filter(|&q| q != load_now) {
+                est.set_load_n(q as f32).map_err(refused)?;
+                load_now = q;
+            }
+        }
         est.process(block);
+        samples_done += n as u64;
         if let Some(t) = trace.as_mut() {
-            t.samples.extend_from_slice(block);
-            let time = t.samples.len() as f64 / fs_hz;
-            t.estimates.push((time, est.estimate()));
+            if opts.keep_trace {
+                t.samples.extend_from_slice(block);
+                t.estimates.push((end_s, est.estimate()));
+            }
+            if let Some(every) = opts.trace_every_s {
+                if end_s >= next_point as f64 * every {
+                    t.points.push(TracePoint {
+                        t_s: end_s,
+                        estimate: est.estimate(),
+                        load_n: load_now,
+                    });
+                    while end_s >= next_point as f64 * every {
+                        next_point += 1;
+                    }
+                }
+            }
         }
         if let Some(b) = &bar {
             b.inc(n as u64);
@@ -303,6 +499,18 @@ pub fn run_with_table(opts: &RunOptions, table_bytes: Vec<u8>) -> Result<RunOutc
         b.finish_and_clear();
     }
     let e = est.estimate();
+    let end_s = samples_done as f64 / fs_hz;
+    if let (Some(t), Some(_)) = (trace.as_mut(), opts.trace_every_s) {
+        if t.points.last().is_none_or(|p| p.t_s < end_s) {
+            t.points.push(TracePoint {
+                t_s: end_s,
+                estimate: e,
+                load_n: load_now,
+            });
+        }
+    }
+    // The load in use at the end: the conditions' last where they change it.
+    let load_n = load_now;
     // The speed in use from here on: the refined one where the signal gave it.
     let shaft_hz = f64::from(e.shaft_hz);
     let speed_source = SpeedProvenance {
@@ -402,6 +610,8 @@ pub fn run_with_table(opts: &RunOptions, table_bytes: Vec<u8>) -> Result<RunOutc
         load_n,
         load_source,
         load_known: load_source.is_known(),
+        conditions: opts.conditions.as_ref().map(|p| p.display().to_string()),
+        trace: None,
         fault_select: opts.fault,
         fault_kind: FaultFinding::of(&e),
         status,
