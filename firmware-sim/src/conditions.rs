@@ -175,9 +175,7 @@ impl Conditions {
         self.rows
             .iter()
             .take_while(|r| r.t_s <= 0.0)
-            .fold((None, None), |(s, q), r| {
-                (r.speed_hz.or(s), r.load_n.or(q))
-            })
+            .fold((None, None), |(s, q), r| (r.speed_hz.or(s), r.load_n.or(q)))
     }
 
     /// Whether any row gives a speed.

@@ -248,7 +248,8 @@ impl Trace {
     pub fn write_csv(&self, path: &Path) -> std::io::Result<()> {
         let mut w = std::io::BufWriter::new(std::fs::File::create(path)?);
         writeln!(w, "{TRACE_HEADER}")?;
-        let cell = |v: Option<f32>, scale: f32| v.map(|v| (v * scale).to_string()).unwrap_or_default();
+        let cell =
+            |v: Option<f32>, scale: f32| v.map(|v| (v * scale).to_string()).unwrap_or_default();
         for p in &self.points {
             let e = &p.estimate;
             writeln!(
@@ -346,10 +347,12 @@ pub fn run_with_table(opts: &RunOptions, table_bytes: Vec<u8>) -> Result<RunOutc
         }
     }
     let conds = match &opts.conditions {
-        Some(path) => Some(Conditions::read(path).map_err(|source| RunError::Conditions {
-            path: path.clone(),
-            source,
-        })?),
+        Some(path) => Some(
+            Conditions::read(path).map_err(|source| RunError::Conditions {
+                path: path.clone(),
+                source,
+            })?,
+        ),
         None => None,
     };
     let (cond_speed, cond_load) = conds.as_ref().map_or((None, None), Conditions::initial);

@@ -536,3 +536,372 @@ fn hitsm_sizes_within_15_percent_and_the_rest_explained() {
     );
     assert!(2.0 * e < n, "median |err| {e} vs naive {n}");
 }
+
+/// `table-gen`'s binary, beside this package's (built here with the same profile: `cargo
+/// test -p firmware-sim` builds only firmware-sim's binaries).
+fn table_gen() -> PathBuf {
+    static BUILT: std::sync::OnceLock<PathBuf> = std::sync::OnceLock::new();
+    BUILT
+        .get_or_init(|| {
+            let exe =
+                Path::new(BIN).with_file_name(format!("table-gen{}", std::env::consts::EXE_SUFFIX));
+            let release = exe
+                .parent()
+                .and_then(Path::file_name)
+                .is_some_and(|d| d == "release");
+            let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+            let mut cmd = Command::new(cargo);
+            cmd.args(["build", "-q", "-p", "table-gen", "--bin", "table-gen"])
+                .current_dir(root());
+            if release {
+                cmd.arg("--release");
+            }
+            let out = cmd.output().expect("run cargo build");
+            assert!(
+                out.status.success(),
+                "building table-gen: {}",
+                String::from_utf8_lossy(&out.stderr)
+            );
+            exe
+        })
+        .clone()
+}
+
+/// `table-gen` with `args`, in the repository root.
+fn tgen(args: &[&str]) -> Output {
+    Command::new(table_gen())
+        .args(args)
+        .current_dir(root())
+        .output()
+        .expect("run table-gen")
+}
+
+/// NU1007, outer 0.62 mm at 3 Hz, 20 kHz, 10 dB: 20 s at 1200 N, then 20 s at 300 N.
+const LOAD_STEP: &str = r#"
+fault = "outer"
+fs_hz = 20000
+snr_db = 10
+seed = 2
+[[stretch]]
+duration_s = 20
+size_mm = 0.62
+load_n = 1200
+speed_hz = 3
+[[stretch]]
+duration_s = 20
+size_mm = 0.62
+load_n = 300
+speed_hz = 3
+"#;
+
+/// The trace's rows as maps from column to cell.
+fn read_trace(path: &Path) -> Vec<std::collections::HashMap<String, String>> {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<String> = lines.next().unwrap().split(',').map(String::from).collect();
+    lines
+        .map(|l| {
+            let cells: Vec<&str> = l.split(',').collect();
+            assert_eq!(cells.len(), header.len(), "{l}");
+            header
+                .iter()
+                .cloned()
+                .zip(cells.iter().map(|c| c.to_string()))
+                .collect()
+        })
+        .collect()
+}
+
+#[test]
+fn a_schedule_rendered_by_table_gen_replays_with_its_conditions_and_trace() {
+    let dir = tempfile::tempdir().unwrap();
+    let sched = dir.path().join("step.toml");
+    std::fs::write(&sched, LOAD_STEP).unwrap();
+    let rec = dir.path().join("step.wav");
+    let out = tgen(&[
+        "simulate",
+        "--schedule",
+        sched.to_str().unwrap(),
+        "--out",
+        rec.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "table-gen failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    // The truth and the conditions beside the recording.
+    let truth = std::fs::read_to_string(dir.path().join("step.truth.csv")).unwrap();
+    assert_eq!(
+        truth,
+        "start_s,end_s,size_mm,load_n,speed_hz,gain\n0,20,0.62,1200,3,1\n20,40,0.62,300,3,1\n"
+    );
+    let conditions = dir.path().join("step.conditions.csv");
+    assert_eq!(
+        std::fs::read_to_string(&conditions).unwrap(),
+        "t_s,speed_hz,load_n\n0,3,1200\n20,3,300\n"
+    );
+    let trace = dir.path().join("trace.csv");
+    let out = fsim(&run_args(
+        NU1007,
+        rec.to_str().unwrap(),
+        &[
+            "--conditions",
+            conditions.to_str().unwrap(),
+            "--trace",
+            trace.to_str().unwrap(),
+            "--json",
+        ],
+    ));
+    assert!(
+        out.status.success(),
+        "firmware-sim failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["speed_source"], "conditions file");
+    assert_eq!(v["load_source"], "conditions file");
+    assert_eq!(v["conditions"], conditions.to_str().unwrap());
+    assert_eq!(v["trace"], trace.to_str().unwrap());
+    assert_eq!(v["load_n"], 300.0);
+    assert_eq!(v["samples"], 800_000);
+
+    let rows = read_trace(&trace);
+    for col in [
+        "t_s",
+        "status",
+        "kind",
+        "size_mm",
+        "size_low_mm",
+        "size_high_mm",
+        "interval_s",
+        "evidence_age_s",
+        "speed_hz",
+        "load_n",
+        "pulses",
+    ] {
+        assert!(rows[0].contains_key(col), "no column {col}");
+    }
+    // An estimate every second of stream (at the end of the block reaching it), and the last.
+    assert_eq!(rows.len(), 40);
+    let t = |r: &std::collections::HashMap<String, String>| r["t_s"].parse::<f64>().unwrap();
+    for (k, r) in rows.iter().enumerate() {
+        let t = t(r);
+        assert!(
+            t >= (k + 1) as f64 && t < (k + 1) as f64 + 512.0 / 20_000.0,
+            "{t}"
+        );
+    }
+    assert_eq!(t(&rows[39]), 40.0);
+    // No `ok` more than 5 % off at any moment; `ok` within 5 % just before and at the end
+    // of the step, at the load of the moment.
+    let ok_error = |r: &std::collections::HashMap<String, String>| {
+        (r["status"] == "ok").then(|| r["size_mm"].parse::<f64>().unwrap() / TRUE_SIZE_MM - 1.0)
+    };
+    for r in &rows {
+        if let Some(e) = ok_error(r) {
+            assert!(
+                e.abs() <= 0.05,
+                "ok {:.1} % off at {} s",
+                e * 100.0,
+                r["t_s"]
+            );
+        }
+        let load = if t(r) < 20.0 { "1200" } else { "300" };
+        assert_eq!(r["load_n"], load, "at {} s", r["t_s"]);
+        assert_eq!(r["speed_hz"], "3");
+    }
+    let before = rows.iter().rfind(|r| t(r) < 20.0).unwrap();
+    let after = rows.last().unwrap();
+    for r in [before, after] {
+        let e = ok_error(r).unwrap_or_else(|| panic!("not ok at {} s: {}", r["t_s"], r["status"]));
+        assert!(e.abs() <= 0.05, "{} s: {:.1} %", r["t_s"], e * 100.0);
+        assert_eq!(r["kind"], "outer");
+        assert!(!r["evidence_age_s"].is_empty());
+    }
+}
+
+/// `out` failed with exit code `code` and its stderr names each of `needles`.
+fn assert_fails(out: &Output, code: i32, needles: &[&str]) {
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(code), "{stderr}");
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    for n in needles {
+        assert!(stderr.contains(n), "expected {n:?} in: {stderr}");
+    }
+}
+
+#[test]
+fn bad_schedules_and_refused_options_are_named() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = |name: &str, text: &str| {
+        let p = dir.path().join(name);
+        std::fs::write(&p, text).unwrap();
+        p.to_str().unwrap().to_string()
+    };
+    let good = path("good.toml", LOAD_STEP);
+    let rec = dir.path().join("x.wav");
+    let rec = rec.to_str().unwrap();
+    // Options the schedule replaces: refused by clap (exit 2), each named.
+    let out = tgen(&[
+        "simulate",
+        "--schedule",
+        &good,
+        "--out",
+        rec,
+        "--size-mm",
+        "1",
+        "--load-n",
+        "300",
+    ]);
+    assert_fails(&out, 2, &["cannot be used with", "--size-mm", "--load-n"]);
+    for flag in [
+        ["--speed-hz", "3"],
+        ["--duration-s", "3"],
+        ["--fault", "inner"],
+        ["--noise-snr-db", "6"],
+    ] {
+        let out = tgen(&[
+            "simulate",
+            "--schedule",
+            &good,
+            "--out",
+            rec,
+            flag[0],
+            flag[1],
+        ]);
+        assert_fails(&out, 2, &["cannot be used with", flag[0]]);
+    }
+    let out = tgen(&["simulate", "--schedule", &good]);
+    assert_fails(&out, 2, &["--out"]);
+    // The schedule's own errors, with the file's name.
+    let typo = path("typo.toml", &LOAD_STEP.replacen("size_mm", "sise_mm", 1));
+    assert_fails(
+        &tgen(&["simulate", "--schedule", &typo, "--out", rec]),
+        1,
+        &[&typo, "unknown field `sise_mm`"],
+    );
+    let neg = path(
+        "neg.toml",
+        &LOAD_STEP.replacen("duration_s = 20", "duration_s = -2", 1),
+    );
+    assert_fails(
+        &tgen(&["simulate", "--schedule", &neg, "--out", rec]),
+        1,
+        &[&neg, "stretch 0: duration_s -2 must be positive"],
+    );
+    assert!(!Path::new(rec).exists());
+}
+
+#[test]
+fn bad_conditions_files_are_refused_with_the_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let h = "t_s,speed_hz,load_n\n";
+    let cases: [(&str, String, &str); 5] = [
+        (
+            "noheader.csv",
+            "0,3,1200\n".into(),
+            "line 1: expected the header",
+        ),
+        (
+            "nan.csv",
+            format!("{h}0,3,1200\n5,3,heavy\n"),
+            "line 3: load_n \"heavy\" is not a number",
+        ),
+        (
+            "back.csv",
+            format!("{h}0,3,1200\n5,3,300\n4,3,600\n"),
+            "line 4: t_s 4 is before the previous row's 5",
+        ),
+        (
+            "neg.csv",
+            format!("{h}0,3,1200\n5,-3,\n"),
+            "line 3: speed_hz -3 must be positive",
+        ),
+        (
+            "late.csv",
+            format!("{h}5,3,300\n"),
+            "no speed at t = 0 (the file's first speed is at 5 s): pass --speed-hz or --speed-rpm",
+        ),
+    ];
+    for (name, text, needle) in &cases {
+        let p = dir.path().join(name);
+        std::fs::write(&p, text).unwrap();
+        let p = p.to_str().unwrap();
+        let out = fsim(&run_args(NU1007, SAMPLE, &["--conditions", p]));
+        assert_fails(&out, 1, &[&format!("conditions file {p}"), needle]);
+    }
+    // A first row after 0: the flags give the initial values, and are required.
+    let late = dir.path().join("late.csv");
+    assert_fails(
+        &fsim(&run_args(
+            NU1007,
+            SAMPLE,
+            &["--conditions", late.to_str().unwrap(), "--speed-hz", "3"],
+        )),
+        1,
+        &["no load at t = 0 (the file's first load is at 5 s): pass --load-n"],
+    );
+    let out = fsim(&run_args(
+        NU1007,
+        SAMPLE,
+        &[
+            "--conditions",
+            late.to_str().unwrap(),
+            "--speed-hz",
+            "3",
+            "--load-n",
+            "1200",
+            "--json",
+        ],
+    ));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["load_n"], 300.0);
+    assert_eq!(v["load_source"], "conditions file");
+    let missing = dir.path().join("missing.csv");
+    assert_fails(
+        &fsim(&run_args(
+            NU1007,
+            SAMPLE,
+            &["--conditions", missing.to_str().unwrap()],
+        )),
+        1,
+        &["missing.csv", "cannot read it"],
+    );
+    assert_fails(
+        &fsim(&run_args(
+            NU1007,
+            SAMPLE,
+            &[
+                "--conditions",
+                late.to_str().unwrap(),
+                "--load-range-n",
+                "0..100",
+            ],
+        )),
+        2,
+        &["cannot be used with", "--load-range-n"],
+    );
+    let trace = dir.path().join("t.csv");
+    assert_fails(
+        &fsim(&run_args(
+            NU1007,
+            SAMPLE,
+            &[
+                "--speed-hz",
+                "3",
+                "--trace",
+                trace.to_str().unwrap(),
+                "--trace-every-s",
+                "0",
+            ],
+        )),
+        1,
+        &["trace period must be positive"],
+    );
+}

@@ -467,7 +467,10 @@ duration_s = 0.1
         let cond = r.conditions_csv();
         let lines: Vec<&str> = cond.lines().collect();
         assert_eq!(lines[0], "t_s,speed_hz,load_n");
-        assert_eq!(lines[1..], ["0,3,1200", "2,3,1200", "3,3,1200", "4,3,1200", "5,3,1200"]);
+        assert_eq!(
+            lines[1..],
+            ["0,3,1200", "2,3,1200", "3,3,1200", "4,3,1200", "5,3,1200"]
+        );
     }
 
     #[test]

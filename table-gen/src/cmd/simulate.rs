@@ -255,7 +255,8 @@ fn simulate_schedule(args: &Args, bearing: &Bearing, path: &Path) -> Result<()> 
         .context("--schedule needs --out FILE (.wav, .csv or .npy)")?;
     let text = std::fs::read_to_string(path)
         .with_context(|| format!("reading schedule {}", path.display()))?;
-    let sched = Schedule::from_toml(&text).with_context(|| format!("schedule {}", path.display()))?;
+    let sched =
+        Schedule::from_toml(&text).with_context(|| format!("schedule {}", path.display()))?;
     let rendered = schedule::render(bearing, &sched)
         .with_context(|| format!("rendering schedule {}", path.display()))?;
     signal_out::write_signal(out, sched.fs_hz, &rendered.signal)
