@@ -4,8 +4,8 @@
 //! arrays. [`table`] and [`estimator`] wrap `estimator-core` (the table reader and the
 //! streaming estimator the firmware runs), [`recording`] wraps `firmware-sim`'s harness
 //! (`run_recording` gives what `firmware-sim run --json` prints), [`model`] wraps
-//! `table-gen` (`simulate`, `build_table`). Errors are [`errors`]' Python exceptions, never
-//! panics. Units at the edges as on the command line: `fs_hz`, `speed_hz`, `load_n`,
+//! `table-gen` (`simulate`, `simulate_schedule`, `build_table`). Errors are [`errors`]'
+//! Python exceptions, never panics. Units at the edges as on the command line: `fs_hz`, `speed_hz`, `load_n`,
 //! `size_mm`; the results carry their unit in their names.
 
 use pyo3::prelude::*;
@@ -34,6 +34,7 @@ fn spallgauge(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(recording::run_recording, m)?)?;
     m.add_function(wrap_pyfunction!(recording::read_recording, m)?)?;
     m.add_function(wrap_pyfunction!(model::simulate, m)?)?;
+    m.add_function(wrap_pyfunction!(model::simulate_schedule, m)?)?;
     m.add_function(wrap_pyfunction!(model::build_table, m)?)?;
     Ok(())
 }

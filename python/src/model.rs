@@ -1,5 +1,6 @@
-//! The model (`table-gen`): `simulate` (what `table-gen simulate` computes) and `build_table`
-//! (what `table-gen build` writes). Both release the GIL while they run.
+//! The model (`table-gen`): `simulate` (what `table-gen simulate` computes),
+//! `simulate_schedule` (what `table-gen simulate --schedule` writes) and `build_table` (what
+//! `table-gen build` writes). They release the GIL while they run.
 
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Duration;
@@ -7,9 +8,10 @@ use std::time::Duration;
 use estimator_core::table::FaultKind;
 use numpy::{IntoPyArray, PyArray1};
 use pyo3::prelude::*;
-use pyo3::types::PyBytes;
+use pyo3::types::{PyBytes, PyDict, PyList};
 use table_gen::bearing::Bearing;
 use table_gen::record::{self, ExcitationLaw, IntegratorChoice, SimulateSpec};
+use table_gen::schedule::{self, Schedule};
 use table_gen::sweep;
 
 use crate::recording::json_to_py;
@@ -127,6 +129,68 @@ pub fn simulate<'py>(
     let x = rec.signal.unwrap_or_default();
     let t: Vec<f64> = (0..x.len()).map(|k| k as f64 / fs_hz).collect();
     Ok((t.into_pyarray(py), x.into_pyarray(py), info))
+}
+
+/// Render a schedule of changing conditions (docs/scenarios.md) with the model:
+/// ``(t_s, accel_m_s2, truth)``.
+///
+/// - ``bearing``: the bearing definition (``.toml``).
+/// - ``schedule``: the schedule file (``str`` or ``os.PathLike``), or its TOML text itself (a
+///   ``str`` with a line break).
+///
+/// ``t_s`` (s) and ``accel_m_s2`` are ``float64`` arrays at the schedule's ``fs_hz``,
+/// identical to what ``table-gen simulate --schedule FILE --out x.npy`` writes; ``truth`` is
+/// a list of dicts, one per held stretch, with the columns of its ``.truth.csv``:
+/// ``start_s``, ``end_s``, ``size_mm``, ``load_n``, ``speed_hz``, ``gain``. Raises
+/// ``ModelError`` for a schedule that cannot be read, is refused (naming the field) or
+/// cannot be rendered.
+#[pyfunction]
+#[allow(clippy::type_complexity)]
+pub fn simulate_schedule<'py>(
+    py: Python<'py>,
+    bearing: &Bound<'py, PyAny>,
+    schedule: &Bound<'py, PyAny>,
+) -> PyResult<(
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyList>,
+)> {
+    let b = load_bearing(bearing)?;
+    let inline = schedule
+        .extract::<String>()
+        .ok()
+        .filter(|t| t.contains('\n'));
+    let (text, name) = match inline {
+        Some(t) => (t, "schedule text".to_string()),
+        None => {
+            let path = args::path(schedule)?;
+            let text = std::fs::read_to_string(&path).map_err(|e| {
+                errors::ModelError::new_err(format!("reading schedule {}: {e}", path.display()))
+            })?;
+            (text, format!("schedule {}", path.display()))
+        }
+    };
+    let named = |e: &dyn std::error::Error| {
+        errors::ModelError::new_err(format!("{name}: {}", errors::chain(e)))
+    };
+    let sched = Schedule::from_toml(&text).map_err(|e| named(&e))?;
+    let r = py
+        .detach(|| schedule::render(&b, &sched))
+        .map_err(|e| named(&e))?;
+    let truth = PyList::empty(py);
+    for t in &r.truth {
+        let d = PyDict::new(py);
+        d.set_item("start_s", t.start_s)?;
+        d.set_item("end_s", t.end_s)?;
+        d.set_item("size_mm", t.size_m * 1e3)?;
+        d.set_item("load_n", t.load_n)?;
+        d.set_item("speed_hz", t.speed_hz)?;
+        d.set_item("gain", t.gain)?;
+        truth.append(d)?;
+    }
+    let fs_hz = sched.fs_hz;
+    let t: Vec<f64> = (0..r.signal.len()).map(|k| k as f64 / fs_hz).collect();
+    Ok((t.into_pyarray(py), r.signal.into_pyarray(py), truth))
 }
 
 /// Sweep a bearing's calibration grid with the model and return the table's bytes: the
