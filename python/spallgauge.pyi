@@ -190,6 +190,15 @@ def simulate(
     """(t_s, accel_m_s2, info): the seat acceleration as `table-gen simulate --out` writes
     it and the summary `--json` prints. Releases the GIL."""
 
+def simulate_schedule(
+    bearing: PathLike,
+    schedule: Union[PathLike, str],
+) -> Tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], list[dict[str, float]]]:
+    """(t_s, accel_m_s2, truth): a schedule (a file, or its TOML text: a str with a line
+    break) rendered as `table-gen simulate --schedule --out x.npy` writes it, and the truth,
+    one dict per held stretch (start_s, end_s, size_mm, load_n, speed_hz, gain). Releases the
+    GIL."""
+
 def build_table(
     bearing: PathLike,
     *,

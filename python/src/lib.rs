@@ -5,8 +5,8 @@
 //! streaming estimator the firmware runs), [`recording`] wraps `firmware-sim`'s harness
 //! (`run_recording` gives what `firmware-sim run --json` prints), [`model`] wraps
 //! `table-gen` (`simulate`, `simulate_schedule`, `build_table`). Errors are [`errors`]'
-//! Python exceptions, never panics. Units at the edges as on the command line: `fs_hz`, `speed_hz`, `load_n`,
-//! `size_mm`; the results carry their unit in their names.
+//! Python exceptions, never panics. Units at the edges as on the command line: `fs_hz`,
+//! `speed_hz`, `load_n`, `size_mm`; the results carry their unit in their names.
 
 use pyo3::prelude::*;
 

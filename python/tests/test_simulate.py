@@ -2,9 +2,10 @@
 simulated record gives what `firmware-sim run` gives."""
 
 import numpy as np
+import pytest
 
 import spallgauge as sg
-from conftest import cargo_json
+from conftest import cargo_json, cargo_run
 
 SIM = dict(fault="outer", size_mm=0.48, load_n=1000, speed_hz=4, duration_s=3.0,
            fs_hz=20_000, noise_snr_db=10, seed=3)
@@ -52,3 +53,51 @@ def test_passage_window_by_default():
     assert info["fault"] == "outer" and abs(info["size_mm"] - 0.48) < 1e-12
     assert len(accel) == len(t) > 0
     assert info["passages"] >= 1
+
+
+SCHEDULE = """
+fault = "outer"
+fs_hz = 20000
+snr_db = 10
+seed = 4
+tile_s = 1
+[[stretch]]
+duration_s = 2
+size_mm = 0.62
+load_n = 1200
+speed_hz = 3
+[[stretch]]
+duration_s = 2
+size_mm = 0.62
+load_n = 300
+speed_hz = 3
+gain = 0.5
+"""
+
+
+def test_simulate_schedule_equals_the_cli(tmp_path):
+    sched = tmp_path / "step.toml"
+    sched.write_text(SCHEDULE)
+    out = tmp_path / "step.npy"
+    cargo_run("table-gen", "simulate", "--schedule", sched, "--out", out)
+    t, accel, truth = sg.simulate_schedule("tables/NU1007.toml", sched)
+    assert accel.dtype == np.float64 and accel.shape == (80_000,)
+    assert np.array_equal(accel, np.load(out))
+    assert np.array_equal(t, np.arange(80_000) / 20_000.0)
+    # The truth, as the CLI's .truth.csv gives it.
+    lines = (tmp_path / "step.truth.csv").read_text().splitlines()
+    keys = lines[0].split(",")
+    assert keys == ["start_s", "end_s", "size_mm", "load_n", "speed_hz", "gain"]
+    assert truth == [dict(zip(keys, map(float, l.split(",")))) for l in lines[1:]]
+    assert truth[1]["load_n"] == 300 and truth[1]["gain"] == 0.5
+    # The TOML text itself renders the same.
+    _, same, same_truth = sg.simulate_schedule("tables/NU1007.toml", SCHEDULE)
+    assert np.array_equal(same, accel) and same_truth == truth
+
+
+def test_a_bad_schedule_names_the_file_and_the_field(tmp_path):
+    sched = tmp_path / "typo.toml"
+    sched.write_text(SCHEDULE.replace("load_n = 300", "lod_n = 300"))
+    with pytest.raises(sg.ModelError) as e:
+        sg.simulate_schedule("tables/NU1007.toml", sched)
+    assert str(sched) in str(e.value) and "unknown field `lod_n`" in str(e.value)
