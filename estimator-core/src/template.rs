@@ -43,7 +43,7 @@ pub const RISE_FROM_FLOOR: f32 = 0.5;
 /// An event on the tail of the most prominent entry candidate, between it and the impact,
 /// with at least this fraction of its prominence is the loss of compression, and the
 /// candidate the element's entering the spall.
-pub const LATER_EVENT: f32 = 0.5;
+pub const LOSS_ON_TAIL: f32 = 0.5;
 /// The template's horizon, captures: each capture's weight decays by `1 − 1/HORIZON` with
 /// every later one, so the average is that of about the last `HORIZON` captures (the entry
 /// follows a spall that grows, or a speed within the capture's shape; the sum stays below
@@ -396,7 +396,7 @@ impl Cells<'_> {
         // the spall (its path's curvature changes at the leading edge, `(L/v + T)/2` before
         // the impact) to the loss, its sharp end. So an event between the most prominent
         // candidate and the impact, on the candidate's tail (not `distinct` from it) and at
-        // least `LATER_EVENT` as prominent above the valleys around it, is the loss, and the
+        // least `LOSS_ON_TAIL` as prominent above the valleys around it, is the loss, and the
         // candidate the entering (6203 inner 0.5 mm at 200 N, 64 kHz: entering 17 samples
         // before the impact, the loss 10 samples before it, never back at the floor).
         let later = first.and_then(|(bc, bp)| {
@@ -410,7 +410,7 @@ impl Cells<'_> {
                 }
                 let left = (bc..c).map(at).fold(f32::INFINITY, f32::min);
                 let prom = (v - right.max(left).max(floor_mean)) / peak;
-                if prom >= LATER_EVENT * bp
+                if prom >= LOSS_ON_TAIL * bp
                     && !distinct(bc, c)
                     && found.is_none_or(|(_, f)| prom > f)
                 {

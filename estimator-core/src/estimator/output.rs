@@ -142,9 +142,10 @@ pub struct Counters {
     /// Samples exactly equal to the previous one, substitutes for non-finite samples included
     /// (a silent or stuck input makes this ≈ `samples`).
     pub flat_samples: u64,
-    /// Pulses captured.
+    /// Pulses the trigger fired on (every one: those whose capture was lost count too).
     pub pulses: u32,
-    /// Captures without an admissible second impulse.
+    /// Of those, the ones that gave no interval: no admissible second impulse, or a capture
+    /// lost (the ring no longer held it, or the speed search had the capture memory).
     pub unpaired_pulses: u32,
     /// Length of the current run of flat samples (equal to the previous sample, substitutes
     /// included); `0` after any change.

@@ -235,7 +235,11 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
         let fs = self.cfg.fs_hz / self.decimation as f32;
         if let Ok(search) = SpeedSearch::start(sc, fs, ratios) {
             self.work = Work::Speed(search);
-            self.pending = None;
+            if self.pending.take().is_some() {
+                // The capture memory is the search's now: the pending capture is lost.
+                self.counters.pulses = self.counters.pulses.saturating_add(1);
+                self.counters.unpaired_pulses = self.counters.unpaired_pulses.saturating_add(1);
+            }
         }
     }
 
@@ -348,16 +352,20 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
     /// Complete capture `p`, whose last sample is `end`: its full-rate envelope, then
     /// [`Estimator::on_pulse`].
     #[inline(never)]
-    fn complete(&mut self, p: Pending, end: u64) {
+    pub(super) fn complete(&mut self, p: Pending, end: u64) {
         self.pending = None;
         let len = p.len.min(PULSE);
-        let Work::Capture(buf) = &mut self.work else {
-            return;
+        let captured = match &mut self.work {
+            Work::Capture(buf) => self
+                .ring
+                .stretch(end, len + HILBERT_TAPS - 1)
+                .zip(buf.get_mut(..len)),
+            Work::Speed(_) => None,
         };
-        let (Some(x), Some(capture)) = (
-            self.ring.stretch(end, len + HILBERT_TAPS - 1),
-            buf.get_mut(..len),
-        ) else {
+        let Some((x, capture)) = captured else {
+            // Lost, but counted: a pulse that gave no interval.
+            self.counters.pulses = self.counters.pulses.saturating_add(1);
+            self.counters.unpaired_pulses = self.counters.unpaired_pulses.saturating_add(1);
             return;
         };
         self.hilbert.block(x, capture);

@@ -366,3 +366,28 @@ fn a_nan_rise_fraction_and_too_many_min_pulses_are_refused() {
         Some(ConfigError::BadParameter("max_evidence_age_periods"))
     );
 }
+
+/// A capture the ring no longer holds is counted, as a pulse that gave no interval: it was
+/// dropped uncounted, so `pulses` undercounted what the trigger fired on.
+#[test]
+fn a_lost_capture_is_counted() {
+    let bytes = table_bytes();
+    let table = Table::from_bytes(&bytes).unwrap();
+    let mut est: Estimator<'_> = Estimator::new(config(), table).unwrap();
+    let t = interval(&table, LOAD);
+    est.process(&piece(0.0, 1.0, t, 1.0, 0.03, 1.0));
+    let before = est.estimate().counters;
+    // A capture that ended 10 000 samples ago: far beyond the 2·PULSE ring.
+    let p = Pending {
+        watch_end: 0,
+        anchor: 9_000,
+        anchor_value: 1.0,
+        valley: 1.0,
+        end: Some(10_000),
+        len: 200,
+    };
+    est.complete(p, 10_000);
+    let after = est.estimate().counters;
+    assert_eq!(after.pulses, before.pulses + 1);
+    assert_eq!(after.unpaired_pulses, before.unpaired_pulses + 1);
+}
