@@ -55,24 +55,29 @@ fn check_interval(table: &Table<'_>, n: f64, r: Result<f64, LookupError>) -> Opt
             Some(t).filter(|t| t.is_finite() && *t >= 0.0)
         }
         Err(e) => {
-            check_lookup_error(table, e);
+            check_lookup_error(table, e, F64_SLACK);
             None
         }
     }
 }
 
-fn check_lookup_error(table: &Table<'_>, e: LookupError) {
+/// Relative slack of a limit over the top size: `f64` lookups are exact to it; `f32` ones
+/// carry the axis rounded to `f32` (a limit at the top size of 2 mm reads 2.000000095 mm).
+const F64_SLACK: f64 = 1e-12;
+const F32_SLACK: f64 = 1e-6;
+
+fn check_lookup_error(table: &Table<'_>, e: LookupError, slack: f64) {
     let mut s = String::new();
     let _ = write!(s, "{e} {e:?}");
     if let LookupError::BelowDetectionLimit { min_size_m } = e {
-        check_limit(table, min_size_m);
+        check_limit(table, min_size_m, slack);
     }
 }
 
-fn check_limit(table: &Table<'_>, l: f64) {
+fn check_limit(table: &Table<'_>, l: f64, slack: f64) {
     let top = table.size_axis_m().last().unwrap();
     assert!(
-        l == f64::INFINITY || (l.is_finite() && l >= 0.0 && l <= top * (1.0 + 1e-12)),
+        l == f64::INFINITY || (l.is_finite() && l >= 0.0 && l <= top * (1.0 + slack)),
         "detection limit {l}, top size {top}"
     );
 }
@@ -83,7 +88,7 @@ fn lookups(table: &Table<'_>, kind: FaultKind, q: f64, n: f64, l: f64, t_extra: 
     let limit = table.detection_limit_m(kind, q, n);
     match limit {
         Ok(x) => {
-            check_limit(table, x);
+            check_limit(table, x, F64_SLACK);
             if x.is_finite() {
                 assert!(
                     x >= l0 * (1.0 - 1e-12),
@@ -91,7 +96,7 @@ fn lookups(table: &Table<'_>, kind: FaultKind, q: f64, n: f64, l: f64, t_extra: 
                 );
             }
         }
-        Err(e) => check_lookup_error(table, e),
+        Err(e) => check_lookup_error(table, e, F64_SLACK),
     }
     let forward = check_interval(table, n, table.interval_s(kind, q, n, l));
     if limit.is_err() {
@@ -116,7 +121,7 @@ fn lookups(table: &Table<'_>, kind: FaultKind, q: f64, n: f64, l: f64, t_extra: 
                         assert!(back.is_ok(), "forward of inverse {s:?}: {back:?}");
                     }
                 }
-                Err(e) => check_lookup_error(table, e),
+                Err(e) => check_lookup_error(table, e, F64_SLACK),
             }
         }
     }
@@ -131,7 +136,7 @@ fn lookups_f32(table: &Table<'_>, kind: FaultKind, q: f64, n: f64, l: f64, t_ext
     let slack = top * (1.0 + 1e-6);
     let here = match table.at(kind, q as f32, n as f32) {
         Ok(h) => h,
-        Err(e) => return check_lookup_error(table, e),
+        Err(e) => return check_lookup_error(table, e, F32_SLACK),
     };
     let limit = here.detection_limit_m();
     assert!(
@@ -144,7 +149,7 @@ fn lookups_f32(table: &Table<'_>, kind: FaultKind, q: f64, n: f64, l: f64, t_ext
             Some(t)
         }
         Err(e) => {
-            check_lookup_error(table, e);
+            check_lookup_error(table, e, F32_SLACK);
             None
         }
     };
@@ -155,7 +160,7 @@ fn lookups_f32(table: &Table<'_>, kind: FaultKind, q: f64, n: f64, l: f64, t_ext
                     s.size_m.is_finite() && s.size_m >= 0.0 && s.size_m <= slack,
                     "f32 size {s:?} outside [0, {top}]"
                 ),
-                Err(e) => check_lookup_error(table, e),
+                Err(e) => check_lookup_error(table, e, F32_SLACK),
             }
         }
     }
