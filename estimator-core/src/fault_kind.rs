@@ -258,6 +258,11 @@ impl FaultAnalyzer {
         }
         self.tuned_hz = t.tuned_hz;
         self.pending_hz = 0.0;
+        self.restart_block();
+    }
+
+    /// Start the running block over: the bins' state, the window, the decimation.
+    fn restart_block(&mut self) {
         self.outer.iter_mut().for_each(Goertzel::reset);
         self.inner.iter_mut().for_each(Goertzel::reset);
         self.noise.iter_mut().for_each(Goertzel::reset);
@@ -329,16 +334,11 @@ impl FaultAnalyzer {
 
     /// Forget the accumulated evidence and the current block.
     pub fn clear(&mut self) {
-        self.outer.iter_mut().for_each(Goertzel::reset);
-        self.inner.iter_mut().for_each(Goertzel::reset);
-        self.noise.iter_mut().for_each(Goertzel::reset);
-        self.window.reset();
+        self.restart_block();
         self.outer_acc = 0.0;
         self.inner_acc = 0.0;
         self.noise_acc = 0.0;
         self.blocks = 0;
-        self.dec_sum = 0.0;
-        self.dec_n = 0;
     }
 
     /// Decimation factor from the full-rate envelope.

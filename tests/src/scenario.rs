@@ -5,6 +5,7 @@
 
 use estimator_core::estimator::{Config, Estimate, Estimator, Status};
 use estimator_core::table::{FaultKind, Table};
+use estimator_core::testing::Lcg64;
 use table_gen::bearing::Bearing;
 use table_gen::schedule::{self, Rendered, Schedule, Truth};
 
@@ -81,13 +82,8 @@ pub fn render(b: &Bearing, schedule: &Schedule) -> Rendered {
 /// load are the first stretch's), as `feed` says.
 pub fn stream(table: Table<'_>, cfg: Config, r: &Rendered, fs_hz: f64, feed: &Feed) -> Vec<Report> {
     let mut est: Estimator<'_, 1024> = Estimator::new(cfg, table).unwrap();
-    let mut lcg = feed.seed.wrapping_mul(6_364_136_223_846_793_005) | 1;
-    let mut uniform = move || {
-        lcg = lcg
-            .wrapping_mul(6_364_136_223_846_793_005)
-            .wrapping_add(1_442_695_040_888_963_407);
-        (lcg >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-    };
+    let mut lcg = Lcg64(feed.seed.wrapping_mul(6_364_136_223_846_793_005) | 1);
+    let mut uniform = move || lcg.uniform() - 0.5;
     let first = r.truth.first().copied().unwrap();
     let (mut speed, mut load) = (first.speed_hz, first.load_n);
     let mut next_tacho = 0.0;
