@@ -149,11 +149,21 @@ impl<const W: usize> SignalRing<W> {
         ))
     }
 
+    /// The absolute index of the oldest sample held (0 until the ring has wrapped).
+    pub fn oldest(&self) -> u64 {
+        self.count.saturating_sub(Self::LEN as u64)
+    }
+
     /// The `len` samples ending at absolute index `end` as one slice (oldest first); where
     /// they wrap around the ring, after rotating it in place so that they do not (`O(LEN)`,
     /// at most once per capture).
     /// `None` if they are not all held.
     pub fn stretch(&mut self, end: u64, len: usize) -> Option<&[f32]> {
+        self.stretch_mut(end, len).map(|s| &*s)
+    }
+
+    /// [`SignalRing::stretch`], writable (the caller may filter the samples in place).
+    pub fn stretch_mut(&mut self, end: u64, len: usize) -> Option<&mut [f32]> {
         if len == 0 || len > Self::LEN {
             return None;
         }
@@ -170,9 +180,98 @@ impl<const W: usize> SignalRing<W> {
             self.head = 0;
             // Oldest sample at slot 0, newest at LEN − 1.
             let stop = Self::LEN + 1 - back_end;
-            return self.buf.as_flattened().get(stop - len..stop);
+            return self.buf.as_flattened_mut().get_mut(stop - len..stop);
         }
-        self.buf.as_flattened().get(stop - len..stop)
+        self.buf.as_flattened_mut().get_mut(stop - len..stop)
+    }
+}
+
+/// Samples a [`TimingRing`] filters before a capture's first one when it starts its band-pass
+/// afresh: the 4th-order Butterworth's transient (its slowest pole, at the band's lower edge,
+/// decays within a few periods of it) has died out by the capture.
+pub const TIMING_PREROLL: usize = 64;
+
+/// The raw samples of the last `2·W`, band-passed into the *timing band* only where a
+/// capture needs them: pulses are detected in one band (the kurtogram's, decimated), and each
+/// captured passage is timed in another, wider and higher one that resolves the interval
+/// (docs/design.md, "Detection and timing apart").
+///
+/// The band-pass runs lazily and in place: when a capture ending at sample `end` is taken,
+/// the samples from where the filter stopped (or [`TIMING_PREROLL`] before the capture,
+/// starting from rest, if that is further back or no longer held) up to `end` are filtered,
+/// and the ring then holds the timing-band signal up to `end` and raw samples after it. So
+/// each sample is filtered at most once, a capture costs its own length (plus the preroll
+/// after a pause), and the per-sample path only copies the sample in.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TimingRing<const W: usize> {
+    ring: SignalRing<W>,
+    bandpass: crate::biquad::Cascade<4>,
+    /// The first sample not yet filtered (every held sample before it is filtered).
+    filtered_to: u64,
+}
+
+impl<const W: usize> TimingRing<W> {
+    /// An empty ring with an identity band-pass.
+    pub const fn new() -> Self {
+        Self {
+            ring: SignalRing::new(),
+            bandpass: crate::biquad::Cascade::IDENTITY,
+            filtered_to: 0,
+        }
+    }
+
+    /// Empty the ring and set its band-pass (`None`: the identity), in place.
+    pub fn reset(&mut self, bandpass: Option<[crate::biquad::Coeffs; 4]>) {
+        self.ring.clear();
+        self.bandpass = match bandpass {
+            Some(c) => crate::biquad::Cascade::new(c),
+            None => crate::biquad::Cascade::IDENTITY,
+        };
+        self.filtered_to = 0;
+    }
+
+    /// Append finite raw samples (oldest first).
+    #[inline]
+    pub fn extend(&mut self, xs: &[f32]) {
+        self.ring.extend(xs);
+    }
+
+    /// Samples appended so far.
+    pub fn count(&self) -> u64 {
+        self.ring.count()
+    }
+
+    /// The timing-band signal of the `len` samples ending at absolute index `end`, oldest
+    /// first, filtering what is not yet (`None` if they are no longer all held).
+    pub fn banded(&mut self, end: u64, len: usize) -> Option<&[f32]> {
+        let first = (end + 1).checked_sub(len as u64)?;
+        if first < self.ring.oldest() || end >= self.ring.count() {
+            return None;
+        }
+        let oldest = self.ring.oldest();
+        let continues = self.filtered_to + TIMING_PREROLL as u64 >= first
+            && self.filtered_to >= oldest
+            && self.filtered_to <= end + 1;
+        let from = if continues {
+            self.filtered_to
+        } else {
+            // Too far back, or no longer held: the filter starts from rest.
+            self.bandpass.reset();
+            first.saturating_sub(TIMING_PREROLL as u64).max(oldest)
+        };
+        let fresh = usize::try_from(end + 1 - from.min(end + 1)).ok()?;
+        if fresh > 0 {
+            let s = self.ring.stretch_mut(end, fresh)?;
+            self.bandpass.process_block(s);
+        }
+        self.filtered_to = self.filtered_to.max(end + 1);
+        self.ring.stretch(end, len)
+    }
+}
+
+impl<const W: usize> Default for TimingRing<W> {
+    fn default() -> Self {
+        Self::new()
     }
 }
 
@@ -256,6 +355,54 @@ mod tests {
             whole > 100 && wrapped > 100,
             "{whole} whole, {wrapped} wrapped"
         );
+    }
+
+    /// The timing ring's lazily filtered captures are the band-passed signal: bit for bit a
+    /// continuous band-pass where captures follow each other within the preroll (or
+    /// overlap), and a band-pass started from rest [`TIMING_PREROLL`] samples before the
+    /// capture where they do not; what is no longer held is refused.
+    #[test]
+    fn timing_ring_captures_are_the_band_passed_signal() {
+        let c = crate::biquad::butterworth_bandpass4(48_000.0, 7_000.0, 21_000.0).unwrap();
+        let mut rng = crate::testing::Lcg(5);
+        let x: [f32; 4000] = core::array::from_fn(|_| rng.gauss() as f32);
+        // The reference: one continuous band-pass over everything.
+        let mut cont = crate::biquad::Cascade::new(c);
+        let mut y = x;
+        cont.process_block(&mut y);
+        let mut r = TimingRing::<256>::new();
+        r.reset(Some(c));
+        let mut pushed = 0usize;
+        let push = |r: &mut TimingRing<256>, pushed: &mut usize, to: usize| {
+            r.extend(&x[*pushed..to]);
+            *pushed = to;
+        };
+        // A first capture within the preroll of the stream's start: filtered from sample 0.
+        push(&mut r, &mut pushed, 300);
+        let got = r.banded(299, 250).unwrap().to_vec();
+        assert_eq!(got, y[50..300].to_vec());
+        // Overlapping and contiguous captures continue the same filter.
+        push(&mut r, &mut pushed, 420);
+        assert_eq!(r.banded(409, 250).unwrap(), &y[160..410]);
+        push(&mut r, &mut pushed, 500);
+        assert_eq!(r.banded(499, 100).unwrap(), &y[400..500]);
+        // A pause longer than the preroll: a fresh band-pass from rest, PREROLL before.
+        push(&mut r, &mut pushed, 1200);
+        let got = r.banded(1199, 150).unwrap().to_vec();
+        let mut fresh = crate::biquad::Cascade::new(c);
+        let mut z = x[1050 - TIMING_PREROLL..1200].to_vec();
+        fresh.process_block(&mut z);
+        assert_eq!(got, z[TIMING_PREROLL..].to_vec());
+        // After its preroll a restarted filter is within 1e-3 of the continuous one.
+        let worst = got
+            .iter()
+            .zip(&y[1050..1200])
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0f32, f32::max);
+        assert!(worst < 1e-3, "{worst}");
+        // Gone from the ring, or not yet arrived: refused.
+        assert_eq!(r.banded(600, 100), None);
+        assert_eq!(r.banded(1200, 10), None);
     }
 
     #[test]

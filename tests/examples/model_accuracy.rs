@@ -81,7 +81,7 @@ fn main() {
         for o in &out {
             let e = &o.est;
             println!(
-                "{:>5} {:5.2}mm {:6.0}N snr {:>4} | T {:7.3} ms ({:5.1} samp) | {:>22} kind {:?} T {:>7} size {:>7} err {:>7} band {:?} pulses {}/{} used {} naive {:.3} limit {:.3} prom {:.3}",
+                "{:>5} {:5.2}mm {:6.0}N snr {:>4} | T {:7.3} ms ({:5.1} samp) | {:>22} kind {:?} T {:>7} size {:>7} err {:>7} band {:?} tband {:?} pulses {}/{} used {} naive {:.3} limit {:.3} prom {:.3} tgap {:.3}ms",
                 format!("{:?}", o.case.kind),
                 o.case.size_mm,
                 o.case.load_n,
@@ -94,12 +94,14 @@ fn main() {
                 e.size_m.map_or("-".into(), |s| format!("{:.3}", s * 1e3)),
                 o.ok_error().map_or("-".into(), |x| format!("{:+.1}%", x * 100.0)),
                 e.band_hz.map(|(a, b)| (a as i32, b as i32)),
+                e.timing_band_hz.map(|(a, b)| (a as i32, b as i32)),
                 e.counters.pulses - e.counters.unpaired_pulses,
                 e.counters.pulses,
                 e.pulses_used,
                 e.interval_s.map_or(f64::NAN, |t| f64::from(t) * v * 1e3),
                 table.detection_limit_m(o.case.kind, o.case.load_n, o.case.speed_hz).unwrap_or(f64::NAN) * 1e3,
                 match o.entry { estimator_core::template::Entry::Found { prominence, .. } => prominence, _ => f32::NAN },
+                match o.entry { estimator_core::template::Entry::Found { gap, .. } => f64::from(gap) / o.case.fs_hz * 1e3, _ => f64::NAN },
             );
         }
         for snr in snrs {

@@ -3,8 +3,8 @@
 
 use super::*;
 
-impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
-    Estimator<'a, PULSE, HIST, TEMPLATE>
+impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize, const TIMING: usize>
+    Estimator<'a, PULSE, HIST, TEMPLATE, TIMING>
 {
     /// What the impact-aligned template says about the entry so far.
     pub fn entry(&self) -> Entry {
@@ -63,6 +63,7 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
             status: Status::Measuring,
             evidence: self.spectrum.evidence(),
             band_hz: self.band_hz,
+            timing_band_hz: self.timed_band_hz(),
             counters: self.counters,
             lookup_error: None,
             shaft_hz: self.cfg.shaft_hz,
@@ -177,7 +178,7 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
         // the entry's. Only ever shorter (the bias it removes, an entry whose envelope rises
         // with the whole unloading, only lengthens the peaks' interval; a weak entry's slow
         // rise is noise), and by at most the band's timing uncertainty.
-        let offset_s = match (self.cfg.locate, self.band_hz) {
+        let offset_s = match (self.cfg.locate, self.timed_band_hz()) {
             (Locate::PeakLessRise { .. }, Some((low_hz, high_hz))) => {
                 let most = 2.0 * BIAS_PER_INVERSE_BAND / (high_hz - low_hz);
                 crate::num::clamp(self.rise_offset.mean / self.capture_rate_hz(), 0.0, most)
@@ -204,7 +205,7 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
             est.size_high_m = here.ok().and_then(|h| h.size_m(t).ok()).map(|s| s.size_m);
             return est;
         }
-        let band = self.band_hz;
+        let band = self.timed_band_hz();
         if let Some(b) = band {
             let resolution = resolution_s(self.capture_rate_hz(), b);
             if t < resolution {

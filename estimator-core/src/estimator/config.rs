@@ -60,6 +60,29 @@ pub enum BandSelect {
     },
 }
 
+/// Which band each captured passage is timed in ([`Config::timing_band`]): pulses are
+/// detected in the demodulation band ([`BandSelect`]), and timed in this one, band-passed
+/// after capture from the raw samples ([`crate::capture::TimingRing`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum TimingBand {
+    /// With [`BandSelect::Auto`], the band bank's highest band (up to `0.45·fs`), where it
+    /// lies above the demodulation band; with a fixed band, that band. Why: the entry (the
+    /// loss of compression, the sharp end of a smooth unloading) is timed without bias only
+    /// by a band whose lower edge completes cycles over the unloading, and the kurtogram,
+    /// under noise, picks the low band of the seat modes (docs/design.md, "Detection and
+    /// timing apart").
+    Auto,
+    /// The demodulation band (one band for both).
+    Detection,
+    /// A fixed band, Hz.
+    Fixed {
+        /// Lower edge, Hz.
+        low_hz: f32,
+        /// Upper edge, Hz.
+        high_hz: f32,
+    },
+}
+
 /// Estimator settings. Build with [`Config::new`] and adjust fields.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Config {
@@ -82,6 +105,8 @@ pub struct Config {
     pub fault: FaultSelect,
     /// Band selection (default `Auto`).
     pub band: BandSelect,
+    /// The band the captured passages are timed in (default [`TimingBand::Auto`]).
+    pub timing_band: TimingBand,
     /// Band-selection learning window, s (default 1 s).
     pub learning_s: f32,
     /// Intervals needed before a size is reported (default 8; at most the history length
@@ -141,6 +166,7 @@ impl Config {
             speed_span: None,
             fault: FaultSelect::Auto,
             band: BandSelect::Auto,
+            timing_band: TimingBand::Auto,
             learning_s: 1.0,
             min_pulses: 8,
             clip_level: None,

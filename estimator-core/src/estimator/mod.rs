@@ -73,7 +73,7 @@
 //! with the last size kept as information.
 
 use crate::biquad::{butterworth_bandpass4, Cascade};
-use crate::capture::SignalRing;
+use crate::capture::{SignalRing, TimingRing};
 use crate::envelope::HilbertTaps;
 use crate::fault_kind::{FaultAnalyzer, Verdict};
 use crate::impulse::{
@@ -94,7 +94,7 @@ mod sizing;
 mod stream;
 
 pub use config::{
-    BandSelect, Config, ConfigError, FaultSelect, DEFAULT_MAX_EVIDENCE_AGE_PERIODS,
+    BandSelect, Config, ConfigError, FaultSelect, TimingBand, DEFAULT_MAX_EVIDENCE_AGE_PERIODS,
     DEFAULT_MAX_INTERVAL_CV, DEFAULT_SILENT_S, DEFAULT_TIMING_TOLERANCE_S, INPUT_PROBLEM_FRACTION,
     MAX_DECIMATION,
 };
@@ -216,14 +216,19 @@ pub const LONG_CAPTURE: u32 = 64;
 pub const BANK_BANDS: usize = 5;
 /// Lowest frequency of the automatic band selection, Hz.
 pub const BANK_LOW_HZ: f32 = 1000.0;
-/// Streaming estimator with pulse capture length `PULSE`, interval history `HIST` and
-/// `TEMPLATE` cells of the impact-aligned template.
+/// Streaming estimator with pulse capture length `PULSE`, interval history `HIST`,
+/// `TEMPLATE` cells of the impact-aligned template and `TIMING` samples of raw signal per
+/// half of the timing band's ring ([`crate::capture::TimingRing`]; 0, the default: no
+/// timing band apart from the demodulation band, [`Config::timing_band`] is then
+/// [`TimingBand::Detection`]; a timing band needs `TIMING ≥ PULSE`, and a
+/// [`TimingBand::Fixed`] one with less is [`ConfigError::BadCapacity`]).
 #[derive(Debug, Clone)]
 pub struct Estimator<
     'a,
     const PULSE: usize = DEFAULT_PULSE,
     const HIST: usize = DEFAULT_HIST,
     const TEMPLATE: usize = DEFAULT_TEMPLATE,
+    const TIMING: usize = 0,
 > {
     cfg: Config,
     table: Table<'a>,
@@ -233,6 +238,10 @@ pub struct Estimator<
     hilbert: HilbertTaps<HILBERT_TAPS>,
     /// Band-passed signal history (finite samples of the main path).
     ring: SignalRing<PULSE>,
+    /// The band the captures are timed in where it is not the demodulation band, and the
+    /// raw samples it band-passes per capture ([`crate::capture::TimingRing`]).
+    timing_band_hz: Option<(f32, f32)>,
+    raw: TimingRing<TIMING>,
     /// Envelope detection runs on every `decimation`-th sample; `dec_left` samples remain
     /// until the next one.
     decimation: u32,
@@ -297,8 +306,8 @@ pub struct Estimator<
     last_bits: u32,
 }
 
-impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
-    Estimator<'a, PULSE, HIST, TEMPLATE>
+impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize, const TIMING: usize>
+    Estimator<'a, PULSE, HIST, TEMPLATE, TIMING>
 {
     /// Build an estimator for `table`, checking first that the table was built for the
     /// bearing `name` with model definition hash `definition_hash`
@@ -339,6 +348,8 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
         bandpass: Cascade::IDENTITY,
         hilbert: HilbertTaps::ZERO,
         ring: SignalRing::new(),
+        timing_band_hz: None,
+        raw: TimingRing::new(),
         decimation: 1,
         dec_left: 0,
         trigger: Trigger::IDLE,
@@ -417,6 +428,15 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
                 return Err(ConfigError::KindNotInTable(kind));
             }
         }
+        let timing = match cfg.timing_band {
+            // A fixed timing band that the raw ring cannot serve is refused, not ignored.
+            TimingBand::Fixed { .. } if TIMING < PULSE => return Err(ConfigError::BadCapacity),
+            TimingBand::Fixed { low_hz, high_hz } => Some((
+                (low_hz, high_hz),
+                butterworth_bandpass4(fs, low_hz, high_hz).map_err(ConfigError::BadBand)?,
+            )),
+            TimingBand::Auto | TimingBand::Detection => None,
+        };
         let (bank, band_hz, bandpass) = match cfg.band {
             BandSelect::Fixed { low_hz, high_hz } => {
                 let c = butterworth_bandpass4(fs, low_hz, high_hz).map_err(ConfigError::BadBand)?;
@@ -452,6 +472,8 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
         self.bandpass = bandpass;
         self.hilbert = hilbert;
         self.ring.clear();
+        self.timing_band_hz = timing.map(|(b, _)| b);
+        self.raw.reset(timing.map(|(_, c)| c));
         self.decimation = 1;
         self.dec_left = 0;
         self.trigger = trigger;
@@ -564,6 +586,16 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
             self.counters.unpaired_pulses = self.counters.unpaired_pulses.saturating_add(1);
         }
         self.rise_offset = RunningMean::EMPTY;
+    }
+
+    /// The band the captures are timed in, Hz: the timing band ([`Config::timing_band`])
+    /// for a full-rate capture, the demodulation band for a long one (its cells are the
+    /// demodulation band's peaks) or where there is no timing band apart.
+    pub fn timed_band_hz(&self) -> Option<(f32, f32)> {
+        match self.timing_band_hz {
+            Some(b) if !self.long.is_on() => Some(b),
+            _ => self.band_hz,
+        }
     }
 
     /// Signal samples per capture value: 1 for the full-rate capture, more for a long

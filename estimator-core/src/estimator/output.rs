@@ -203,8 +203,11 @@ pub struct Estimate {
     pub status: Status,
     /// Envelope-spectrum SNRs.
     pub evidence: Evidence,
-    /// Demodulation band `(low, high)`, Hz, once chosen.
+    /// Demodulation band `(low, high)`, Hz, once chosen: the band pulses are detected in.
     pub band_hz: Option<(f32, f32)>,
+    /// The band the captured passages are timed in, Hz ([`Config::timing_band`](super::Config::timing_band)):
+    /// the demodulation band where no other is used.
+    pub timing_band_hz: Option<(f32, f32)>,
     /// Counters.
     pub counters: Counters,
     /// Why the table could not invert the interval (e.g. which axis is out of range), when

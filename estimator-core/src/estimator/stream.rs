@@ -5,8 +5,8 @@
 
 use super::*;
 
-impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
-    Estimator<'a, PULSE, HIST, TEMPLATE>
+impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize, const TIMING: usize>
+    Estimator<'a, PULSE, HIST, TEMPLATE, TIMING>
 {
     /// Process a block of samples (any length; the result does not depend on the split).
     /// An estimator not yet configured ([`Estimator::EMPTY`]) ignores them.
@@ -184,10 +184,33 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
             }
             return;
         };
+        if self.cfg.timing_band == TimingBand::Auto && TIMING >= PULSE {
+            self.start_timing_band(sel);
+        }
         self.bank = None;
         self.bandpass = Cascade::new(c);
         self.band_hz = Some((sel.low_hz, sel.high_hz));
         self.set_detection_rate(sel.low_hz, sel.high_hz);
+    }
+
+    /// [`TimingBand::Auto`] with a learnt band `sel`: the captures are timed in the bank's
+    /// highest band where it lies above `sel` (else in `sel` itself).
+    #[cold]
+    #[inline(never)]
+    #[cfg_attr(feature = "optimize-size", optimize(size))]
+    fn start_timing_band(&mut self, sel: Selection) {
+        let top = self
+            .bank
+            .as_ref()
+            .and_then(|bank| bank.band_hz(BANK_BANDS - 1))
+            .filter(|&(low_hz, _)| low_hz > sel.low_hz);
+        let designed = top.and_then(|(low_hz, high_hz)| {
+            butterworth_bandpass4(self.cfg.fs_hz, low_hz, high_hz)
+                .ok()
+                .map(|c| ((low_hz, high_hz), c))
+        });
+        self.timing_band_hz = designed.map(|(b, _)| b);
+        self.raw.reset(designed.map(|(_, c)| c));
     }
 
     /// Choose the envelope decimation for the band and rebuild the trigger and the spectrum
@@ -266,6 +289,9 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
             self.armed_samples += xs.len() as u64;
         }
         let first = self.ring.count();
+        if self.timing_band_hz.is_some() {
+            self.raw.extend(xs);
+        }
         let (a, b) = self.ring.append(xs.len());
         self.bandpass.process_into(xs, (&mut *a, &mut *b));
         if self.long.is_on() {
@@ -386,11 +412,12 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
     /// from the signal ring (false if it no longer holds them).
     #[inline(always)]
     fn capture_full_rate(&mut self, end: u64, len: usize) -> bool {
+        let n = len + HILBERT_TAPS - 1;
         let captured = match &mut self.work {
-            Work::Capture(buf) => self
-                .ring
-                .stretch(end, len + HILBERT_TAPS - 1)
-                .zip(buf.get_mut(..len)),
+            Work::Capture(buf) if self.timing_band_hz.is_some() => {
+                self.raw.banded(end, n).zip(buf.get_mut(..len))
+            }
+            Work::Capture(buf) => self.ring.stretch(end, n).zip(buf.get_mut(..len)),
             Work::Speed(_) => None,
         };
         let Some((x, capture)) = captured else {
@@ -428,11 +455,7 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
         let capture = buf.get(..self.capture_len).unwrap_or_default();
         // In capture samples: a long capture's cells, its anchor known to within one.
         let fs = self.capture_rate_hz();
-        let d = if self.long.is_on() {
-            1
-        } else {
-            self.decimation.max(1) as usize
-        };
+        let d = self.impact_reach();
         // The impact: the largest maximum within the anchor's uncertainty.
         let anchor = self.capture_pre;
         let (lo, hi) = (
@@ -461,7 +484,7 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
         self.impact_level += (peak - self.impact_level) * 0.125;
         self.floor_rev = self.revolution;
         self.trigger.set_floor(IMPACT_FLOOR * self.impact_level);
-        let band = self.band_hz.map_or(fs, |(a, b)| b - a);
+        let band = self.timed_band_hz().map_or(fs, |(a, b)| b - a);
         let resolution = (1.5 * fs / band).max(3.0);
         let search = EntrySearch {
             // Down to what the band resolves: where the loss of compression is closer to
@@ -541,6 +564,24 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
                 self.rev_best = Some((self.revolution, peak, g));
             }
             None => self.rev_best = Some((self.revolution, peak, g)),
+        }
+    }
+
+    /// How far from the capture's anchor its impact may lie, capture samples: the anchor is
+    /// known to the detection decimation, and a timing band apart from the demodulation band
+    /// delays the impact's envelope peak by less than the narrower band does (a 4th-order
+    /// Butterworth band-pass delays by about `0.45/B`): up to half an inverse width of the
+    /// demodulation band earlier.
+    fn impact_reach(&self) -> usize {
+        if self.long.is_on() {
+            return 1;
+        }
+        let d = self.decimation.max(1) as usize;
+        match (self.timing_band_hz, self.band_hz) {
+            (Some(_), Some((low_hz, high_hz))) => {
+                d + libm::ceilf(0.5 * self.cfg.fs_hz / (high_hz - low_hz)) as usize
+            }
+            _ => d,
         }
     }
 
