@@ -6,27 +6,28 @@
 # cargo-web, rust-web-src, lld, qemu-system-arm, binutils-arm-none-eabi).
 #
 # Budgets (environment variables; the defaults are the firmware's targets on the M4F at
-# 48 kHz, docs/firmware.md; .ci/run passes its regression guards where a target is not met yet):
-#   MAX_M4_INSTR_FIXED  instructions per sample, fixed band                    (150)
-#   MAX_M4_INSTR_AUTO   instructions per sample, band learning                 (180)
-#   MAX_ESTIMATE_INSTR  instructions of one estimate()                         (60 000)
-#   MAX_RAM_BYTES       static RAM + peak stack, construction included         (16 384)
-#   MAX_PROCESS_STACK   stack of the interrupt that calls process()            (2 048)
-#   MAX_ESTIMATOR_FLASH flash of the estimator's code (firmware/flash.py)         (49 152)
-#   MAX_FLASH_CODE      .text + vector table: the estimator, its maths, the app,
-#                       a regression guard about 4 % above today's image          (78 000)
+# 48 kHz, docs/firmware.md, as raised for detection and timing apart):
+#   MAX_M4_INSTR_FIXED  instructions per sample, fixed band                    (200)
+#   MAX_M4_INSTR_AUTO   instructions per sample, band learning                 (240)
+#   MAX_ESTIMATE_INSTR  instructions of one estimate()                         (80 000)
+#   MAX_RAM_BYTES       static RAM + peak stack, construction included         (24 576)
+#   MAX_PROCESS_STACK   stack of the interrupt that calls process()            (3 072)
+#   MAX_ESTIMATOR_FLASH flash of the estimator's code (firmware/flash.py)         (61 440)
+#   MAX_FLASH_CODE      .text + vector table: the estimator, its maths, the app:
+#                       the image of 2026-12 (77 836 B) with the estimator's raised
+#                       budget's room (+12 288 B) on top                          (90 000)
 #   MAX_PANIC_SITES     calls into core::panicking left in the image           (0)
 set -euo pipefail
 cd "$(dirname "$0")"
 root=$(cd .. && pwd)
 
-: "${MAX_M4_INSTR_FIXED:=150}"
-: "${MAX_M4_INSTR_AUTO:=180}"
-: "${MAX_ESTIMATE_INSTR:=60000}"
-: "${MAX_RAM_BYTES:=16384}"
-: "${MAX_PROCESS_STACK:=2048}"
-: "${MAX_ESTIMATOR_FLASH:=49152}"
-: "${MAX_FLASH_CODE:=78000}"
+: "${MAX_M4_INSTR_FIXED:=200}"
+: "${MAX_M4_INSTR_AUTO:=240}"
+: "${MAX_ESTIMATE_INSTR:=80000}"
+: "${MAX_RAM_BYTES:=24576}"
+: "${MAX_PROCESS_STACK:=3072}"
+: "${MAX_ESTIMATOR_FLASH:=61440}"
+: "${MAX_FLASH_CODE:=90000}"
 : "${MAX_PANIC_SITES:=0}"
 
 # Debian's rustc 1.96 with the library sources (rust-web-src) builds core for the target

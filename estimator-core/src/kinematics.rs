@@ -168,6 +168,10 @@ impl Geometry {
     }
 }
 
+/// Shaft speeds the estimator (and its speed search) accepts, Hz: 1 mHz to 10 kHz, the
+/// table format's speed domain. Below it the interval of a subnormal speed is infinite.
+pub const SPEED_RANGE_HZ: (f32, f32) = (1e-3, 1e4);
+
 #[cfg(test)]
 #[allow(clippy::unwrap_used)]
 mod tests {

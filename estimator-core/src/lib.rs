@@ -7,8 +7,8 @@
 //! `table-gen` from the dynamic model) to report the spall size with a bound.
 //!
 //! `#![no_std]`, no allocation, no panics (clippy denies `unwrap`, `expect`, `panic` and
-//! indexing), a fixed memory budget (`size_of::<Estimator>()` is 10.3 KiB at default
-//! capacities, 15.9 KiB with a 1024-sample capture) and a bounded cost per sample (see `docs/cost.md`). SI units everywhere
+//! indexing), a fixed memory budget (`size_of::<Estimator>()` is 10.5 KiB at default
+//! capacities, 16.1 KiB with a 1024-sample capture) and a bounded cost per sample (see `docs/cost.md`). SI units everywhere
 //! (m, N, s, Hz) unless a name says otherwise.
 //!
 //! Modules, in signal order: [`biquad`] (band-pass), [`kurtosis`] (automatic band choice),

@@ -285,21 +285,97 @@ struct Cells<'t> {
     count: u32,
 }
 
+/// Where in the template the entry is searched, and the template's floor there.
+struct Span {
+    /// The impact's cell, and its height (the captures' total weight).
+    p: usize,
+    peak: f32,
+    /// Capture samples per cell, and a cell's centre offset `(st − 1)/2`, samples.
+    st: f32,
+    centre: f32,
+    /// The window of candidate maxima (cells `w0..=w1`) and the resolution in cells.
+    w0: usize,
+    w1: usize,
+    res: usize,
+    /// The floor's mean before the window's end (the entry bump and the impact's skirt
+    /// clipped out).
+    floor_mean: f32,
+}
+
 impl Cells<'_> {
-    /// [`ImpactTemplate::entry`].
+    /// Cell `k` (0 beyond the template).
+    fn at(&self, k: usize) -> f32 {
+        self.sum.get(k).copied().unwrap_or(0.0)
+    }
+
+    /// Whether cell `c` is a local maximum.
+    fn is_max(&self, c: usize) -> bool {
+        c >= 1 && self.at(c) > self.at(c - 1) && self.at(c) >= self.at(c + 1)
+    }
+
+    /// [`ImpactTemplate::entry`]: the most prominent candidate, the loss on its tail in
+    /// its place where there is one, and a runner-up that would make it ambiguous.
     #[inline(never)]
     fn entry(&self, cfg: &EntrySearch) -> Entry {
         if self.count < cfg.min_count.max(1) {
             return Entry::NotReady;
         }
-        let at = |k: usize| self.sum.get(k).copied().unwrap_or(0.0);
-        let peak = at(self.len - 1);
-        if !(peak.is_finite() && peak > 0.0) {
+        let Some(span) = self.span(cfg) else {
+            return Entry::NotFound;
+        };
+        let sigma = self.noise_sigma(cfg, &span);
+        let top = self.candidates(&span);
+        let first = top.first().copied().filter(|&(_, p)| p.is_finite());
+        let later = first.and_then(|best| self.loss_on_tail(&span, best));
+        let best = later.or(first);
+        // The runner-up: the most prominent other candidate that is a different event, i.e.
+        // separated from the best by a valley below half its height above the floor (not
+        // the entering the later event was preferred to).
+        let second = best.and_then(|(bc, _)| {
+            top.iter()
+                .copied()
+                .filter(|&(_, p)| p.is_finite())
+                .filter(|&(c, _)| later.is_none() || first.is_none_or(|(fc, _)| fc != c))
+                .find(|&(c, _)| c.abs_diff(bc) > span.res && self.distinct(&span, bc, c))
+        });
+        let Some((c, prom)) = best else {
+            return Entry::NotFound;
+        };
+        let snr = if sigma > 0.0 {
+            prom / sigma
+        } else {
+            f32::INFINITY
+        };
+        if prom < MIN_ENTRY_PROMINENCE || snr < ENTRY_SIGNIFICANCE {
             return Entry::NotFound;
         }
+        if let Some((s, sp)) = second {
+            if sp >= AMBIGUITY_RATIO * prom
+                && sp / sigma.max(f32::MIN_POSITIVE) >= ENTRY_SIGNIFICANCE
+            {
+                return Entry::Ambiguous {
+                    best: self.gap_of(&span, c),
+                    second: self.gap_of(&span, s),
+                };
+            }
+        }
+        Entry::Found {
+            gap: self.gap_of(&span, c),
+            prominence: prom,
+            snr,
+        }
+    }
+
+    /// The search window for `cfg` (gaps in cells: a cell `j < p` is centred
+    /// `(p − j)·st + (st − 1)/2` samples before the impact) and the floor before its end
+    /// (the mean of the span, then again over the values within 3 mean absolute deviations:
+    /// the entry bump and the impact's skirt do not raise it). `None` without an impact.
+    fn span(&self, cfg: &EntrySearch) -> Option<Span> {
         let p = self.len - 1;
-        // Gaps in cells: a cell j < p is centred `(p − j)·st + (st − 1)/2` samples before
-        // the impact.
+        let peak = self.at(p);
+        if !(peak.is_finite() && peak > 0.0) {
+            return None;
+        }
         let st = self.stride as f32;
         let centre = 0.5 * (st - 1.0);
         let to_cells = |samples: f32| (samples - centre) / st;
@@ -307,13 +383,10 @@ impl Cells<'_> {
         let lo_gap = (libm::ceilf(to_cells(cfg.min_gap)).max(1.0) as usize).min(hi_gap);
         // Window of candidate maxima: gaps lo_gap..=hi_gap, i.e. indices p−hi..=p−lo.
         let (w0, w1) = (p - hi_gap, p - lo_gap);
-        // The template's floor: the mean of the span before the window's end, then again
-        // over the values within 3 mean absolute deviations (the entry bump and the
-        // impact's skirt do not raise it).
         let floor = |clip: f32| {
             let (mut s, mut n) = (0.0f32, 0u32);
             for k in 0..=w1 {
-                let v = at(k);
+                let v = self.at(k);
                 if v <= clip {
                     s += v;
                     n += 1;
@@ -322,7 +395,7 @@ impl Cells<'_> {
             let m = if n > 0 { s / n as f32 } else { 0.0 };
             let (mut d, mut n2) = (0.0f32, 0u32);
             for k in 0..=w1 {
-                let v = at(k);
+                let v = self.at(k);
                 if v <= clip {
                     d += (v - m).abs();
                     n2 += 1;
@@ -332,39 +405,65 @@ impl Cells<'_> {
         };
         let (m0, d0) = floor(f32::INFINITY);
         let (floor_mean, _) = floor(m0 + 3.0 * d0);
-        // The template's noise σ from its differences at the envelope's correlation length
-        // (`resolution`): slow bumps barely change over that lag, the residual noise of the
-        // average does (σ_diff = √2·σ; mean |diff| = 0.798·σ_diff).
-        let lag = ((cfg.resolution / st).max(1.0) as usize).min(w1.max(1));
+        let res = (cfg.resolution / st).max(1.0) as usize;
+        Some(Span {
+            p,
+            peak,
+            st,
+            centre,
+            w0,
+            w1,
+            res,
+            floor_mean,
+        })
+    }
+
+    /// The template's noise σ relative to the impact, from its differences at the
+    /// envelope's correlation length (`resolution`): slow bumps barely change over that
+    /// lag, the residual noise of the average does (σ_diff = √2·σ; mean |diff| = 0.798·σ_diff).
+    fn noise_sigma(&self, cfg: &EntrySearch, span: &Span) -> f32 {
+        let w1 = span.w1;
+        let lag = ((cfg.resolution / span.st).max(1.0) as usize).min(w1.max(1));
         let (mut dsum, mut dn) = (0.0f32, 0u32);
         for k in lag..=w1.saturating_sub(lag) {
-            dsum += (at(k) - at(k - lag)).abs();
+            dsum += (self.at(k) - self.at(k - lag)).abs();
             dn += 1;
         }
-        let sigma = if dn > 0 {
-            dsum / dn as f32 / (0.798 * core::f32::consts::SQRT_2) / peak
+        if dn > 0 {
+            dsum / dn as f32 / (0.798 * core::f32::consts::SQRT_2) / span.peak
         } else {
             0.0
-        };
-        let res = (cfg.resolution / st).max(1.0) as usize;
-        // Candidates: local maxima in the window, by prominence: the height above the
-        // higher of two valleys, the one towards the impact (a running minimum, walking back
-        // from the impact) and the one before the candidate, over as far back as the
-        // candidate is from the impact (at least `res` cells). The entry rises from the
-        // floor: the element was rolling on the intact raceway before it. A maximum on a
-        // ringing or beating stretch that never returns to the floor (CWRU 48 kHz outer
-        // 0.18 mm: bumps every 0.22 ms before the largest peak) is no entry.
+        }
+    }
+
+    /// The [`TOP`] candidates, most prominent first: local maxima in the window, by
+    /// prominence, the height above the higher of two valleys, the one towards the impact
+    /// (a running minimum, walking back from the impact) and the one before the candidate,
+    /// over as far back as the candidate is from the impact (at least `res` cells). The
+    /// entry rises from the floor: the element was rolling on the intact raceway before it.
+    /// A maximum on a ringing or beating stretch that never returns to the floor (CWRU
+    /// 48 kHz outer 0.18 mm: bumps every 0.22 ms before the largest peak) is no entry.
+    fn candidates(&self, span: &Span) -> [(usize, f32); TOP] {
+        let Span {
+            p,
+            peak,
+            w0,
+            w1,
+            res,
+            floor_mean,
+            ..
+        } = *span;
         let mut top = [(0usize, f32::NEG_INFINITY); TOP];
         let mut right = peak;
         for c in (w0.max(1)..p).rev() {
-            let v = at(c);
+            let v = self.at(c);
             right = right.min(v);
-            if c > w1 || !(v > at(c - 1) && v >= at(c + 1)) {
+            if c > w1 || !self.is_max(c) {
                 continue;
             }
             let back = (p - c).max(res);
             let left = (c.saturating_sub(back)..c)
-                .map(at)
+                .map(|k| self.at(k))
                 .fold(f32::INFINITY, f32::min);
             if left - floor_mean > RISE_FROM_FLOOR * (v - floor_mean) {
                 continue;
@@ -384,84 +483,55 @@ impl Cells<'_> {
                 }
             }
         }
-        let distinct = |a: usize, b: usize| {
-            let (x, y) = (a.min(b), a.max(b));
-            let valley = (x..=y).map(at).fold(f32::INFINITY, f32::min);
-            let lower = at(a).min(at(b));
-            valley - floor_mean <= 0.5 * (lower - floor_mean)
-        };
-        let first = top.first().copied().filter(|&(_, p)| p.is_finite());
-        // Between losing and regaining compression the element is in free flight: nothing
-        // happens. The unloading before it is one smooth event from the element's entering
-        // the spall (its path's curvature changes at the leading edge, `(L/v + T)/2` before
-        // the impact) to the loss, its sharp end. So an event between the most prominent
-        // candidate and the impact, on the candidate's tail (not `distinct` from it) and at
-        // least `LOSS_ON_TAIL` as prominent above the valleys around it, is the loss, and the
-        // candidate the entering (6203 inner 0.5 mm at 200 N, 64 kHz: entering 17 samples
-        // before the impact, the loss 10 samples before it, never back at the floor).
-        let later = first.and_then(|(bc, bp)| {
-            let mut found: Option<(usize, f32)> = None;
-            let mut right = peak;
-            for c in (bc + res + 1..=w1).rev() {
-                let v = at(c);
-                right = right.min(v);
-                if !(v > at(c - 1) && v >= at(c + 1)) {
-                    continue;
-                }
-                let left = (bc..c).map(at).fold(f32::INFINITY, f32::min);
-                let prom = (v - right.max(left).max(floor_mean)) / peak;
-                if prom >= LOSS_ON_TAIL * bp
-                    && !distinct(bc, c)
-                    && found.is_none_or(|(_, f)| prom > f)
-                {
-                    found = Some((c, prom));
-                }
+        top
+    }
+
+    /// Between losing and regaining compression the element is in free flight: nothing
+    /// happens. The unloading before it is one smooth event from the element's entering
+    /// the spall (its path's curvature changes at the leading edge, `(L/v + T)/2` before
+    /// the impact) to the loss, its sharp end. So an event between the most prominent
+    /// candidate `(bc, bp)` and the impact, on the candidate's tail (not
+    /// [`Cells::distinct`] from it) and at least [`LOSS_ON_TAIL`] as prominent above the
+    /// valleys around it, is the loss, and the candidate the entering (6203 inner 0.5 mm at
+    /// 200 N, 64 kHz: entering 17 samples before the impact, the loss 10 samples before it,
+    /// never back at the floor).
+    fn loss_on_tail(&self, span: &Span, (bc, bp): (usize, f32)) -> Option<(usize, f32)> {
+        let mut found: Option<(usize, f32)> = None;
+        let mut right = span.peak;
+        for c in (bc + span.res + 1..=span.w1).rev() {
+            let v = self.at(c);
+            right = right.min(v);
+            if !self.is_max(c) {
+                continue;
             }
-            found
-        });
-        let best = later.or(first);
-        // The runner-up: the most prominent other candidate that is a different event, i.e.
-        // separated from the best by a valley below half its height above the floor (not
-        // the entering the later event was preferred to).
-        let second = best.and_then(|(bc, _)| {
-            top.iter()
-                .copied()
-                .filter(|&(_, p)| p.is_finite())
-                .filter(|&(c, _)| later.is_none() || first.is_none_or(|(fc, _)| fc != c))
-                .find(|&(c, _)| c.abs_diff(bc) > res && distinct(bc, c))
-        });
-        let Some((c, prom)) = best else {
-            return Entry::NotFound;
-        };
-        let snr = if sigma > 0.0 {
-            prom / sigma
-        } else {
-            f32::INFINITY
-        };
-        if prom < MIN_ENTRY_PROMINENCE || snr < ENTRY_SIGNIFICANCE {
-            return Entry::NotFound;
-        }
-        let gap_of = |c: usize| {
-            let (a, b, d) = (at(c - 1), at(c), at(c + 1));
-            let den = a - 2.0 * b + d;
-            let off = if den < 0.0 { 0.5 * (a - d) / den } else { 0.0 };
-            ((p as f32) - (c as f32 + off.clamp(-0.5, 0.5))) * st + centre
-        };
-        if let Some((s, sp)) = second {
-            if sp >= AMBIGUITY_RATIO * prom
-                && sp / sigma.max(f32::MIN_POSITIVE) >= ENTRY_SIGNIFICANCE
+            let left = (bc..c).map(|k| self.at(k)).fold(f32::INFINITY, f32::min);
+            let prom = (v - right.max(left).max(span.floor_mean)) / span.peak;
+            if prom >= LOSS_ON_TAIL * bp
+                && !self.distinct(span, bc, c)
+                && found.is_none_or(|(_, f)| prom > f)
             {
-                return Entry::Ambiguous {
-                    best: gap_of(c),
-                    second: gap_of(s),
-                };
+                found = Some((c, prom));
             }
         }
-        Entry::Found {
-            gap: gap_of(c),
-            prominence: prom,
-            snr,
-        }
+        found
+    }
+
+    /// Whether cells `a` and `b` are different events: the valley between them comes down
+    /// below half the lower one's height above the floor.
+    fn distinct(&self, span: &Span, a: usize, b: usize) -> bool {
+        let (x, y) = (a.min(b), a.max(b));
+        let valley = (x..=y).map(|k| self.at(k)).fold(f32::INFINITY, f32::min);
+        let lower = self.at(a).min(self.at(b));
+        valley - span.floor_mean <= 0.5 * (lower - span.floor_mean)
+    }
+
+    /// The gap of candidate cell `c`, samples before the impact, refined parabolically to a
+    /// fraction of a cell.
+    fn gap_of(&self, span: &Span, c: usize) -> f32 {
+        let (a, b, d) = (self.at(c - 1), self.at(c), self.at(c + 1));
+        let den = a - 2.0 * b + d;
+        let off = if den < 0.0 { 0.5 * (a - d) / den } else { 0.0 };
+        ((span.p as f32) - (c as f32 + off.clamp(-0.5, 0.5))) * span.st + span.centre
     }
 }
 

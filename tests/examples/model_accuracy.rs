@@ -7,9 +7,12 @@
 //!   [--duration-s 16]`
 //!   (loads, sizes and the seat mode from the table and the definition,
 //!   `Bench::for_definition`).
+//! * `--timing-apart` (either form): each capture timed in the band bank's highest band,
+//!   band-passed after capture (`Config::timing_band`, an estimator with a raw ring), in
+//!   place of the demodulation band (docs/design.md, "Detection and timing apart").
 #![allow(clippy::unwrap_used)]
 
-use spallgauge_tests::model_suite::{benches, run_bench, Bench};
+use spallgauge_tests::model_suite::{benches, run_bench_in, Bench};
 
 /// The benches asked for, and the seed.
 fn benches_asked(args: &[String]) -> Result<(Vec<Bench>, u64), String> {
@@ -36,6 +39,11 @@ fn benches_asked(args: &[String]) -> Result<(Vec<Bench>, u64), String> {
         let seed = number("--seed")?.map_or(1000, |s| s as u64);
         return Ok((vec![bench], seed));
     }
+    let args: Vec<String> = args
+        .iter()
+        .filter(|a| a.as_str() != "--timing-apart")
+        .cloned()
+        .collect();
     let only = args.get(1).cloned();
     let seed = args.get(2).map_or(Ok(1000), |s| {
         s.parse().map_err(|e| format!("seed {s:?}: {e}"))
@@ -69,8 +77,9 @@ fn main() {
         }
     };
     let snrs = [None, Some(20.0), Some(10.0)];
+    let apart = args.iter().any(|a| a == "--timing-apart");
     for b in benches {
-        let out = run_bench(&b, duration_s, &snrs, seed);
+        let out = run_bench_in(&b, duration_s, &snrs, seed, apart);
         let bytes = b.table_bytes();
         let table = estimator_core::table::Table::from_bytes(&bytes).unwrap();
         let v = table.geometry().surface_speed_m_s(b.speed_hz);
@@ -81,7 +90,7 @@ fn main() {
         for o in &out {
             let e = &o.est;
             println!(
-                "{:>5} {:5.2}mm {:6.0}N snr {:>4} | T {:7.3} ms ({:5.1} samp) | {:>22} kind {:?} T {:>7} size {:>7} err {:>7} band {:?} tband {:?} pulses {}/{} used {} naive {:.3} limit {:.3} prom {:.3} tgap {:.3}ms",
+                "{:>5} {:5.2}mm {:6.0}N snr {:>4} | T {:7.3} ms ({:5.1} samp) | {:>22} kind {:?} T {:>7} size {:>7} [{:>5}, {:>5}]{} err {:>7} band {:?} tband {:?} pulses {}/{} used {} naive {:.3} limit {:.3} prom {:.3} tgap {:.3}ms",
                 format!("{:?}", o.case.kind),
                 o.case.size_mm,
                 o.case.load_n,
@@ -92,6 +101,9 @@ fn main() {
                 e.kind,
                 e.interval_s.map_or("-".into(), |t| format!("{:.3}", t * 1e3)),
                 e.size_m.map_or("-".into(), |s| format!("{:.3}", s * 1e3)),
+                e.size_low_m.map_or("-".into(), |s| format!("{:.3}", s * 1e3)),
+                e.size_high_m.map_or("-".into(), |s| format!("{:.3}", s * 1e3)),
+                if o.bounds_miss() { " MISS" } else { "" },
                 o.ok_error().map_or("-".into(), |x| format!("{:+.1}%", x * 100.0)),
                 e.band_hz.map(|(a, b)| (a as i32, b as i32)),
                 e.timing_band_hz.map(|(a, b)| (a as i32, b as i32)),
@@ -117,7 +129,7 @@ fn main() {
                 .filter(|o| o.ok_error().is_some_and(|e| e.abs() <= 0.05))
                 .count();
             println!(
-                "   snr {:>4}: ok {}/{}, within 5% {}, >10% {}, max {:.1}%; resolved {} within 5% {}; wrong kind {}",
+                "   snr {:>4}: ok {}/{}, within 5% {}, >10% {}, max {:.1}%; resolved {} within 5% {}; wrong kind {}; bounds miss {}",
                 snr.map_or("inf".into(), |s| format!("{s:.0}")),
                 ok.len(),
                 s.len(),
@@ -126,7 +138,8 @@ fn main() {
                 ok.iter().cloned().fold(0.0, f64::max) * 100.0,
                 res.len(),
                 res_ok,
-                s.iter().filter(|o| o.wrong_kind()).count()
+                s.iter().filter(|o| o.wrong_kind()).count(),
+                s.iter().filter(|o| o.bounds_miss()).count()
             );
         }
     }

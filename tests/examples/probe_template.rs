@@ -35,23 +35,52 @@ fn main() {
         .interval_s(kind, c.load_n, c.speed_hz, c.size_mm * 1e-3)
         .unwrap();
     let cfg = Config::new(c.fs_hz as f32, c.speed_hz as f32, c.load_n as f32);
+    // `--timing-apart` (7th argument): each capture timed in the bank's highest band.
+    if a.get(7).is_some_and(|f| f == "--timing-apart") {
+        let mut est: Estimator<'_, 1024, 64, 256, 1024> = Estimator::new(cfg, table).unwrap();
+        x.chunks(512).for_each(|blk| est.process(blk));
+        let mut buf = [0f32; 1024];
+        print_template(
+            &est.estimate(),
+            est.entry(),
+            est.template(&mut buf),
+            t,
+            c.fs_hz,
+        );
+        return;
+    }
     let mut est: Estimator<'_, 1024> = Estimator::new(cfg, table).unwrap();
     for blk in x.chunks(512) {
         est.process(blk);
     }
-    let e = est.estimate();
+    let mut buf = [0f32; 1024];
+    print_template(
+        &est.estimate(),
+        est.entry(),
+        est.template(&mut buf),
+        t,
+        c.fs_hz,
+    );
+}
+
+/// The header (truth and estimate) and the template, one cell a line.
+fn print_template(
+    e: &estimator_core::estimator::Estimate,
+    entry: estimator_core::template::Entry,
+    tp: &[f32],
+    t: f64,
+    fs_hz: f64,
+) {
     println!(
-        "# true T {:.4} ms = {:.1} samp; est {:?} T {:?} band {:?} entry {:?} dec {}",
+        "# true T {:.4} ms = {:.1} samp; est {:?} T {:?} band {:?} timing band {:?} entry {:?}",
         t * 1e3,
-        t * c.fs_hz,
+        t * fs_hz,
         e.status,
         e.interval_s,
         e.band_hz,
-        est.entry(),
-        est.envelope_decimation()
+        e.timing_band_hz,
+        entry,
     );
-    let mut buf = [0f32; 1024];
-    let tp = est.template(&mut buf);
     let n = tp.len();
     for (i, v) in tp.iter().enumerate() {
         println!("{} {:.4}", i as i64 - (n as i64 - 1), v);

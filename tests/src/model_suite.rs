@@ -249,8 +249,26 @@ pub fn run_entry(
     x: &[f32],
     adjust: impl FnOnce(&mut Config),
 ) -> (Estimate, estimator_core::template::Entry) {
+    run_entry_in(table, case, x, adjust, false)
+}
+
+/// [`run_entry`]; with `timing_apart`, by an estimator with a raw ring for a timing band
+/// apart from the demodulation band ([`Config::timing_band`]'s default, `Auto`: the band
+/// bank's highest band).
+pub fn run_entry_in(
+    table: Table<'_>,
+    case: &Case,
+    x: &[f32],
+    adjust: impl FnOnce(&mut Config),
+    timing_apart: bool,
+) -> (Estimate, estimator_core::template::Entry) {
     let mut cfg = Config::new(case.fs_hz as f32, case.speed_hz as f32, case.load_n as f32);
     adjust(&mut cfg);
+    if timing_apart {
+        let mut est: Estimator<'_, 1024, 64, 256, 1024> = Estimator::new(cfg, table).unwrap();
+        x.chunks(512).for_each(|b| est.process(b));
+        return (est.estimate(), est.entry());
+    }
     let mut est: Estimator<'_, 1024> = Estimator::new(cfg, table).unwrap();
     for block in x.chunks(512) {
         est.process(block);
@@ -285,6 +303,15 @@ impl Outcome {
         Some(s / self.case.size_mm - 1.0)
     }
 
+    /// An `ok` estimate whose bounds exclude the true size: a confident wrong answer.
+    pub fn bounds_miss(&self) -> bool {
+        let (Some(lo), Some(hi)) = (self.est.size_low_m, self.est.size_high_m) else {
+            return self.est.status == Status::Ok;
+        };
+        let truth = self.case.size_mm * 1e-3;
+        self.est.status == Status::Ok && !(f64::from(lo) <= truth && truth <= f64::from(hi))
+    }
+
     /// Whether the case is well resolved: interval ≥ 20 samples and ≥ 3 ringing periods.
     pub fn resolved(&self) -> bool {
         self.true_interval_s
@@ -299,6 +326,17 @@ impl Outcome {
 
 /// Run every case of `bench` at every SNR, seeds from `seed0`.
 pub fn run_bench(bench: &Bench, duration_s: f64, snrs: &[Option<f64>], seed0: u64) -> Vec<Outcome> {
+    run_bench_in(bench, duration_s, snrs, seed0, false)
+}
+
+/// [`run_bench`]; `timing_apart` as in [`run_entry_in`].
+pub fn run_bench_in(
+    bench: &Bench,
+    duration_s: f64,
+    snrs: &[Option<f64>],
+    seed0: u64,
+    timing_apart: bool,
+) -> Vec<Outcome> {
     let bytes = bench.table_bytes();
     let table = Table::from_bytes(&bytes).unwrap();
     let cases = bench.cases(duration_s);
@@ -314,7 +352,7 @@ pub fn run_bench(bench: &Bench, duration_s: f64, snrs: &[Option<f64>], seed0: u6
             .ok();
         for (j, &snr) in snrs.iter().enumerate() {
             let xs = noisy(x, snr, seed0 + (i * snrs.len() + j) as u64);
-            let (est, entry) = run_entry(table, c, &xs, |_| {});
+            let (est, entry) = run_entry_in(table, c, &xs, |_| {}, timing_apart);
             out.push(Outcome {
                 case: *c,
                 snr_db: snr,

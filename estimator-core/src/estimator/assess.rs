@@ -2,6 +2,7 @@
 //! inversion and the size bounds (docs/model.md §7).
 
 use super::*;
+use crate::table::SizeCurve;
 
 impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize, const TIMING: usize>
     Estimator<'a, PULSE, HIST, TEMPLATE, TIMING>
@@ -49,10 +50,45 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize, const TIM
         est
     }
 
-    /// [`Estimator::estimate`] before the kind is withheld while measuring.
+    /// [`Estimator::estimate`] before the kind is withheld while measuring, in the order a
+    /// reading is refused: not configured, bad input, no kind, no pulse behind the kind,
+    /// nothing to time, then the interval history's size ([`Estimator::size_history`]).
     #[cfg_attr(feature = "optimize-size", optimize(size))]
     fn assess(&self) -> Estimate {
-        let mut est = Estimate {
+        let mut est = self.blank_estimate();
+        if !self.is_configured() {
+            est.status = Status::NotConfigured;
+            return est;
+        }
+        if let Some(problem) = self.input_problem() {
+            est.status = Status::InputProblem(problem);
+            return est;
+        }
+        let kind = match self.kind() {
+            Ok(k) => k,
+            Err(s) => {
+                est.status = s;
+                return est;
+            }
+        };
+        if self.no_pulse_behind(kind) {
+            est.status = Status::NoFaultFound;
+            return est;
+        }
+        est.kind = Some(kind);
+        // The table at this load and speed, read by every lookup below.
+        let here = sizing::here(&self.table, &self.cfg, kind);
+        if let Some(status) = self.nothing_to_time(&here, &mut est) {
+            est.status = status;
+            return est;
+        }
+        self.size_history(kind, here, &mut est);
+        est
+    }
+
+    /// The estimate's fields that hold whatever the status: `Measuring`, nothing sized.
+    fn blank_estimate(&self) -> Estimate {
+        Estimate {
             kind: None,
             interval_s: None,
             interval_spread_s: None,
@@ -75,12 +111,12 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize, const TIM
             },
             evidence_age_s: self.evidence_age_s(),
             capture_cell_samples: self.long.cell(),
-        };
-        if !self.is_configured() {
-            est.status = Status::NotConfigured;
-            return est;
         }
-        // The input checks read the last 0.5–1 s: the previous bucket and the current one.
+    }
+
+    /// What is wrong with the input over the input checks' window (the last 0.5–1 s: the
+    /// previous bucket and the current one), if anything.
+    fn input_problem(&self) -> Option<InputProblem> {
         let span = u64::from(health_span(self.cfg.fs_hz));
         let window = self
             .counters
@@ -89,103 +125,91 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize, const TIM
         let n = window.max(1) as f32;
         let (now, prev) = (self.health_now, self.health_prev);
         if (now.nonfinite + prev.nonfinite) as f32 > INPUT_PROBLEM_FRACTION * n {
-            est.status = Status::InputProblem(InputProblem::NonFinite);
-            return est;
+            return Some(InputProblem::NonFinite);
         }
         if (now.clipped + prev.clipped) as f32 > INPUT_PROBLEM_FRACTION * n {
-            est.status = Status::InputProblem(InputProblem::Clipping);
-            return est;
+            return Some(InputProblem::Clipping);
         }
-        if let Some(silent_s) = self.cfg.silent_s {
-            // `flat_run` counts repeats, so a run of `m` equal samples has `m − 1`.
-            if (self.counters.flat_run + 1) as f32 > silent_s * self.cfg.fs_hz {
-                est.status = Status::InputProblem(InputProblem::Silent);
-                return est;
-            }
+        // `flat_run` counts repeats, so a run of `m` equal samples has `m − 1`.
+        let silent = self
+            .cfg
+            .silent_s
+            .is_some_and(|s| (self.counters.flat_run + 1) as f32 > s * self.cfg.fs_hz);
+        silent.then_some(InputProblem::Silent)
+    }
+
+    /// The spectrum's verdict of `kind` needs the impulses it stands for: true where over
+    /// 4·min_pulses fault periods not a single pulse stood above the noise (HIT-SM healthy
+    /// 900 rpm: BPFI 6.7 dB, not one pulse in 2 s), so the lean is no fault.
+    fn no_pulse_behind(&self, kind: FaultKind) -> bool {
+        if self.cfg.fault != FaultSelect::Auto || self.counters.pulses != 0 {
+            return false;
         }
-        let kind = match self.kind() {
-            Ok(k) => k,
-            Err(s) => {
-                est.status = s;
-                return est;
-            }
-        };
         let freqs = self
             .table
             .geometry()
             .frequencies(f64::from(self.cfg.shaft_hz));
-        // The spectrum's verdict needs the impulses it stands for: over 4·min_pulses fault
-        // periods without a single pulse above the noise the lean is no fault (HIT-SM
-        // healthy 900 rpm: BPFI 6.7 dB, not one pulse in 2 s).
-        if self.cfg.fault == FaultSelect::Auto && self.counters.pulses == 0 {
-            let bpf = match kind {
-                FaultKind::Outer => freqs.bpfo_hz,
-                FaultKind::Inner => freqs.bpfi_hz,
-            } as f32;
-            let periods = self.armed_samples as f32 / self.cfg.fs_hz * bpf;
-            if periods >= 4.0 * self.cfg.min_pulses as f32 {
-                est.status = Status::NoFaultFound;
-                return est;
-            }
+        let bpf = match kind {
+            FaultKind::Outer => freqs.bpfo_hz,
+            FaultKind::Inner => freqs.bpfi_hz,
+        } as f32;
+        let periods = self.armed_samples as f32 / self.cfg.fs_hz * bpf;
+        periods >= 4.0 * self.cfg.min_pulses as f32
+    }
+
+    /// Why no interval can be read whatever the pulses show, if so: the load or speed is
+    /// outside the table (said as such, with the lookup's error in `est`); no capture holds
+    /// the table's largest interval at this speed, so something inside the spall would pass
+    /// for the entry (model, 1.27 mm at 1.5 Hz in a 7.5 ms full-rate capture: an event
+    /// 1.15 ms before the impact, −68 %; only where not even a long capture holds it,
+    /// `update_max_gap`); or the averaged pulses show no entry, or two.
+    fn nothing_to_time(
+        &self,
+        here: &Result<SizeCurve<'_, '_, f32>, LookupError>,
+        est: &mut Estimate,
+    ) -> Option<Status> {
+        if let Err(e @ (LookupError::LoadOutOfRange { .. } | LookupError::SpeedOutOfRange { .. })) =
+            here
+        {
+            est.lookup_error = Some(*e);
+            return Some(Status::OutsideTable);
         }
-        est.kind = Some(kind);
+        if self.capture_short {
+            return Some(Status::CaptureTooShort);
+        }
+        match self.entry {
+            Entry::Ambiguous { .. } => Some(Status::Ambiguous),
+            // The averaged pulses show no entry before the impact: nothing to time.
+            Entry::NotFound => Some(Status::Unpaired),
+            Entry::NotReady | Entry::Found { .. } => None,
+        }
+    }
+
+    /// The size of `kind`'s interval history at `here`, into `est`: the median interval
+    /// less the rise offset, its spread, and the statuses that refuse a size (too few pulses,
+    /// mostly unpaired, inconsistent, a weak entry, below the band's resolution), then the
+    /// table inversion with its bounds and the evidence's freshness.
+    fn size_history(
+        &self,
+        kind: FaultKind,
+        here: Result<SizeCurve<'_, '_, f32>, LookupError>,
+        est: &mut Estimate,
+    ) {
         let hist = match kind {
             FaultKind::Outer => &self.outer,
             FaultKind::Inner => &self.inner,
         };
         let c = self.counters;
-        // The table at this load and speed, read by every lookup below.
-        let here = sizing::here(&self.table, &self.cfg, kind);
-        // Load or speed outside the table: said as such, whatever the pulses show.
-        if let Err(e @ (LookupError::LoadOutOfRange { .. } | LookupError::SpeedOutOfRange { .. })) =
-            here
-        {
-            est.status = Status::OutsideTable;
-            est.lookup_error = Some(e);
-            return est;
-        }
-        // A capture that cannot hold the table's largest interval at this speed cannot see
-        // the entry of a fault that large, and something inside the spall then passes for
-        // it (model, 1.27 mm at 1.5 Hz in a 7.5 ms full-rate capture: an event 1.15 ms
-        // before the impact, −68 %): no size, whatever the pulses show. Only where not even
-        // a long capture holds it (`update_max_gap`).
-        if self.capture_short {
-            est.status = Status::CaptureTooShort;
-            return est;
-        }
-        match self.entry {
-            Entry::Ambiguous { .. } => {
-                est.status = Status::Ambiguous;
-                return est;
-            }
-            // The averaged pulses show no entry before the impact: nothing to time.
-            Entry::NotFound => {
-                est.status = Status::Unpaired;
-                return est;
-            }
-            Entry::NotReady | Entry::Found { .. } => {}
-        }
         let mostly_unpaired = u64::from(c.pulses) >= 4 * self.cfg.min_pulses as u64
             && 4 * u64::from(c.unpaired_pulses) > 3 * u64::from(c.pulses);
         let Some(summary) = hist.robust(self.cfg.outlier_k) else {
             if mostly_unpaired {
                 est.status = Status::Unpaired;
             }
-            return est;
+            return;
         };
         let fr = self.cfg.shaft_hz;
-        // Timed at the peaks; the rising edges' interval is shorter by the impact's rise less
-        // the entry's. Only ever shorter (the bias it removes, an entry whose envelope rises
-        // with the whole unloading, only lengthens the peaks' interval; a weak entry's slow
-        // rise is noise), and by at most the band's timing uncertainty.
-        let offset_s = match (self.cfg.locate, self.timed_band_hz()) {
-            (Locate::PeakLessRise { .. }, Some((low_hz, high_hz))) => {
-                let most = 2.0 * BIAS_PER_INVERSE_BAND / (high_hz - low_hz);
-                crate::num::clamp(self.rise_offset.mean / self.capture_rate_hz(), 0.0, most)
-            }
-            _ => 0.0,
-        };
-        let t = summary.median / fr - offset_s;
+        let t = summary.median / fr - self.rise_offset_s();
         let spread = MAD_TO_SIGMA * summary.mad / fr;
         est.interval_s = Some(t);
         est.interval_spread_s = Some(spread);
@@ -194,16 +218,16 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize, const TIM
             if mostly_unpaired {
                 est.status = Status::Unpaired;
             }
-            return est;
+            return;
         }
         if !(spread.is_finite() && spread <= self.cfg.max_interval_cv * t) {
             est.status = Status::Inconsistent;
-            return est;
+            return;
         }
         if sizing::weak_entry_below_limit(&self.table, self.entry, &here, self.cfg.shaft_hz, t) {
             est.status = Status::WeakEntry;
             est.size_high_m = here.ok().and_then(|h| h.size_m(t).ok()).map(|s| s.size_m);
-            return est;
+            return;
         }
         let band = self.timed_band_hz();
         if let Some(b) = band {
@@ -214,10 +238,15 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize, const TIM
                     .ok()
                     .and_then(|h| h.size_m(resolution).ok())
                     .map(|s| s.size_m);
-                return est;
+                return;
             }
         }
-        match sizing::size(
+        let cell_s = if self.long.is_on() {
+            self.long.cell() as f32 / self.cfg.fs_hz
+        } else {
+            0.0
+        };
+        let reading = sizing::size(
             &self.table,
             &self.cfg,
             kind,
@@ -226,16 +255,36 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize, const TIM
             spread,
             summary.used,
             band,
-            if self.long.is_on() {
-                self.long.cell() as f32 / self.cfg.fs_hz
-            } else {
-                0.0
-            },
-        ) {
+            cell_s,
+        );
+        self.read_into(reading, est);
+    }
+
+    /// Timed at the peaks, the rising edges' interval is shorter by the impact's rise less
+    /// the entry's, s. Only ever shorter (the bias it removes, an entry whose envelope rises
+    /// with the whole unloading, only lengthens the peaks' interval; a weak entry's slow
+    /// rise is noise), and by at most the band's timing uncertainty.
+    fn rise_offset_s(&self) -> f32 {
+        match (self.cfg.locate, self.timed_band_hz()) {
+            (Locate::PeakLessRise { .. }, Some((low_hz, high_hz))) => {
+                let most = 2.0 * BIAS_PER_INVERSE_BAND / (high_hz - low_hz);
+                crate::num::clamp(self.rise_offset.mean / self.capture_rate_hz(), 0.0, most)
+            }
+            _ => 0.0,
+        }
+    }
+
+    /// A table reading (or its failure) into `est`: the size unless band-limited, the
+    /// bounds, and `ok` only on evidence younger than the freshness bound (BPFO periods).
+    fn read_into(&self, reading: Result<sizing::Reading, LookupError>, est: &mut Estimate) {
+        match reading {
             Ok(reading) => {
                 est.size_m = (reading.status != Status::BandLimited).then_some(reading.size_m);
                 est.status = reading.status;
-                // Freshness: `ok` only on evidence younger than the bound (BPFO periods).
+                let freqs = self
+                    .table
+                    .geometry()
+                    .frequencies(f64::from(self.cfg.shaft_hz));
                 let bound_s = self.cfg.max_evidence_age_periods / freqs.bpfo_hz as f32;
                 if est.status == Status::Ok && est.evidence_age_s.is_none_or(|a| a >= bound_s) {
                     est.status = Status::Stale;
@@ -251,7 +300,6 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize, const TIM
                 est.lookup_error = Some(e);
             }
         }
-        est
     }
 
     /// Seconds of stream since the last capture that gave the history an interval.

@@ -303,3 +303,24 @@ fn clamp_to(axis: Axis<'_>, x: f32) -> f32 {
     let (lo, hi) = (end(axis.first()), end(axis.last()));
     crate::num::clamp(x, lo.min(hi), hi.max(lo))
 }
+
+/// The shortest dual-impulse interval a band `(low, high)` (Hz) resolves at `fs_hz`, s
+/// ([`RESOLUTION_PER_INVERSE_BAND`](super::RESOLUTION_PER_INVERSE_BAND) inverse widths, at least [`MIN_RESOLVED_SAMPLES`](super::MIN_RESOLVED_SAMPLES);
+/// [`Status::BelowResolution`]).
+pub fn resolution_s(fs_hz: f32, (low_hz, high_hz): (f32, f32)) -> f32 {
+    (super::RESOLUTION_PER_INVERSE_BAND / (high_hz - low_hz))
+        .max(super::MIN_RESOLVED_SAMPLES / fs_hz)
+}
+
+/// The systematic timing uncertainty of the entry in a band `(low, high)` (Hz), s: it
+/// widens the size bounds. [`BIAS_PER_INVERSE_BAND`](super::BIAS_PER_INVERSE_BAND) inverse widths where the band times the
+/// entry, two where it does not (`band_limited`, [`Status::BandLimited`]; model recordings:
+/// up to 1.7 there).
+pub fn timing_bias_s((low_hz, high_hz): (f32, f32), band_limited: bool) -> f32 {
+    let per = if band_limited {
+        2.0
+    } else {
+        super::BIAS_PER_INVERSE_BAND
+    };
+    per / (high_hz - low_hz)
+}

@@ -449,20 +449,44 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize, const TIM
     /// `end` is the capture's last sample (signal-history index).
     fn on_pulse(&mut self, end: u64) {
         self.counters.pulses = self.counters.pulses.saturating_add(1);
-        let Work::Capture(buf) = &self.work else {
+        if !matches!(self.work, Work::Capture(_)) {
+            return;
+        }
+        let Some((p, peak)) = self.add_to_template() else {
+            self.counters.unpaired_pulses = self.counters.unpaired_pulses.saturating_add(1);
             return;
         };
+        // The trigger ignores events below a tenth of the typical impact (a running mean
+        // over about 8 accepted captures, halved while none is: `relax_floor`).
+        self.impact_level += (peak - self.impact_level) * 0.125;
+        self.floor_rev = self.revolution;
+        self.trigger.set_floor(IMPACT_FLOOR * self.impact_level);
+        let Some((gap, window)) = self.entry_window() else {
+            self.counters.unpaired_pulses = self.counters.unpaired_pulses.saturating_add(1);
+            return;
+        };
+        let Some(g) = self.time_pair(p, gap, window) else {
+            self.counters.unpaired_pulses = self.counters.unpaired_pulses.saturating_add(1);
+            return;
+        };
+        self.push_interval(end, peak, g);
+    }
+
+    /// The capture's impact (the largest maximum within the anchor's uncertainty,
+    /// [`Estimator::impact_reach`]), in capture samples, and its height; the capture is added
+    /// to the template. `None` where it has no impact or the template refuses it.
+    fn add_to_template(&mut self) -> Option<(usize, f32)> {
+        let Work::Capture(buf) = &self.work else {
+            return None;
+        };
         let capture = buf.get(..self.capture_len).unwrap_or_default();
-        // In capture samples: a long capture's cells, its anchor known to within one.
-        let fs = self.capture_rate_hz();
         let d = self.impact_reach();
-        // The impact: the largest maximum within the anchor's uncertainty.
         let anchor = self.capture_pre;
         let (lo, hi) = (
             anchor.saturating_sub(d + 1),
             (anchor + d + 1).min(capture.len()),
         );
-        let impact = capture
+        let (p, peak) = capture
             .get(lo..hi)
             .unwrap_or_default()
             .iter()
@@ -470,20 +494,17 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize, const TIM
             .fold(None, |best: Option<(usize, f32)>, (k, &v)| match best {
                 Some((_, bv)) if bv >= v => best,
                 _ => Some((lo + k, v)),
-            });
-        let Some((p, peak)) = impact else {
-            self.counters.unpaired_pulses = self.counters.unpaired_pulses.saturating_add(1);
-            return;
-        };
-        if !self.template.add(capture, p) {
-            self.counters.unpaired_pulses = self.counters.unpaired_pulses.saturating_add(1);
-            return;
-        }
-        // The trigger ignores events below a tenth of the typical impact (a running mean
-        // over about 8 accepted captures, halved while none is: `relax_floor`).
-        self.impact_level += (peak - self.impact_level) * 0.125;
-        self.floor_rev = self.revolution;
-        self.trigger.set_floor(IMPACT_FLOOR * self.impact_level);
+            })?;
+        self.template.add(capture, p).then_some((p, peak))
+    }
+
+    /// Where this capture's entry is looked for, in capture samples before the impact: the
+    /// template's gap and a window around it (every admissible gap until the template is
+    /// ready; `None` where it shows no entry, or two). The template is searched again here
+    /// (every [`ENTRY_EVERY`]-th capture once settled), and where its entry moved, the
+    /// intervals away from it are dropped.
+    fn entry_window(&mut self) -> Option<(f32, f32)> {
+        let fs = self.capture_rate_hz();
         let band = self.timed_band_hz().map_or(fs, |(a, b)| b - a);
         let resolution = (1.5 * fs / band).max(3.0);
         let search = EntrySearch {
@@ -501,8 +522,6 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize, const TIM
         if n <= 2 * min || n.is_multiple_of(ENTRY_EVERY) || self.entry == Entry::NotReady {
             self.entry = self.template.entry(&search);
         }
-        let (level, spread) = self.trigger.level_spread();
-        let min_amp = level + 3.0 * spread;
         let (gap, window) = match self.entry {
             Entry::Found { gap, .. } => (gap, (0.1 * gap).max(resolution)),
             // Until the template is ready every admissible entry is timed; what disagrees
@@ -511,10 +530,7 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize, const TIM
                 let (a, b) = (search.min_gap, search.max_gap);
                 (0.5 * (a + b), 0.5 * (b - a))
             }
-            Entry::NotFound | Entry::Ambiguous { .. } => {
-                self.counters.unpaired_pulses = self.counters.unpaired_pulses.saturating_add(1);
-                return;
-            }
+            Entry::NotFound | Entry::Ambiguous { .. } => return None,
         };
         if let Entry::Found { .. } = self.entry {
             if (gap - self.hist_gap).abs() > window {
@@ -528,12 +544,20 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize, const TIM
                 self.hist_gap = gap;
             }
         }
-        let Some((k_entry, _)) =
-            entry_near(capture, p, gap, window, min_amp, self.timing.max_valley)
-        else {
-            self.counters.unpaired_pulses = self.counters.unpaired_pulses.saturating_add(1);
-            return;
+        Some((gap, window))
+    }
+
+    /// This capture's dual-impulse interval, speed-normalised (`T·f_shaft`): its entry near
+    /// `gap ± window` samples before the impact at `p`, above the trigger's noise floor and
+    /// with a dip before the impact, both events timed as [`Config::locate`] says.
+    fn time_pair(&mut self, p: usize, gap: f32, window: f32) -> Option<f32> {
+        let Work::Capture(buf) = &self.work else {
+            return None;
         };
+        let capture = buf.get(..self.capture_len).unwrap_or_default();
+        let (level, spread) = self.trigger.level_spread();
+        let min_amp = level + 3.0 * spread;
+        let (k_entry, _) = entry_near(capture, p, gap, window, min_amp, self.timing.max_valley)?;
         let (t_entry, t_impact) = match self.timing.locate {
             Locate::Peak => (
                 refine_log_parabolic(capture, k_entry),
@@ -550,7 +574,13 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize, const TIM
                 (peak_e, peak_i)
             }
         };
-        let g = (t_impact - t_entry) / fs * self.cfg.shaft_hz;
+        Some((t_impact - t_entry) / self.capture_rate_hz() * self.cfg.shaft_hz)
+    }
+
+    /// A timed interval `g` (speed-normalised) of the capture ending at `end` with impact
+    /// height `peak`: into the outer history (every pulse), and the inner one by way of the
+    /// revolution's strongest pulse (the load zone is passed once a revolution).
+    fn push_interval(&mut self, end: u64, peak: f32, g: f32) {
         self.outer.push(g);
         self.timed_at = Some(end);
         match self.rev_best {

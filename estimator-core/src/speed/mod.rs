@@ -56,8 +56,8 @@
 //! (`C` = 12: 1 888 B), no heap, no statics; [`SpeedSearch::families`] puts ≈ 3·`C` floats
 //! on the stack.
 
-use crate::estimator::SPEED_RANGE_HZ;
 use crate::goertzel::{GoertzelError, Window};
+use crate::kinematics::SPEED_RANGE_HZ;
 use crate::kinematics::{Frequencies, Geometry};
 use crate::stats::{median_sorted, sorted_copy};
 use core::f64::consts::PI;
