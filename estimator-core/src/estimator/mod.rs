@@ -98,7 +98,7 @@ mod validate;
 /// Re-exported from [`crate::kinematics`], where the speed search reads it too.
 pub use crate::kinematics::SPEED_RANGE_HZ;
 use retune::{detection_trigger, retune_speed};
-pub use sizing::{resolution_s, timing_bias_s};
+pub use sizing::{early_entry_bias_s, resolution_s, timing_bias_s};
 use state::{health_span, Health, Pending, RunningMean, Work};
 pub use tuning::*;
 use validate::{check_load, check_speed, check_tuning};

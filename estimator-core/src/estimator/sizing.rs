@@ -57,7 +57,8 @@ pub(super) fn size(
     let here = here?;
     let s = here.size_m(t)?;
     let v = table.geometry().surface_speed_m_s(f64::from(cfg.shaft_hz)) as f32;
-    let resolved = band_hz.is_none_or(|(low_hz, _)| band_resolves(low_hz, s.size_m, v, t));
+    let cycles = band_hz.map(|(low_hz, _)| band_cycles(low_hz, s.size_m, v, t));
+    let resolved = cycles.is_none_or(|c| c >= MIN_BAND_CYCLES);
     let status = match s.clamped {
         Clamp::None if !resolved => Status::BandLimited,
         Clamp::None => Status::Ok,
@@ -66,7 +67,13 @@ pub(super) fn size(
     };
     // A long capture times each event to within half a cell.
     let bias_s = band_hz.map_or(0.0, |b| super::timing_bias_s(b, !resolved)) + 0.5 * cell_s;
-    let (low_m, high_m) = bounds(table, cfg, kind, t, spread, used, bias_s);
+    // The entry is read early, the interval long, by more in a band whose lower edge
+    // completes few cycles over the unloading: the shorter side of the bounds carries that.
+    let early_s = match (band_hz, cycles) {
+        (Some(b), Some(c)) => early_entry_bias_s(b, c).max(bias_s - 0.5 * cell_s) + 0.5 * cell_s,
+        _ => bias_s,
+    };
+    let (low_m, high_m) = bounds(table, cfg, kind, t, spread, used, (early_s, bias_s));
     let range_m = cfg.load_range_n.and_then(|(q_lo, q_hi)| {
         let at = |q: f32| {
             let q = clamp_to(table.load_axis_n(), q);
@@ -84,12 +91,12 @@ pub(super) fn size(
     })
 }
 
-/// True if a band whose lower edge is `low_hz` times the entry of a fault of `size_m` (m)
-/// crossed at surface speed `v` (m/s) in interval `t` (s): the band completes at least
-/// [`MIN_BAND_CYCLES`] cycles in the time the element rolls compressed inside the spall,
-/// `L/v − t`.
-fn band_resolves(low_hz: f32, size_m: f32, v: f32, t: f32) -> bool {
-    low_hz * (size_m / v - t) >= MIN_BAND_CYCLES
+/// The cycles a band whose lower edge is `low_hz` completes while the element rolls
+/// compressed inside a spall of `size_m` (m) crossed at surface speed `v` (m/s) in interval
+/// `t` (s), `f_low·(L/v − t)`: the band times the entry where it is at least
+/// [`MIN_BAND_CYCLES`].
+fn band_cycles(low_hz: f32, size_m: f32, v: f32, t: f32) -> f32 {
+    low_hz * (size_m / v - t)
 }
 
 /// The capture's shape for a table, sample rate `fs` (Hz), shaft speed (Hz), detection
@@ -239,12 +246,13 @@ pub(super) fn weak_entry_below_limit(
     prominence < WEAK_ENTRY && v * t < WEAK_ENTRY_ARC * h.detection_limit_m()
 }
 
-/// Size bounds: the extreme sizes over the corners of `interval ± u`, `load ± tol`,
-/// `speed ± tol` (load and speed clamped to the table), with
-/// `u = 2·1.2533·σ/√n + timing_tolerance_s + bias_s` (≈ 95 % interval of the median of `n`
+/// Size bounds: the extreme sizes over the corners of `interval − u_early … interval +
+/// u_late`, `load ± tol`, `speed ± tol` (load and speed clamped to the table), with
+/// `u = 2·1.2533·σ/√n + timing_tolerance_s + bias` (≈ 95 % interval of the median of `n`
 /// intervals of per-pulse spread `σ`, plus the systematic timing uncertainties: the
-/// configured one and the band's, [`super::Estimate::timing_bias_s`]). A corner
-/// whose interval is below the detection limit contributes the detection limit.
+/// configured one and the band's, `bias_s = (early, late)`: an entry read early makes the
+/// interval long, so the shorter side carries [`early_entry_bias_s`]). A corner whose
+/// interval is below the detection limit contributes the detection limit.
 fn bounds(
     table: &Table<'_>,
     c: &Config,
@@ -252,10 +260,10 @@ fn bounds(
     t: f32,
     spread: f32,
     used: usize,
-    bias_s: f32,
+    (early_s, late_s): (f32, f32),
 ) -> (Option<f32>, Option<f32>) {
     let n = used.max(1) as f32;
-    let u = 2.0 * 1.2533 * spread / crate::num::sqrtf(n) + c.timing_tolerance_s + bias_s;
+    let u = 2.0 * 1.2533 * spread / crate::num::sqrtf(n) + c.timing_tolerance_s;
     let (q, f) = (c.load_n, c.shaft_hz);
     let (tq, tf) = (c.load_tolerance, c.speed_tolerance);
     // The load's corners: the given range, or the load ± its tolerance.
@@ -289,8 +297,8 @@ fn bounds(
         for df in [-1.0, 1.0] {
             let ff = clamp_to(table.speed_axis_hz(), f * (1.0 + df * tf));
             let at = table.at(kind, qq, ff);
-            take(&at, t - u, true);
-            take(&at, t + u, false);
+            take(&at, t - u - early_s, true);
+            take(&at, t + u + late_s, false);
         }
     }
     let fin = |x: f32| x.is_finite().then_some(x);
@@ -319,6 +327,22 @@ pub fn resolution_s(fs_hz: f32, (low_hz, high_hz): (f32, f32)) -> f32 {
 pub fn timing_bias_s((low_hz, high_hz): (f32, f32), band_limited: bool) -> f32 {
     let per = if band_limited {
         2.0
+    } else {
+        super::BIAS_PER_INVERSE_BAND
+    };
+    per / (high_hz - low_hz)
+}
+
+/// How early the entry may be read in a band `(low, high)` (Hz) that completes `cycles`
+/// periods of its lower edge over the unloading ([`band_cycles`]), s: the lower side of the
+/// size bounds. [`EARLY_ENTRY_PER_INVERSE_BAND`](super::EARLY_ENTRY_PER_INVERSE_BAND)
+/// inverse widths below [`EARLY_ENTRY_CYCLES`](super::EARLY_ENTRY_CYCLES) cycles, where a
+/// ball's smooth unloading still pulls the entry's envelope early (or its entering into the
+/// spall, half the unloading before the loss, is what pairs), else
+/// [`BIAS_PER_INVERSE_BAND`](super::BIAS_PER_INVERSE_BAND) as on the later side.
+pub fn early_entry_bias_s((low_hz, high_hz): (f32, f32), cycles: f32) -> f32 {
+    let per = if cycles < super::EARLY_ENTRY_CYCLES {
+        super::EARLY_ENTRY_PER_INVERSE_BAND
     } else {
         super::BIAS_PER_INVERSE_BAND
     };

@@ -3,7 +3,7 @@
 //! [`crate::estimator`].
 
 #[cfg(doc)]
-use super::{timing_bias_s, Config, Estimator, InputProblem, Status};
+use super::{early_entry_bias_s, timing_bias_s, Config, Estimator, InputProblem, Status};
 
 /// Default pulse capture length, samples: at 20 kHz it holds intervals up to 19 ms (the
 /// NU1007 table's largest size at its lowest speed) sample by sample, at 48 kHz up to
@@ -91,6 +91,20 @@ pub const MIN_BAND_CYCLES: f32 = 1.3;
 /// ([`timing_bias_s`]), in inverse band widths: 0.4/B is the 90th percentile of
 /// the bias on model recordings where [`MIN_BAND_CYCLES`] holds; it widens the bounds.
 pub const BIAS_PER_INVERSE_BAND: f32 = 0.5;
+/// The entry of a fault is read early, its interval long, by up to
+/// [`EARLY_ENTRY_PER_INVERSE_BAND`] inverse band widths where the band's lower edge completes
+/// fewer than this many cycles over the unloading (`f_low·(L/v − T)`), by up to
+/// [`BIAS_PER_INVERSE_BAND`] above: the shorter side of the size bounds carries it
+/// ([`early_entry_bias_s`]). Measured with `band_bias` (every case of the five tables in each
+/// of the bank's five bands, noise-free and 20 dB, sized `ok`): on the ball tables the entry
+/// is early by up to 1.8–2.0 inverse widths between 1.3 and 2.5 cycles (90th percentile
+/// 1.2–1.7), by at most 0.33 from 2.5 to 3 cycles but one (1.2); the roller of NU1007 by at
+/// most 0.6 anywhere. On the suite this made five `ok`s per seed whose bounds excluded the
+/// truth (+4…+41 %, read 0.9–1.9 inverse widths long at 1.5–2.3 cycles) hold it.
+pub const EARLY_ENTRY_CYCLES: f32 = 2.5;
+/// How early the entry may be read below [`EARLY_ENTRY_CYCLES`], in inverse band widths: the
+/// largest early bias measured there (2.0), as a band-limited reading's bounds carry.
+pub const EARLY_ENTRY_PER_INVERSE_BAND: f32 = 2.0;
 /// The trigger floor ([`IMPACT_FLOOR`] of the accepted impacts' running mean) halves every
 /// this many shaft revolutions without an accepted capture: after a knock that inflated the
 /// mean, or a gain drop that put every pulse under the floor, detection comes back by
