@@ -334,7 +334,7 @@ pub fn timing_bias_s((low_hz, high_hz): (f32, f32), band_limited: bool) -> f32 {
 }
 
 /// How early the entry may be read in a band `(low, high)` (Hz) that completes `cycles`
-/// periods of its lower edge over the unloading ([`band_cycles`]), s: the lower side of the
+/// periods of its lower edge over the unloading (`f_low·(L/v − T)`), s: the lower side of the
 /// size bounds. [`EARLY_ENTRY_PER_INVERSE_BAND`](super::EARLY_ENTRY_PER_INVERSE_BAND)
 /// inverse widths below [`EARLY_ENTRY_CYCLES`](super::EARLY_ENTRY_CYCLES) cycles, where a
 /// ball's smooth unloading still pulls the entry's envelope early (or its entering into the
