@@ -225,6 +225,20 @@ impl<const N: usize> ImpactTemplate<N> {
         true
     }
 
+    /// The template's floor relative to its impact: the mean of its first quarter of cells
+    /// (the farthest from the impact, before any entry the table allows but the largest),
+    /// over the impact's cell; 1 while empty.
+    pub fn floor_ratio(&self) -> f32 {
+        let q = (self.len / 4).max(1);
+        let floor = self.sum.iter().take(q).sum::<f32>() / q as f32;
+        let peak = self.sum.get(self.len - 1).copied().unwrap_or(0.0);
+        if peak > 0.0 {
+            floor / peak
+        } else {
+            1.0
+        }
+    }
+
     /// Search the template for the entry (see the module docs).
     pub fn entry(&self, cfg: &EntrySearch) -> Entry {
         Cells {

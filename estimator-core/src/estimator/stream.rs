@@ -194,7 +194,10 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize, const TIM
     }
 
     /// [`TimingBand::Auto`] with a learnt band `sel`: the captures are timed in the bank's
-    /// highest band where it lies above `sel` (else in `sel` itself).
+    /// next band up, which overlaps `sel` by half (its lower edge at `sel`'s geometric
+    /// centre): a lower edge `r` times higher completes `r` times the cycles over the
+    /// unloading, in a band `r` times wider, while half of it still holds what made `sel`
+    /// the most impulsive (`sel` itself where it is the highest band).
     #[cold]
     #[inline(never)]
     #[cfg_attr(feature = "optimize-size", optimize(size))]
@@ -202,8 +205,7 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize, const TIM
         let top = self
             .bank
             .as_ref()
-            .and_then(|bank| bank.band_hz(BANK_BANDS - 1))
-            .filter(|&(low_hz, _)| low_hz > sel.low_hz);
+            .and_then(|bank| bank.band_hz(sel.index + 1));
         let designed = top.and_then(|(low_hz, high_hz)| {
             butterworth_bandpass4(self.cfg.fs_hz, low_hz, high_hz)
                 .ok()
@@ -456,6 +458,13 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize, const TIM
             self.counters.unpaired_pulses = self.counters.unpaired_pulses.saturating_add(1);
             return;
         };
+        if self.timing_band_hz.is_some()
+            && self.template.count() == 2 * self.cfg.min_pulses as u32
+            && self.template.floor_ratio() > MAX_TIMING_FLOOR
+        {
+            self.drop_timing_band();
+            return;
+        }
         // The trigger ignores events below a tenth of the typical impact (a running mean
         // over about 8 accepted captures, halved while none is: `relax_floor`).
         self.impact_level += (peak - self.impact_level) * 0.125;
@@ -595,6 +604,26 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize, const TIM
             }
             None => self.rev_best = Some((self.revolution, peak, g)),
         }
+    }
+
+    /// The timing band's average shows the impact too little above its floor
+    /// ([`MAX_TIMING_FLOOR`]): the captures are timed in the demodulation band from now on,
+    /// and what was timed in the other band (the template, the intervals, the rise offset)
+    /// starts over.
+    #[cold]
+    #[inline(never)]
+    #[cfg_attr(feature = "optimize-size", optimize(size))]
+    fn drop_timing_band(&mut self) {
+        self.timing_band_hz = None;
+        self.raw.reset(None);
+        self.template.restart();
+        self.entry = Entry::NotReady;
+        self.hist_gap = 0.0;
+        self.outer.clear();
+        self.inner.clear();
+        self.rev_best = None;
+        self.timed_at = None;
+        self.rise_offset = RunningMean::EMPTY;
     }
 
     /// How far from the capture's anchor its impact may lie, capture samples: the anchor is

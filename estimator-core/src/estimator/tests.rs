@@ -153,6 +153,59 @@ fn outer_fault_end_to_end() {
     assert!((l4 - s).abs() < 0.01 * size, "{l4} vs {s}");
 }
 
+/// A timing band apart: a fixed one the raw ring serves times the captures in it (the same
+/// size as in the demodulation band, within 1 %); one it cannot serve is a typed error; and
+/// the automatic one, the bank's next band up, is dropped where its average shows the
+/// impact hardly above its floor (the kit's pulses ring at 2.8 kHz only: above the
+/// demodulation band there is noise), the captures then timed in the demodulation band.
+#[test]
+fn timing_band_apart_times_in_its_band_or_is_dropped() {
+    let bytes = table_bytes();
+    let table = Table::from_bytes(&bytes).unwrap();
+    let size = 0.8e-3;
+    let t_true = table
+        .interval_s(FaultKind::Outer, 1500.0, 4.0, size)
+        .unwrap();
+    let bpfo = geometry().frequencies(4.0).bpfo_hz;
+    let x = train(5.0, bpfo, t_true, Modulation::Constant, 0.03);
+    let mut cfg = Config::new(FS, 4.0, 1500.0);
+    cfg.timing_band = TimingBand::Fixed {
+        low_hz: 2000.0,
+        high_hz: 6000.0,
+    };
+    let refused: Result<Estimator<'_>, _> = Estimator::new(cfg, table);
+    assert_eq!(refused.err(), Some(ConfigError::BadCapacity));
+    let mut fixed: Estimator<'_, 512, 64, 256, 512> = Estimator::new(cfg, table).unwrap();
+    fixed.process(&x);
+    let e = fixed.estimate();
+    assert_eq!(e.status, Status::Ok, "{e:?}");
+    assert_eq!(e.timing_band_hz, Some((2000.0, 6000.0)));
+    assert_ne!(e.band_hz, e.timing_band_hz);
+    let s = f64::from(e.size_m.unwrap());
+    assert!((s / size - 1.0).abs() < 0.01, "{s}");
+    // Quiet: the next band up ([3.0, 6.24] kHz above [2.08, 4.33]) holds enough of the ring.
+    // Noisier (σ 0.1): its average's floor is over `MAX_TIMING_FLOOR`, and it is dropped.
+    for (noise, kept) in [(0.03, true), (0.1, false)] {
+        let x = train(5.0, bpfo, t_true, Modulation::Constant, noise);
+        let mut auto: Estimator<'_, 512, 64, 256, 512> =
+            Estimator::new(Config::new(FS, 4.0, 1500.0), table).unwrap();
+        auto.process(&x);
+        let e = auto.estimate();
+        assert_eq!(e.status, Status::Ok, "{e:?}");
+        let (lo, hi) = e.band_hz.unwrap();
+        let next_up = (libm::sqrtf(lo * hi), hi * hi / libm::sqrtf(lo * hi));
+        let timed = e.timing_band_hz.unwrap();
+        if kept {
+            assert!((timed.0 / next_up.0 - 1.0).abs() < 1e-3, "{e:?}");
+            assert!((timed.1 / next_up.1 - 1.0).abs() < 1e-3, "{e:?}");
+        } else {
+            assert_eq!(e.timing_band_hz, e.band_hz, "{e:?}");
+        }
+        let s = f64::from(e.size_m.unwrap());
+        assert!((s / size - 1.0).abs() < 0.01, "{noise}: {s}");
+    }
+}
+
 #[test]
 fn result_does_not_depend_on_block_split() {
     let bytes = table_bytes();

@@ -105,6 +105,14 @@ pub const EARLY_ENTRY_CYCLES: f32 = 2.5;
 /// How early the entry may be read below [`EARLY_ENTRY_CYCLES`], in inverse band widths: the
 /// largest early bias measured there (2.0), as a band-limited reading's bounds carry.
 pub const EARLY_ENTRY_PER_INVERSE_BAND: f32 = 2.0;
+/// A timing band apart from the demodulation band ([`Config::timing_band`]) is kept only
+/// where, after `2·min_pulses` captures, its impact-aligned average stands at least 1/this
+/// above its floor (the mean of the template's farthest quarter over the impact): below
+/// that the impact itself is hardly above the band's noise in one passage, the captures are
+/// aligned on noise, and the average shows spurious entries (model recordings at 20 dB,
+/// the bank's next band up: floors of 0.19–0.44 in 8 of the 9 `inconsistent`, `ambiguous`
+/// or confidently wrong results, 0.15 or less in every right one but two).
+pub const MAX_TIMING_FLOOR: f32 = 0.2;
 /// The trigger floor ([`IMPACT_FLOOR`] of the accepted impacts' running mean) halves every
 /// this many shaft revolutions without an accepted capture: after a knock that inflated the
 /// mean, or a gain drop that put every pulse under the floor, detection comes back by
