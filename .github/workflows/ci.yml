@@ -1,10 +1,18 @@
 # The steps of .ci/run on every push and pull request, split into jobs that run in parallel:
-# lint (format, clippy, rustdoc, actionlint), test (the workspace's tests, the tables check,
-# the cost per sample), python (.ci/python.sh: the abi3 wheel installed without cargo, on the
+# lint (format, clippy, rustdoc, actionlint), test (the recordings fetched, the workspace's
+# tests, the fetch script's test, the tables check, the cost per sample), python (.ci/python.sh: the abi3 wheel installed without cargo, on the
 # oldest and newest Python the package lists), no_std, firmware (in Debian bookworm, whose
 # rustc-web builds the Cortex-M image) and fuzz-smoke (a short bounded run). The commands are
 # .ci/run's; where .ci/run calls a script (scripts/tables.sh, .ci/python.sh, nostd-check/check.sh,
-# firmware/check.sh, scripts/callgrind.sh, fuzz/run.sh) the job calls the same one.
+# firmware/check.sh, scripts/callgrind.sh, fuzz/run.sh, scripts/fetch-recordings-test.sh) the
+# job calls the same one.
+#
+# The public recordings (README, recordings/README.md) are not in the repository: the test and
+# python jobs fetch them with scripts/fetch-recordings.py from the repositories and commits
+# recordings/sources.csv pins, every file's sha256 checked, into ../shared/recordings beside
+# the checkout (where the Rust tests look by default and the Python tests look only), cached
+# under the list's hash; the tests then run with CI=true and SPALLGAUGE_RECORDINGS naming that
+# folder, so that a missing recording fails.
 #
 # Every action is pinned to a commit, its release in a comment. The toolchain comes from
 # rust-toolchain.toml through the runner's rustup (no action).
@@ -24,10 +32,9 @@ concurrency:
 
 env:
   CARGO_TERM_COLOR: always
-  # The public recordings of ../shared/recordings (README) are not in the repository and not on
-  # the runners: with CI=false the tests that read them say so and are left out, as on a
-  # checkout without ../shared. .ci/run on a machine with them runs them all (CI=true).
-  CI: "false"
+  # The runners set CI=true; said here because the tests read it: a test that needs the
+  # recordings fails where they are missing instead of being left out (firmware-sim/build.rs).
+  CI: "true"
 
 jobs:
   lint:
@@ -48,6 +55,7 @@ jobs:
         run: |
           cargo fmt --all -- --check
           cargo fmt --manifest-path python/Cargo.toml -- --check
+          cargo fmt --manifest-path boards/nucleo-f411re/Cargo.toml -- --check
       - name: clippy
         run: cargo clippy --workspace --all-targets --release -- -D warnings
       - name: docs (rustdoc, warnings are errors)
@@ -62,13 +70,22 @@ jobs:
           "$RUNNER_TEMP/venv/bin/actionlint" .github/workflows/*.yml
 
   test:
-    name: test (cargo test, tables, cost per sample)
+    name: test (recordings, cargo test, tables, cost per sample)
     runs-on: ubuntu-latest
     timeout-minutes: 60
     steps:
       - uses: actions/checkout@8e8c483db84b4bee98b60c0593521ed34d9990e8 # v6.0.1
         with:
           persist-credentials: false
+      # The recordings, as .ci/run's machine has them in ../shared/recordings.
+      - name: recordings folder (../shared/recordings beside the checkout)
+        run: echo "SPALLGAUGE_RECORDINGS=$(dirname "$GITHUB_WORKSPACE")/shared/recordings" >> "$GITHUB_ENV"
+      - uses: actions/cache@9255dc7a253b0ccc959486e2bca901246202afeb # v5.0.1
+        with:
+          path: ${{ env.SPALLGAUGE_RECORDINGS }}
+          key: recordings-${{ hashFiles('recordings/sources.csv') }}
+      - name: fetch the recordings (recordings/sources.csv, sha256 checked; a restored cache verified)
+        run: python3 scripts/fetch-recordings.py "$SPALLGAUGE_RECORDINGS"
       - name: toolchain (rust-toolchain.toml)
         run: |
           channel=$(sed -n 's/^channel *= *"\(.*\)"/\1/p' rust-toolchain.toml)
@@ -79,6 +96,8 @@ jobs:
         run: |
           cargo test --workspace --release
           cargo test -p estimator-core --release --lib --features defmt,serde
+      - name: the fetch script (a local mirror fills a folder; a corrupted file is refused)
+        run: bash scripts/fetch-recordings-test.sh
       - name: tables are current (rebuild and compare bytes)
         run: |
           out="$RUNNER_TEMP/tables"
@@ -115,6 +134,15 @@ jobs:
       - uses: actions/setup-python@e797f83bcb11b83ae66e0230d6156d7c80228e7c # v6.0.0
         with:
           python-version: ${{ matrix.python }}
+      # The recordings, as .ci/run's machine has them in ../shared/recordings.
+      - name: recordings folder (../shared/recordings beside the checkout)
+        run: echo "SPALLGAUGE_RECORDINGS=$(dirname "$GITHUB_WORKSPACE")/shared/recordings" >> "$GITHUB_ENV"
+      - uses: actions/cache@9255dc7a253b0ccc959486e2bca901246202afeb # v5.0.1
+        with:
+          path: ${{ env.SPALLGAUGE_RECORDINGS }}
+          key: recordings-${{ hashFiles('recordings/sources.csv') }}
+      - name: fetch the recordings (recordings/sources.csv, sha256 checked; a restored cache verified)
+        run: python3 scripts/fetch-recordings.py "$SPALLGAUGE_RECORDINGS"
       - name: toolchain (rust-toolchain.toml)
         run: |
           channel=$(sed -n 's/^channel *= *"\(.*\)"/\1/p' rust-toolchain.toml)
