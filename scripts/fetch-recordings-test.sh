@@ -72,6 +72,26 @@ cmp "$out/README.md" "$list/README.md" || fail "README.md not copied"
 [ "$(grep -c '^fetched ' "$tmp/log")" -eq 2 ] || { cat "$tmp/log" >&2; fail "not 2 files fetched"; }
 ok "a good mirror fills an empty folder (2 files, manifest.csv, README.md)"
 
+# The same mirror served over HTTP on the loopback (python3's http.server): the web's code
+# path, URL quoting of the spaces in the paths included, with only the prefix changed.
+python3 -u -m http.server --bind 127.0.0.1 --directory "$mirror" 0 >"$tmp/http.log" 2>&1 &
+http_pid=$!
+trap 'kill "$http_pid" 2>/dev/null || true; rm -rf "$tmp"' EXIT
+port=""
+for _ in $(seq 50); do
+  port=$(sed -n 's/^Serving HTTP on .* port \([0-9]*\).*/\1/p' "$tmp/http.log")
+  [ -n "$port" ] && break
+  sleep 0.1
+done
+[ -n "$port" ] || { cat "$tmp/http.log" >&2; fail "the loopback HTTP server did not start"; }
+"${fetch[@]}" "$tmp/out-http" --sources "$list/sources.csv" --base "http://127.0.0.1:$port/" >"$tmp/log" 2>&1 ||
+  { cat "$tmp/log" >&2; fail "the fetch over HTTP failed"; }
+cmp "$tmp/out-http/set1/a b.mat" "$out/set1/a b.mat" && cmp "$tmp/out-http/c.mat" "$out/c.mat" ||
+  fail "the files fetched over HTTP differ"
+kill "$http_pid"
+wait "$http_pid" 2>/dev/null || true
+ok "the same files over HTTP (a URL base)"
+
 # The same base through the environment variable, the mirror gone: the files are kept.
 mv "$mirror" "$tmp/mirror.away"
 SPALLGAUGE_RECORDINGS_BASE="$mirror" "${fetch[@]}" "$out" --sources "$list/sources.csv" >"$tmp/log" 2>&1 ||

@@ -124,6 +124,15 @@ def sha256_of(path):
     return h.hexdigest()
 
 
+def permanent(e):
+    """Whether a failed read would fail again: an HTTP status below 500, or a file that is
+    not there (or not readable) in a local base."""
+    if isinstance(e, urllib.error.HTTPError):
+        return e.code < 500
+    reason = e.reason if isinstance(e, urllib.error.URLError) else e
+    return isinstance(reason, (FileNotFoundError, IsADirectoryError, PermissionError))
+
+
 def download(url, part):
     """Copy `url` into the file `part`; return (sha256, first bytes). Retries network
     errors, not a missing file."""
@@ -138,14 +147,8 @@ def download(url, part):
                     h.update(block)
                     out.write(block)
             return h.hexdigest(), head
-        except urllib.error.HTTPError as e:
-            if e.code < 500 or attempt == ATTEMPTS:
-                raise
-        except urllib.error.URLError as e:
-            if isinstance(e.reason, FileNotFoundError) or attempt == ATTEMPTS:
-                raise
-        except (TimeoutError, ConnectionError):
-            if attempt == ATTEMPTS:
+        except OSError as e:  # URLError, HTTPError, timeouts and resets are OSErrors
+            if attempt == ATTEMPTS or permanent(e):
                 raise
         print(f"  retrying {url} (attempt {attempt + 1} of {ATTEMPTS})", file=sys.stderr)
         time.sleep(2 * attempt)
@@ -168,7 +171,7 @@ def fetch(row, out, base):
     part = dest.with_name(dest.name + ".part")
     try:
         got, head = download(url, part)
-    except (OSError, urllib.error.URLError) as e:
+    except OSError as e:
         part.unlink(missing_ok=True)
         return f"{row['path']}: cannot fetch {url}: {e}"
     if got != want:
