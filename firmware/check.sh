@@ -1,17 +1,21 @@
 #!/usr/bin/env bash
 # The firmware check: build the application for thumbv7em-none-eabihf (Cortex-M4F), run it
 # under QEMU on the MPS2 boards (AN386: M4F; AN500: M7), run the same scenario on the host,
-# and print one line of figures; exit 1 when the estimates differ between the three or a
-# budget is missed. Needs scripts/setup-firmware.sh's packages (Debian's rustc-web,
-# cargo-web, rust-web-src, lld, qemu-system-arm, binutils-arm-none-eabi).
+# and print one line of figures; exit 1 when the estimates differ between the three, when a
+# mode's estimate is not the scenario's truth (status ok, the fault's kind, the size within
+# 2 % of the true size: a run whose detection broke counts fewer instructions and would pass
+# every budget), or when a budget is missed or a figure is missing. Needs
+# scripts/setup-firmware.sh's packages (Debian's rustc-web, cargo-web, rust-web-src, lld,
+# qemu-system-arm, binutils-arm-none-eabi).
 #
 # Budgets (environment variables; the defaults are the firmware's targets on the M4F at
-# 48 kHz, docs/firmware.md; .ci/run passes its regression guards where a target is not met yet):
+# 48 kHz, docs/firmware.md, which .ci/run and ci.yml hold every figure to):
 #   MAX_M4_INSTR_FIXED  instructions per sample, fixed band                    (150)
 #   MAX_M4_INSTR_AUTO   instructions per sample, band learning                 (180)
 #   MAX_ESTIMATE_INSTR  instructions of one estimate()                         (60 000)
 #   MAX_RAM_BYTES       static RAM + peak stack, construction included         (16 384)
-#   MAX_PROCESS_STACK   stack of the interrupt that calls process()            (2 048)
+#   MAX_PROCESS_STACK   stack of the interrupt that calls process(), the larger
+#                       of the two modes' (each must be measured)                  (2 048)
 #   MAX_ESTIMATOR_FLASH flash of the estimator's code (firmware/flash.py)         (49 152)
 #   MAX_FLASH_CODE      .text + vector table: the estimator, its maths, the app,
 #                       a regression guard about 4 % above today's image          (78 000)
@@ -95,6 +99,40 @@ for board in mps2-an386 mps2-an500; do
   fi
 done
 
+# The measured runs must measure what the scenario holds: each mode's estimate on the M4F
+# (bit for bit the host's and the M7's, above) is `ok`, of the truth's kind, and its size
+# within SIZE_TOLERANCE of the truth the host prints (the size whose table interval at the
+# scenario's load and speed is the signal's dual-impulse interval, host/src/main.rs). 2 %: the
+# estimator tests' tolerance for this configuration (48 kHz, fixed 3-6 kHz band,
+# estimator::tests::decimated_detection_matches_full_rate).
+size_tolerance=0.02
+truth_line=$(grep -m1 '^truth: ' "$tmp/host.out" || true)
+truth_kind=$(sed -n 's/^truth: kind=\([A-Za-z]*\) .*/\1/p' <<<"$truth_line")
+truth_size=$(sed -n 's/^truth: .* size_m=\([0-9.e+-]*\)$/\1/p' <<<"$truth_line")
+if [ -z "$truth_kind" ] || [ -z "$truth_size" ]; then
+  echo "FAIL: the host run printed no truth line (kind and size_m): '$truth_line'" >&2
+  status=1
+fi
+accuracy=()
+for mode in fixed auto; do
+  line=$(grep -m1 "^estimate $mode: " "$tmp/mps2-an386.out" || true)
+  st=$(sed -n 's/.* status=\([a-z_]*\) .*/\1/p' <<<"$line")
+  kind=$(sed -n 's/.* kind=\([A-Za-z-]*\) .*/\1/p' <<<"$line")
+  bits=$(sed -n 's/.* size_m=\([0-9a-f]\{8\}\) .*/\1/p' <<<"$line")
+  size=""
+  [ -z "$bits" ] ||
+    size=$(python3 -c 'import struct, sys; print(repr(struct.unpack(">f", bytes.fromhex(sys.argv[1]))[0]))' "$bits")
+  if [ "$st" != ok ] || [ "$kind" != "$truth_kind" ] || [ -z "$size" ] || [ -z "$truth_size" ] ||
+    ! awk -v s="$size" -v t="$truth_size" -v tol="$size_tolerance" 'BEGIN { d = s - t; if (d < 0) d = -d; exit !(d <= tol * t) }'; then
+    echo "FAIL: the $mode run's estimate is not the scenario's truth: status=${st:-?} kind=${kind:-?}" \
+      "size_m=${size:--} (want status=ok kind=$truth_kind size_m=$truth_size within $size_tolerance)" >&2
+    status=1
+  fi
+  err=$(awk -v s="${size:-0}" -v t="${truth_size:-0}" 'BEGIN { if (s > 0 && t > 0) printf "%+.2f %%", 100 * (s - t) / t; else print "-" }')
+  accuracy+=("$mode status=${st:-?} kind=${kind:-?} size_m=${size:--} ($err)")
+done
+echo "accuracy: ${accuracy[*]}; truth kind=$truth_kind size_m=$truth_size (within $size_tolerance)"
+
 # figure <mode> <key>: a value from the M4F's `figures <mode>:` line.
 figure() { sed -n "s/^figures $1:.* $2=\([0-9]*\).*/\1/p" "$tmp/mps2-an386.out"; }
 grep -q '^calibration: spin 200000 instructions counted as 200000$' "$tmp/mps2-an386.out" || {
@@ -105,7 +143,13 @@ per_sample() { awk -v i="$(figure "$1" process_instr)" -v n="$(figure "$1" sampl
 fixed=$(per_sample fixed)
 auto=$(per_sample auto)
 estimate_instr=$(figure fixed estimate_instr)
-max_of() { printf '%s\n' "$@" | sort -n | tail -1; }
+# max_of <figure...>: the largest, or nothing (which budget() fails) if one is missing or
+# not a number: one mode's figure alone must not stand for both.
+max_of() {
+  local v
+  for v in "$@"; do [[ "$v" =~ ^[0-9]+$ ]] || return 0; done
+  printf '%s\n' "$@" | sort -n | tail -1
+}
 peak_stack=$(figure peak peak_stack)
 process_stack=$(max_of "$(figure fixed process_stack)" "$(figure auto process_stack)")
 read -r data bss < <(arm-none-eabi-size -A "$bin" | awk '$1 == ".data" { d = $2 } $1 == ".bss" { b = $2 } END { print d + 0, b + 0 }')

@@ -3,9 +3,11 @@
 #
 #   bash fuzz/run.sh [SECONDS] [TARGET...]     (default: 60 s each, all targets)
 #
-# Prints the executions per target, exits non-zero if any target crashed (panic, abort,
-# out-of-memory, timeout). Needs the nightly toolchain (`cargo +nightly`); without it the
-# run is skipped with a message and exit 0. Installs cargo-fuzz from crates.io if missing.
+# Prints the executions per target, exits non-zero if any target failed: it crashed (panic,
+# abort, out-of-memory, timeout), did not build, or ran no input (0 executions, or no count
+# in its log: a target that fuzzes nothing must not pass). Needs the nightly toolchain
+# (`cargo +nightly`); without it the run fails with a message (CI fuzzes, README). Installs
+# cargo-fuzz from crates.io if missing.
 #
 # Each target runs as one libFuzzer process (one job, one worker: the machine's cores are
 # shared), reniced, starting from the committed seeds in fuzz/corpus/<target>/ plus what
@@ -21,13 +23,14 @@
 #
 # Environment: FUZZ_NICE (default 10), FUZZ_RSS_MB (default 2048), FUZZ_TIMEOUT_S (per
 # input, default 10).
-set -u
+set -euo pipefail
 
 secs="${1:-60}"
 if [ "$#" -gt 0 ]; then shift; fi
+# At least 1 s: libFuzzer's -max_total_time=0 means no limit.
 case "$secs" in
-'' | *[!0-9]*)
-    echo "usage: $0 [SECONDS] [TARGET...]" >&2
+'' | *[!0-9]* | 0)
+    echo "usage: $0 [SECONDS] [TARGET...]   (SECONDS a whole number >= 1)" >&2
     exit 2
     ;;
 esac
@@ -80,27 +83,31 @@ for t in "${targets[@]}"; do
         continue
     fi
     echo "fuzz: $t: running for ${secs} s"
-    nice -n "$nice_level" cargo +nightly fuzz run "${flags[@]}" "${tflags[@]}" "$t" "work/$t" "${seeds[@]}" -- \
+    rc=0
+    nice -n "$nice_level" cargo +nightly fuzz run "${flags[@]}" "${tflags[@]}" "$t" "work/$t" "${seeds[@]+"${seeds[@]}"}" -- \
         -max_total_time="$secs" -timeout="${FUZZ_TIMEOUT_S:-10}" \
-        -rss_limit_mb="${FUZZ_RSS_MB:-2048}" -print_final_stats=1 >"$log" 2>&1
-    rc=$?
-    runs="$(grep -aoE 'Done [0-9]+ runs' "$log" | tail -n 1 | grep -oE '[0-9]+')"
+        -rss_limit_mb="${FUZZ_RSS_MB:-2048}" -print_final_stats=1 >"$log" 2>&1 || rc=$?
+    # libFuzzer's count: `Done N runs in S second(s)`, else the final stats' executed units.
+    runs="$(grep -aoE 'Done [0-9]+ runs' "$log" | tail -n 1 | grep -oE '[0-9]+' || true)"
     if [ -z "$runs" ]; then
-        runs="$(grep -aoE 'stat::number_of_executed_units: *[0-9]+' "$log" | tail -n 1 | grep -oE '[0-9]+$')"
+        runs="$(grep -aoE 'stat::number_of_executed_units: *[0-9]+' "$log" | tail -n 1 | grep -oE '[0-9]+$' || true)"
     fi
-    runs="${runs:-0}"
-    total_execs=$((total_execs + runs))
-    if [ "$rc" -eq 0 ]; then
+    total_execs=$((total_execs + ${runs:-0}))
+    if [ "$rc" -eq 0 ] && [ "${runs:-0}" -eq 0 ]; then
+        echo "fuzz: $t: FAILED: ${runs:-no count of} executions in ${secs} s (it fuzzed nothing); log $here/$log" >&2
+        tail -n 5 "$log" >&2
+        failed=$((failed + 1))
+    elif [ "$rc" -eq 0 ]; then
         echo "fuzz: $t: ok, $runs executions in ${secs} s"
         passed=$((passed + 1))
     elif grep -aq "error: could not compile" "$log"; then
         echo "fuzz: $t: BUILD FAILED (exit $rc); log $here/$log" >&2
-        grep -aE "^error" "$log" | head -n 10 >&2
+        grep -aE "^error" "$log" | head -n 10 >&2 || true
         failed=$((failed + 1))
     else
-        echo "fuzz: $t: CRASH (exit $rc) after $runs executions; log $here/$log" >&2
-        grep -aE "panicked at|ERROR: libFuzzer|SUMMARY|Test unit written to|^Output of" "$log" | head -n 20 >&2
-        grep -aA 30 "panicked at" "$log" | grep -aE '^ *[0-9]+: |at ' | head -n 30 >&2
+        echo "fuzz: $t: CRASH (exit $rc) after ${runs:-0} executions; log $here/$log" >&2
+        grep -aE "panicked at|ERROR: libFuzzer|SUMMARY|Test unit written to|^Output of" "$log" | head -n 20 >&2 || true
+        grep -aA 30 "panicked at" "$log" | grep -aE '^ *[0-9]+: |at ' | head -n 30 >&2 || true
         failed=$((failed + 1))
     fi
 done

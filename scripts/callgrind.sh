@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Instructions per sample of Estimator::process, counted by callgrind (valgrind must be
-# installed; nothing else is). Usage: scripts/callgrind.sh [seconds]   (default 10)
+# installed; nothing else is). Usage: scripts/callgrind.sh [seconds]   (default 10; at least
+# 5, the shortest in which every mode reaches an estimate, which is checked: see below)
 #
 # The driver (estimator-core/examples/callgrind_driver.rs) generates a deterministic 48 kHz
 # synthetic recording (dual impulses at BPFO + noise) and feeds it to Estimator::process in
@@ -12,8 +13,15 @@
 # kurtogram learning, then steady state), both with per-pulse work (timing, history); long =
 # the same fault at 1 Hz, fixed band, where the default capture cannot hold the table's
 # longest interval and captures in cells (a long capture; its baseline is gen-long).
-# Exit status 1 if the two counts disagree by > 2 %, or if MAX_INSTR_PER_SAMPLE is set and a
-# mode exceeds it (a CI regression guard, e.g. MAX_INSTR_PER_SAMPLE=300).
+# Every measured run must also measure: its estimate (the driver's output line) is status Ok,
+# kind Outer (the pulses come at BPFO) and its size within 2 % of the true size, the size whose
+# table interval at the run's load and speed is the signal's dual-impulse interval
+# (tests/examples/size_truth.rs; the scenario's parameters are read from
+# estimator-core/benches/common/mod.rs): a run whose detection broke would count fewer
+# instructions and pass any budget.
+# Exit status 1 if the two counts disagree by > 2 %, if a run's estimate is not its truth, or
+# if MAX_INSTR_PER_SAMPLE is set and a mode exceeds it (a CI regression guard, e.g.
+# MAX_INSTR_PER_SAMPLE=300).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -21,7 +29,32 @@ secs=${1:-10}
 command -v valgrind >/dev/null || { echo "valgrind not found" >&2; exit 1; }
 export CARGO_TARGET_DIR=${CARGO_TARGET_DIR:-$PWD/target}
 cargo build --release -q -p estimator-core --example callgrind_driver
+cargo build --release -q -p spallgauge-tests --example size_truth
 bin=$CARGO_TARGET_DIR/release/examples/callgrind_driver
+truth_bin=$CARGO_TARGET_DIR/release/examples/size_truth
+
+# The driver's scenario (benches/common/mod.rs): its table, load, speeds and interval. A
+# constant that cannot be read fails the run (the signal was redefined: update this).
+common=estimator-core/benches/common/mod.rs
+constant() { # constant <NAME>: the value of `pub const NAME: f32|f64 = <value>;`
+  local v
+  v=$(sed -n "s/^pub const $1: f[0-9]* = \([0-9.e+-]*\);.*/\1/p" "$common")
+  [ -n "$v" ] || { echo "FAIL: $common: no constant $1 (the scenario changed?)" >&2; exit 1; }
+  echo "$v"
+}
+table=$(sed -n 's|^pub static TABLE: &\[u8\] = include_bytes!("../../../\(.*\)");|\1|p' "$common")
+[ -f "$table" ] || { echo "FAIL: $common: no table include_bytes! (the scenario changed?)" >&2; exit 1; }
+for expr in "1.0 / BPFO_HZ, INTERVAL_S" "scale / BPFO_HZ, scale * INTERVAL_S" "let scale = f64::from(SHAFT_HZ / SLOW_SHAFT_HZ);"; do
+  grep -qF "$expr" "$common" || { echo "FAIL: $common: no '$expr' (the scenario changed?)" >&2; exit 1; }
+done
+load_n=$(constant LOAD_N)
+shaft_hz=$(constant SHAFT_HZ)
+slow_hz=$(constant SLOW_SHAFT_HZ)
+interval_s=$(constant INTERVAL_S)
+slow_interval_s=$(awk -v t="$interval_s" -v f="$shaft_hz" -v s="$slow_hz" 'BEGIN { printf "%.17g", t * f / s }')
+truth_fast=$("$truth_bin" "$table" outer "$load_n" "$shaft_hz" "$interval_s")
+truth_slow=$("$truth_bin" "$table" outer "$load_n" "$slow_hz" "$slow_interval_s")
+size_tolerance=0.02 # the estimator tests' tolerance at 48 kHz (decimated_detection_matches_full_rate)
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 
@@ -53,6 +86,19 @@ for mode in fixed auto long; do
     echo "FAIL: the two counts disagree by more than 2 % (or toggle-collect matched nothing)" >&2
     status=1
   }
+  # The estimate of the counted run: `status Ok, kind Some(Outer), ... size Some(<m>) m`.
+  truth=$truth_fast
+  [ "$mode" = long ] && truth=$truth_slow
+  out=$(cat "$tmp/$mode.stdout")
+  st=$(sed -n 's/.*, status \([A-Za-z]*\),.*/\1/p' <<<"$out")
+  kind=$(sed -n 's/.*, kind Some(\([A-Za-z]*\)),.*/\1/p' <<<"$out")
+  size=$(sed -n 's/.*, size Some(\([0-9.e+-]*\)) m,.*/\1/p' <<<"$out")
+  if [ "$st" != Ok ] || [ "$kind" != Outer ] || [ -z "$size" ] ||
+    ! awk -v s="$size" -v t="$truth" -v tol="$size_tolerance" 'BEGIN { d = s - t; if (d < 0) d = -d; exit !(d <= tol * t) }'; then
+    echo "FAIL: $mode: the measured run's estimate is not its truth: status ${st:-?}, kind ${kind:-?}," \
+      "size ${size:--} m (want Ok, Outer, $truth m within $size_tolerance)" >&2
+    status=1
+  fi
   if [ -n "${MAX_INSTR_PER_SAMPLE:-}" ] &&
     ! awk -v t="$tog" -v n="$samples" -v m="$MAX_INSTR_PER_SAMPLE" 'BEGIN { exit !(t / n <= m) }'; then
     echo "FAIL: $mode exceeds MAX_INSTR_PER_SAMPLE=$MAX_INSTR_PER_SAMPLE" >&2
@@ -60,4 +106,5 @@ for mode in fixed auto long; do
   fi
 done
 echo "($samples samples = $secs s at 48 kHz; instr/smp includes per-pulse work; goal <= 150)"
+echo "(true sizes: fixed and auto $truth_fast m, long $truth_slow m; each run's within $size_tolerance)"
 exit $status

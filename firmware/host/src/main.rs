@@ -2,6 +2,10 @@
 //! the same sensor updates at the same points (published after a half, applied before the
 //! next, as the interrupt does), and the same `estimate` lines (after the last half), which
 //! `check.sh` compares with the emulated M4F's and M7's bit for bit.
+//!
+//! Then one `truth` line: the size whose table interval, at the scenario's load and speed, is
+//! the signal's dual-impulse interval (`Table::size_m` in f64, the lookup's inverse), against
+//! which `check.sh` holds the measured runs' sizes.
 
 #[path = "../../src/scenario.rs"]
 #[allow(dead_code)]
@@ -9,6 +13,7 @@ mod scenario;
 #[path = "../../src/signal.rs"]
 mod signal;
 
+use estimator_core::table::{Clamp, FaultKind};
 use scenario::{FirmwareEstimator, Mode, HALF};
 
 fn main() -> Result<(), String> {
@@ -38,5 +43,22 @@ fn main() -> Result<(), String> {
         }
         println!("{}", scenario::Bits(mode, &est.estimate()));
     }
+    // The signal's pulses come at BPFO (signal.rs): an outer-race fault.
+    let interval_s = signal::train().interval_s;
+    let (load_n, speed_hz) = (f64::from(scenario::LOAD_N), f64::from(scenario::SHAFT_HZ));
+    let truth = table
+        .size_m(FaultKind::Outer, load_n, speed_hz, interval_s)
+        .map_err(|e| format!("truth: {e}"))?;
+    if truth.clamped != Clamp::None {
+        return Err(format!(
+            "truth: {interval_s} s is outside the table ({:?})",
+            truth.clamped
+        ));
+    }
+    println!(
+        "truth: kind={:?} interval_s={interval_s:e} load_n={load_n} speed_hz={speed_hz} size_m={:e}",
+        FaultKind::Outer,
+        truth.size_m
+    );
     Ok(())
 }
