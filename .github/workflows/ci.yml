@@ -1,8 +1,9 @@
 # The steps of .ci/run on every push and pull request, split into jobs that run in parallel:
 # lint (format, clippy, rustdoc, actionlint), test (the recordings fetched, the workspace's
-# tests, the fetch script's test, the tables check, the cost per sample), python (.ci/python.sh: the abi3 wheel installed without cargo, on the
-# oldest and newest Python the package lists), no_std, firmware (in Debian bookworm, whose
-# rustc-web builds the Cortex-M image) and fuzz-smoke (a short bounded run). The commands are
+# tests, the fetch script's test, the tables check, the cost per sample), python
+# (.ci/python.sh: the abi3 wheel installed without cargo, on the oldest and newest Python the
+# package lists), no_std, firmware (in Debian bookworm, whose rustc-web builds the Cortex-M
+# image) and fuzz-smoke (a short bounded run). The commands are
 # .ci/run's; where .ci/run calls a script (scripts/tables.sh, .ci/python.sh, nostd-check/check.sh,
 # firmware/check.sh, scripts/callgrind.sh, fuzz/run.sh, scripts/fetch-recordings-test.sh) the
 # job calls the same one.
