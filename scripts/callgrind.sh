@@ -87,8 +87,12 @@ for mode in fixed auto long; do
     status=1
   }
   # The estimate of the counted run: `status Ok, kind Some(Outer), ... size Some(<m>) m`.
-  truth=$truth_fast
-  [ "$mode" = long ] && truth=$truth_slow
+  # Each mode's truth, named: a mode added to the loop without one fails here.
+  case $mode in
+  fixed | auto) truth=$truth_fast ;;
+  long) truth=$truth_slow ;;
+  *) echo "FAIL: $mode: no true size known for this mode (add it above)" >&2; exit 1 ;;
+  esac
   out=$(cat "$tmp/$mode.stdout")
   st=$(sed -n 's/.*, status \([A-Za-z]*\),.*/\1/p' <<<"$out")
   kind=$(sed -n 's/.*, kind Some(\([A-Za-z]*\)),.*/\1/p' <<<"$out")
