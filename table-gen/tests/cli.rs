@@ -391,3 +391,83 @@ fn inspect_looks_the_table_up() {
     let out = run(&["inspect", "tables/HIT-SM.tbl", "--size-mm", "1"]);
     assert!(!out.status.success(), "--size-mm without --load-n");
 }
+
+/// README's figures for the `6205-pump` of "A table for your bearing" (`table-gen new 6205
+/// --name 6205-pump --load-n 200..5000 --speed-hz 1..30 --size-mm 0.2..5`), each at its stated
+/// precision (half a unit of its last digit): the seat and the damping move the interval by at
+/// most 1.9 % (the largest at 30 Hz), the rotor's mass by 10 % and its stiffness by 24 %, the
+/// clearance group by 36-62 %, these three at 0.65 mm, 200 N and 1 Hz.
+#[test]
+fn new_prints_the_readmes_sensitivity_figures_for_the_pump() {
+    let dir = tmp("pump-sensitivity");
+    let def = dir.join("6205-pump.toml");
+    let out = run(&[
+        "new",
+        "6205",
+        "--name",
+        "6205-pump",
+        "--load-n",
+        "200..5000",
+        "--speed-hz",
+        "1..30",
+        "--size-mm",
+        "0.2..5",
+        "--out",
+        def.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = std::fs::read_to_string(&def).unwrap();
+    // `#   rotor mass x2               10.38 % (at outer 0.65 mm, 200 N, 1 Hz)`
+    let rows: Vec<(String, f64, String)> = text
+        .lines()
+        .skip_while(|l| !l.starts_with("# Sensitivity"))
+        .skip(2)
+        .take_while(|l| l.starts_with("#   "))
+        .map(|l| {
+            let (head, at) = l.split_once(" % (at ").unwrap_or_else(|| panic!("{l}"));
+            let (change, pct) = head[4..].trim_end().rsplit_once(' ').unwrap();
+            let pct: f64 = pct.trim().parse().unwrap_or_else(|_| panic!("{l}"));
+            (change.trim().to_string(), pct, at.to_string())
+        })
+        .collect();
+    assert_eq!(rows.len(), 14 + 3, "{text}");
+    let of = |what: &[&str]| -> Vec<&(String, f64, String)> {
+        rows.iter()
+            .filter(|(c, _, _)| what.iter().any(|w| c.starts_with(w)))
+            .collect()
+    };
+    let max = |r: &[&(String, f64, String)]| r.iter().map(|x| x.1).fold(f64::MIN, f64::max);
+    let min = |r: &[&(String, f64, String)]| r.iter().map(|x| x.1).fold(f64::MAX, f64::min);
+    let stated = |what: &str, got: f64, readme: f64, half_unit: f64| {
+        assert!(
+            (got - readme).abs() <= half_unit,
+            "{what}: {got} %, README.md states {readme} %\n{text}"
+        );
+    };
+    let seat_and_damping = of(&["seat ", "rotor damping", "bearing damping"]);
+    assert_eq!(seat_and_damping.len(), 10, "{rows:#?}");
+    stated("seat and damping", max(&seat_and_damping), 1.9, 0.05);
+    let mass = of(&["rotor mass"]);
+    let stiffness = of(&["rotor stiffness"]);
+    let clearance = of(&["clearance "]);
+    assert_eq!((mass.len(), stiffness.len(), clearance.len()), (2, 2, 3));
+    stated("rotor mass", max(&mass), 10.0, 0.5);
+    stated("rotor stiffness", max(&stiffness), 24.0, 0.5);
+    stated("clearance, least", min(&clearance), 36.0, 0.5);
+    stated("clearance, most", max(&clearance), 62.0, 0.5);
+    // Where: the largest of each of the three at 0.65 mm, 200 N and 1 Hz; the seat's at 30 Hz.
+    for group in [&mass, &stiffness, &clearance] {
+        let top = group.iter().max_by(|a, b| a.1.total_cmp(&b.1)).unwrap();
+        assert!(top.2.contains("0.65 mm, 200 N, 1 Hz"), "{top:?}");
+    }
+    let top = seat_and_damping
+        .iter()
+        .max_by(|a, b| a.1.total_cmp(&b.1))
+        .unwrap();
+    assert!(top.2.contains("30 Hz"), "{top:?}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
