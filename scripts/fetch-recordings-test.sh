@@ -113,7 +113,7 @@ printf '\001' | dd of="$mirror/$repo/$commit/raw data/a b.mat" bs=1 seek=5000 co
 expect_refusal "set1/a b.mat" "$tmp/log" "${fetch[@]}" "$out" --sources "$list/sources.csv" --base "$mirror"
 [ ! -e "$out/set1/a b.mat" ] && [ ! -e "$out/set1/a b.mat.part" ] || fail "the refused file was left in $out"
 cmp -s "$out/c.mat" "$mirror/$repo/$commit/c.mat" || fail "the good file was not fetched beside the refused one"
-ok "a corrupted file is refused by its sha256: $(grep -m1 'refused' "$tmp/log")"
+ok "a corrupted file is refused by its sha256 (message: $(grep -m1 "refused" "$tmp/log" | sed "s/^FAIL: //"))"
 
 rm "$mirror/$repo/$commit/c.mat"
 rm -rf "$out"
