@@ -185,6 +185,14 @@ struct BatchArgs {
     /// As --plot, into DIR/size_accuracy.png
     #[arg(long, value_name = "DIR")]
     plot_dir: Option<PathBuf>,
+    /// Threads the rows run on (default: one per core); the results are the same whatever
+    /// the count (rows in manifest order)
+    #[arg(long, value_name = "N", value_parser = parse_threads)]
+    threads: Option<usize>,
+    /// No per-row lines, no progress bar, no throughput line: only the summary (and what
+    /// was written)
+    #[arg(long, short)]
+    quiet: bool,
 }
 
 fn parse_range(s: &str) -> Result<(f64, f64), String> {
@@ -208,6 +216,14 @@ fn parse_block(s: &str) -> Result<usize, String> {
         Ok(0) => Err("must be at least 1 sample".into()),
         Ok(n) => Ok(n),
         Err(e) => Err(format!("not a sample count: {e}")),
+    }
+}
+
+fn parse_threads(s: &str) -> Result<usize, String> {
+    match s.parse::<usize>() {
+        Ok(0) => Err("must be at least 1 thread".into()),
+        Ok(n) => Ok(n),
+        Err(e) => Err(format!("not a thread count: {e}")),
     }
 }
 
@@ -304,11 +320,35 @@ fn cmd_run(a: RunArgs) -> Result<ExitCode> {
 fn cmd_batch(a: BatchArgs) -> Result<ExitCode> {
     let opts = firmware_sim::batch::BatchOptions {
         table: a.table,
+        threads: a.threads,
+        progress: !a.quiet,
         ..firmware_sim::batch::BatchOptions::new(a.tables, a.block)
     };
-    let results = firmware_sim::batch::run_manifest(&a.manifest, &opts, |line| println!("{line}"))
-        .context("batch failed")?;
+    let start = std::time::Instant::now();
+    let quiet = a.quiet;
+    let done = firmware_sim::batch::run_manifest(&a.manifest, &opts, |line| {
+        if !quiet {
+            println!("{line}");
+        }
+    })
+    .context("batch failed")?;
+    let elapsed_s = start.elapsed().as_secs_f64();
+    let results = &done.results;
     println!("{}", results.summary());
+    if !quiet {
+        // On stderr: stdout stays the same whatever the thread count and the machine.
+        let rows = results.rows.len();
+        eprintln!(
+            "firmware-sim: batch: {rows} row{}, {:.2} Msamples in {elapsed_s:.2} s on {} thread{}: \
+             {:.1} rows/s, {:.2} Msamples/s",
+            if rows == 1 { "" } else { "s" },
+            done.samples as f64 / 1e6,
+            done.threads,
+            if done.threads == 1 { "" } else { "s" },
+            rows as f64 / elapsed_s,
+            done.samples as f64 / elapsed_s / 1e6
+        );
+    }
     if let Some(out) = &a.out {
         results
             .write(out)
@@ -320,7 +360,7 @@ fn cmd_batch(a: BatchArgs) -> Result<ExitCode> {
             .map(|d| d.join(firmware_sim::batch_plot::PLOT_FILE))
     });
     if let Some(p) = &plot {
-        firmware_sim::batch_plot::plot_size_accuracy(p, &results)
+        firmware_sim::batch_plot::plot_size_accuracy(p, results)
             .with_context(|| format!("writing {}", p.display()))?;
         println!("plot written to {}", p.display());
     }

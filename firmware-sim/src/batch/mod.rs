@@ -18,6 +18,7 @@
 
 mod accuracy;
 mod output;
+mod parallel;
 
 use std::collections::HashMap;
 use std::fmt::Write as _;
@@ -67,15 +68,22 @@ pub struct BatchOptions {
     pub table: Option<String>,
     /// Samples per `process()` call.
     pub block: usize,
+    /// Threads the rows run on (`None`: one per core). The results are the same whatever
+    /// the count: in manifest order, each row run alone.
+    pub threads: Option<usize>,
+    /// Show a bar of rows done (drawn only where stdout and stderr are terminals).
+    pub progress: bool,
 }
 
 impl BatchOptions {
-    /// The shipped tables in `tables`, no `--table`, block `block`.
+    /// The shipped tables in `tables`, no `--table`, block `block`, every core, no bar.
     pub fn new(tables: impl Into<PathBuf>, block: usize) -> Self {
         BatchOptions {
             tables: tables.into(),
             table: None,
             block,
+            threads: None,
+            progress: false,
         }
     }
 }
@@ -145,6 +153,15 @@ pub enum BatchError {
         /// Why.
         #[source]
         source: std::io::Error,
+    },
+    /// The thread pool could not be started.
+    #[error("cannot start {} batch threads", threads.map_or("the".to_string(), |n| n.to_string()))]
+    Threads {
+        /// The count asked for (`None`: one per core).
+        threads: Option<usize>,
+        /// Why.
+        #[source]
+        source: rayon::ThreadPoolBuildError,
     },
     /// The results file's extension is neither `.csv` nor `.json`.
     #[error("{}: results file must end in .csv or .json", path.display())]
@@ -407,6 +424,19 @@ pub fn run_row(
     table_bytes: Vec<u8>,
     block: usize,
 ) -> BatchRow {
+    run_row_counted(manifest, row, table_label, table, table_bytes, block).0
+}
+
+/// As [`run_row`], with the samples the row's run fed the estimator (0 where it could not
+/// run).
+fn run_row_counted(
+    manifest: &Manifest,
+    row: &ManifestRow,
+    table_label: &str,
+    table: &Path,
+    table_bytes: Vec<u8>,
+    block: usize,
+) -> (BatchRow, u64) {
     let out = BatchRow {
         file: row.path.display().to_string(),
         dataset: row.dataset.clone(),
@@ -447,9 +477,14 @@ pub fn run_row(
                     "{}: sha256 {got}, the manifest's sha256 is {want}: not the file it describes",
                     file.display()
                 );
-                return failed(out, e);
+                return (failed(out, e), 0);
             }
-            Err(e) => return failed(out, format!("cannot read {}: {e}", file.display())),
+            Err(e) => {
+                return (
+                    failed(out, format!("cannot read {}: {e}", file.display())),
+                    0,
+                )
+            }
         }
     }
     let opts = RunOptions {
@@ -464,8 +499,8 @@ pub fn run_row(
         block,
         ..RunOptions::new(table.to_path_buf(), file)
     };
-    match run_with_table(&opts, table_bytes) {
-        Ok(o) => finished(out, row, &o.report),
+    let failed_row = match run_with_table(&opts, table_bytes) {
+        Ok(o) => return (finished(out, row, &o.report), o.report.samples),
         // The command line's advice (pass --fs-hz, --speed-hz) is a column here.
         Err(RunError::MissingSampleRate { path }) => failed(
             out,
@@ -484,7 +519,8 @@ pub fn run_row(
             ),
         ),
         Err(e) => failed(out, error_chain(&e)),
-    }
+    };
+    (failed_row, 0)
 }
 
 /// A row's result from its run's report.
@@ -528,7 +564,19 @@ fn finished(mut out: BatchRow, row: &ManifestRow, r: &crate::report::RunReport) 
     out
 }
 
-/// Run every row of the manifest at `manifest_path`, calling `line` with one line per file.
+/// A finished batch: the results and what it took.
+#[derive(Debug, Clone)]
+pub struct BatchRun {
+    /// The results, one row per manifest row, in manifest order.
+    pub results: BatchResults,
+    /// Samples fed to the estimator over all rows.
+    pub samples: u64,
+    /// Threads the rows ran on.
+    pub threads: usize,
+}
+
+/// Run every row of the manifest at `manifest_path` on [`BatchOptions::threads`] threads,
+/// calling `line` with one line per file, in manifest order.
 ///
 /// Every row's table is resolved and read first: one that cannot be stops the batch before
 /// any row runs ([`BatchError::Table`]).
@@ -536,21 +584,49 @@ pub fn run_manifest(
     manifest_path: &Path,
     opts: &BatchOptions,
     mut line: impl FnMut(&str),
-) -> Result<BatchResults, BatchError> {
+) -> Result<BatchRun, BatchError> {
     let manifest = Manifest::read(manifest_path)?;
     let Tables {
         rows: tables,
         bytes,
     } = resolve_tables(&manifest, opts)?;
-    let mut rows = Vec::with_capacity(manifest.rows.len());
+    let count = manifest.rows.len().min(tables.len());
+    let mut rows = Vec::with_capacity(count);
+    let mut samples = 0;
     line(&BatchRow::header());
-    for (row, t) in manifest.rows.iter().zip(&tables) {
+    let bar = parallel::progress_bar(opts.progress, count);
+    let job = |i: usize| {
+        let (row, t) = (manifest.rows.get(i)?, tables.get(i)?);
         let b = bytes.get(&t.path).cloned().unwrap_or_default();
-        let r = run_row(&manifest, row, &t.label, &t.path, b, opts.block);
-        line(&r.to_string());
-        rows.push(r);
+        Some(run_row_counted(
+            &manifest, row, &t.label, &t.path, b, opts.block,
+        ))
+    };
+    let threads = parallel::ordered(count, opts.threads, job, |_, r| {
+        if let Some((r, n)) = r {
+            match &bar {
+                Some(b) => {
+                    b.suspend(|| line(&r.to_string()));
+                    b.inc(1);
+                }
+                None => line(&r.to_string()),
+            }
+            samples += n;
+            rows.push(r);
+        }
+    })
+    .map_err(|source| BatchError::Threads {
+        threads: opts.threads,
+        source,
+    })?;
+    if let Some(b) = bar {
+        b.finish_and_clear();
     }
-    Ok(BatchResults { rows })
+    Ok(BatchRun {
+        results: BatchResults { rows },
+        samples,
+        threads,
+    })
 }
 
 impl BatchResults {

@@ -8,6 +8,7 @@ use std::process::{Command, Output};
 use firmware_sim::manifest::{recordings_dir, RECORDINGS_ENV};
 use serde_json::Value;
 
+mod batch_threads;
 mod table_new;
 
 const BIN: &str = env!("CARGO_BIN_EXE_firmware-sim");
