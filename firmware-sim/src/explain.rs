@@ -172,6 +172,8 @@ mod tests {
                 crc32: "00000000".into(),
             },
             fs_hz: 12_000.0,
+            fs_source: crate::report::FsSource::Given,
+            file_fs_hz: None,
             shaft_hz: 30.0,
             speed_source: SpeedProvenance {
                 origin: SpeedOrigin::Given,

@@ -112,9 +112,13 @@ struct RunArgs {
     /// Signal: WAV channel, CSV column, NPY column, MAT variable (struct.field)
     #[arg(long)]
     signal: Option<String>,
-    /// Sampling rate, Hz (required where the file does not state it; overrides the file)
+    /// Sampling rate, Hz: required where the file does not state it; where the file states
+    /// another rate, an error unless --fs-hz-override
     #[arg(long)]
     fs_hz: Option<f64>,
+    /// --fs-hz replaces the rate the file states (a header known to be wrong)
+    #[arg(long, requires = "fs_hz")]
+    fs_hz_override: bool,
     /// Shaft speed, Hz (else from the file)
     #[arg(long, conflicts_with = "speed_rpm")]
     speed_hz: Option<f64>,
@@ -275,6 +279,7 @@ fn cmd_run(a: RunArgs) -> Result<ExitCode> {
     let opts = RunOptions {
         signal: a.signal,
         fs_hz,
+        fs_hz_override: a.fs_hz_override,
         speed_hz,
         load_n: a.load_n,
         load_range_n: a.load_range_n,

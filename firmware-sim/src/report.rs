@@ -74,6 +74,31 @@ impl LoadSource {
     }
 }
 
+/// Where the sampling rate in use came from. Serialised as its [`as_str`](Self::as_str).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FsSource {
+    /// The file states it (a WAV header, a CSV time column, a MAT `sr`/`fs` variable), and
+    /// no other rate was given (or the same one, to 0.1 %).
+    File,
+    /// Given (`--fs-hz`, a manifest's `fs_hz`, a raw stream's flag) where the file states
+    /// none.
+    Given,
+    /// Given with `--fs-hz-override` over a different rate the file states
+    /// ([`RunReport::file_fs_hz`]).
+    Override,
+}
+
+impl FsSource {
+    /// `file`, `given` or `given, overriding the file's`.
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            FsSource::File => "file",
+            FsSource::Given => "given",
+            FsSource::Override => "given, overriding the file's",
+        }
+    }
+}
+
 /// Where the nominal shaft speed came from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum SpeedOrigin {
@@ -205,7 +230,7 @@ macro_rules! as_str_text {
 }
 pub(crate) use as_str_text;
 
-as_str_text!(RunStatus, LoadSource, SpeedOrigin, FaultFinding);
+as_str_text!(RunStatus, LoadSource, SpeedOrigin, FaultFinding, FsSource);
 
 impl Serialize for SpeedProvenance {
     fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
@@ -252,8 +277,12 @@ pub struct RunReport {
     pub signal: String,
     /// The table.
     pub table: TableInfo,
-    /// Sampling rate, Hz.
+    /// Sampling rate in use, Hz.
     pub fs_hz: f64,
+    /// Where it came from: `file`, `given` or `given, overriding the file's` ([`FsSource`]).
+    pub fs_source: FsSource,
+    /// The rate the file itself states, Hz, where it states one.
+    pub file_fs_hz: Option<f64>,
     /// Shaft speed, Hz.
     pub shaft_hz: f64,
     /// `given`, `file` or `conditions file`; where the speed was refined, how (see
@@ -474,8 +503,12 @@ impl fmt::Display for RunReport {
         )?;
         writeln!(
             f,
-            "input      fs {} Hz, shaft {:.3} Hz ({}), load {:.0} N ({}), {} samples in blocks of {}",
+            "input      fs {} Hz ({}), shaft {:.3} Hz ({}), load {:.0} N ({}), {} samples in blocks of {}",
             self.fs_hz,
+            match (self.fs_source, self.file_fs_hz) {
+                (FsSource::Override, Some(f)) => format!("given, overriding the file's {f} Hz"),
+                (s, _) => s.as_str().to_string(),
+            },
             self.shaft_hz,
             self.speed_source,
             self.load_n,

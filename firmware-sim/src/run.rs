@@ -57,8 +57,12 @@ pub struct RunOptions {
     pub recording: PathBuf,
     /// Signal to read (channel, column, variable); `None`: the reader's default.
     pub signal: Option<String>,
-    /// Sampling rate, Hz; required where the file does not state it.
+    /// Sampling rate, Hz; required where the file does not state it. Where the file states
+    /// a different one (beyond 0.1 %), the run fails ([`RunError::SampleRateConflict`])
+    /// unless `fs_hz_override`.
     pub fs_hz: Option<f64>,
+    /// `fs_hz` is meant to replace the rate the file states (a header known to be wrong).
+    pub fs_hz_override: bool,
     /// Shaft speed, Hz; `None`: from the file.
     pub speed_hz: Option<f64>,
     /// Radial load, N; `None`: from the file, else unknown.
@@ -98,6 +102,7 @@ impl RunOptions {
             recording: recording.into(),
             signal: None,
             fs_hz: None,
+            fs_hz_override: false,
             speed_hz: None,
             load_n: None,
             load_range_n: None,
@@ -149,6 +154,22 @@ pub enum RunError {
     MissingSampleRate {
         /// The recording.
         path: PathBuf,
+    },
+    /// The rate given is not the one the file states, and no override says it is meant.
+    #[error(
+        "{}: --fs-hz {given_hz} Hz, but the file's {where_} says {file_hz} Hz: pass \
+         --fs-hz-override to replay it at {given_hz} Hz, or leave out --fs-hz",
+        path.display()
+    )]
+    SampleRateConflict {
+        /// The recording.
+        path: PathBuf,
+        /// The rate given, Hz.
+        given_hz: f64,
+        /// The rate the file states, Hz.
+        file_hz: f64,
+        /// Where the file states it: `header`, `time column`, `sampling-rate variable`.
+        where_: &'static str,
     },
     /// Neither the options nor the file give the shaft speed.
     #[error("{}: the shaft speed is unknown (the file does not state it): pass --speed-hz or --speed-rpm", path.display())]
@@ -277,6 +298,8 @@ pub fn run_with_table(opts: &RunOptions, table_bytes: Vec<u8>) -> Result<RunOutc
     let named = Named {
         recording: opts.recording.display().to_string(),
         signal: input.meta().signal_name.clone(),
+        fs_source: input.fs_source(),
+        file_fs_hz: input.meta().file_fs_hz,
     };
     let mut setup = setup::settle(opts, input.stated(), input.fs_hz(), table, &opts.recording)?;
     let len_hint = input.len_hint();

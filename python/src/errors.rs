@@ -209,7 +209,9 @@ pub fn run(e: &firmware_sim::run::RunError, edit: impl FnOnce(String) -> String)
         E::Table { .. } => TABLE_ERROR.err(m),
         E::Config { .. } | E::BadBlock => CONFIG_ERROR.err(m),
         E::Recording { source, .. } => recording(source, m),
-        E::MissingSampleRate { .. } | E::UnknownSpeed { .. } => RECORDING_ERROR.err(m),
+        E::MissingSampleRate { .. } | E::UnknownSpeed { .. } | E::SampleRateConflict { .. } => {
+            RECORDING_ERROR.err(m)
+        }
         _ => Error::new_err(m),
     }
 }

@@ -510,6 +510,20 @@ fn run_row_counted(
                 path.display()
             ),
         ),
+        Err(RunError::SampleRateConflict {
+            path,
+            file_hz,
+            where_,
+            ..
+        }) => failed(
+            out,
+            format!(
+                "{}: the fs_hz column says {} Hz, but the file's {where_} says {file_hz} Hz: \
+                 leave the cell empty to use the file's",
+                path.display(),
+                row.fs_hz.unwrap_or_default()
+            ),
+        ),
         Err(RunError::UnknownSpeed { path }) => failed(
             out,
             format!(

@@ -6,12 +6,18 @@ use std::path::PathBuf;
 use super::setup::Stated;
 use super::stream::Blocks;
 use super::{RunError, RunOptions};
-use crate::recording::{open, OpenOptions, Recording, RecordingError, RecordingReader};
+use crate::recording::{open, Format, OpenOptions, Recording, RecordingError, RecordingReader};
+use crate::report::FsSource;
+
+/// A given rate within this fraction of the file's is the same rate (a CSV's time column
+/// gives the rate to its digits only).
+const SAME_RATE: f64 = 1e-3;
 
 /// An opened recording file.
 pub(super) struct FileInput {
     path: PathBuf,
     reader: RecordingReader,
+    fs_source: FsSource,
 }
 
 impl FileInput {
@@ -32,7 +38,17 @@ impl FileInput {
                 source,
             },
         })?;
-        Ok(FileInput { path, reader })
+        let fs_source = fs_source(opts, reader.recording())?;
+        Ok(FileInput {
+            path,
+            reader,
+            fs_source,
+        })
+    }
+
+    /// Where the sampling rate in use came from.
+    pub fn fs_source(&self) -> FsSource {
+        self.fs_source
     }
 
     /// The file's metadata.
@@ -67,5 +83,28 @@ impl Blocks for FileInput {
                 path: self.path.clone(),
                 source,
             })
+    }
+}
+
+/// Where the rate in use comes from; a given rate that contradicts the file's is an error
+/// unless `opts.fs_hz_override` says it is meant.
+fn fs_source(opts: &RunOptions, meta: &Recording) -> Result<FsSource, RunError> {
+    match (opts.fs_hz, meta.file_fs_hz) {
+        (None, _) => Ok(FsSource::File),
+        (Some(_), None) => Ok(FsSource::Given),
+        (Some(given), Some(file)) if (given - file).abs() <= SAME_RATE * file.abs() => {
+            Ok(FsSource::File)
+        }
+        (Some(_), Some(_)) if opts.fs_hz_override => Ok(FsSource::Override),
+        (Some(given_hz), Some(file_hz)) => Err(RunError::SampleRateConflict {
+            path: opts.recording.clone(),
+            given_hz,
+            file_hz,
+            where_: match meta.format {
+                Format::Wav => "header",
+                Format::Csv => "time column",
+                Format::Npy | Format::Mat => "sampling-rate variable",
+            },
+        }),
     }
 }

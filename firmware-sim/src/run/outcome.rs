@@ -6,7 +6,7 @@ use estimator_core::table::Table;
 
 use super::setup::Settings;
 use super::{load_range, resolution, FirmwareEstimator, RunOptions};
-use crate::report::{FaultFinding, RunReport, SpeedProvenance, TableInfo};
+use crate::report::{FaultFinding, FsSource, RunReport, SpeedProvenance, TableInfo};
 
 /// What the report names the input by.
 #[derive(Debug, Clone)]
@@ -15,6 +15,10 @@ pub(super) struct Named {
     pub recording: String,
     /// The signal read from it.
     pub signal: String,
+    /// Where the sampling rate came from.
+    pub fs_source: FsSource,
+    /// The rate the file states, Hz, where it states one.
+    pub file_fs_hz: Option<f64>,
 }
 
 /// The report on `e`, the estimate after the stream, made with `settings` and `table`, the
@@ -59,6 +63,8 @@ pub(super) fn report(
             crc32: format!("{:08x}", table.crc32()),
         },
         fs_hz,
+        fs_source: named.fs_source,
+        file_fs_hz: named.file_fs_hz,
         shaft_hz,
         speed_source: SpeedProvenance {
             origin: settings.speed_origin,
