@@ -10,6 +10,7 @@ pub mod conditions;
 pub mod explain;
 pub mod manifest;
 pub mod plots;
+pub mod raw;
 pub mod recording;
 pub mod report;
 pub mod run;

@@ -1,12 +1,14 @@
 //! firmware-sim: replays test-rig recordings through estimator-core block by block.
 
+use std::io::IsTerminal as _;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand, ValueEnum};
 use estimator_core::estimator::{FaultSelect, Status};
-use firmware_sim::report::RunStatus;
+use firmware_sim::raw::{RawFormat, RawLayout};
+use firmware_sim::report::{RunReport, RunStatus};
 use firmware_sim::run::{RefineSpeed, RunOptions, DEFAULT_BLOCK};
 
 /// Exit codes, as `--help` states them (and README.md).
@@ -101,14 +103,51 @@ impl From<FaultArg> for FaultSelect {
     }
 }
 
+#[derive(ValueEnum, Clone, Copy, Debug)]
+enum FormatArg {
+    /// Signed 16-bit integers
+    S16le,
+    /// Signed 32-bit integers
+    S32le,
+    /// 32-bit floats
+    F32le,
+}
+
+impl From<FormatArg> for RawFormat {
+    fn from(f: FormatArg) -> Self {
+        match f {
+            FormatArg::S16le => RawFormat::S16le,
+            FormatArg::S32le => RawFormat::S32le,
+            FormatArg::F32le => RawFormat::F32le,
+        }
+    }
+}
+
 #[derive(clap::Args, Debug)]
 struct RunArgs {
     /// Calibration table (.tbl)
     #[arg(long)]
     table: PathBuf,
-    /// Recording (.wav, .csv, .npy, .mat)
+    /// Recording (.wav, .csv, .npy, .mat), or `-`: raw samples from stdin (a live stream:
+    /// --format and --fs-hz required; one JSON line every --every-s)
     #[arg(long)]
     recording: PathBuf,
+    /// `--recording -`: the samples' encoding (little-endian)
+    #[arg(long, value_enum)]
+    format: Option<FormatArg>,
+    /// `--recording -`: interleaved channels per frame
+    #[arg(long, value_name = "N")]
+    channels: Option<usize>,
+    /// `--recording -`: the channel to read, 0-based
+    #[arg(long, value_name = "K")]
+    channel: Option<usize>,
+    /// `--recording -`: units per code (default: s16le 1/32768, s32le 1/2^31, i.e. ±1.0 at
+    /// full scale as the WAV reader; f32le 1)
+    #[arg(long)]
+    scale: Option<f64>,
+    /// `--recording -`: seconds of stream between the JSON lines (default 1)
+    #[arg(long)]
+    every_s: Option<f64>,
     /// Signal: WAV channel, CSV column, NPY column, MAT variable (struct.field)
     #[arg(long)]
     signal: Option<String>,
@@ -266,7 +305,58 @@ fn run() -> Result<ExitCode> {
     }
 }
 
+/// The exit code of a run: sized (status ok) or not.
+fn run_exit(report: &RunReport) -> ExitCode {
+    if report.status == RunStatus::Estimator(Status::Ok) && report.size_mm.is_some() {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(NO_SIZE_OR_ROW_FAILED)
+    }
+}
+
+/// The raw stream's layout, where the recording is `-`; its flags refused for a file.
+fn live_layout(a: &RunArgs) -> Result<Option<(RawLayout, f64)>> {
+    let live = a.recording.as_os_str() == "-";
+    if !live {
+        let given = [
+            ("--format", a.format.is_some()),
+            ("--channels", a.channels.is_some()),
+            ("--channel", a.channel.is_some()),
+            ("--scale", a.scale.is_some()),
+            ("--every-s", a.every_s.is_some()),
+        ];
+        if let Some((flag, _)) = given.iter().find(|(_, g)| *g) {
+            anyhow::bail!("{flag} is for a raw stream (--recording -), not a file");
+        }
+        return Ok(None);
+    }
+    let format = a
+        .format
+        .context("--recording - (raw samples from stdin) needs --format s16le|s32le|f32le")?;
+    anyhow::ensure!(
+        a.fs_hz.is_some(),
+        "--recording - (raw samples from stdin) needs --fs-hz"
+    );
+    anyhow::ensure!(
+        a.plot.is_none(),
+        "--plot needs a recording file (a stream is not kept)"
+    );
+    anyhow::ensure!(
+        !std::io::stdin().is_terminal(),
+        "--recording -: stdin is a terminal; pipe raw {} samples into it",
+        RawFormat::from(format)
+    );
+    let layout = RawLayout {
+        format: format.into(),
+        channels: a.channels.unwrap_or(1),
+        channel: a.channel.unwrap_or(0),
+        scale: a.scale,
+    };
+    Ok(Some((layout, a.every_s.unwrap_or(1.0))))
+}
+
 fn cmd_run(a: RunArgs) -> Result<ExitCode> {
+    let live = live_layout(&a)?;
     let speed_hz =
         positive("speed-hz", a.speed_hz)?.or(positive("speed-rpm", a.speed_rpm)?.map(|r| r / 60.0));
     let fs_hz = positive("fs-hz", a.fs_hz)?;
@@ -295,8 +385,11 @@ fn cmd_run(a: RunArgs) -> Result<ExitCode> {
         conditions: a.conditions,
         trace_every_s: a.trace.is_some().then_some(a.trace_every_s),
         progress: true,
-        ..RunOptions::new(a.table, a.recording)
+        ..RunOptions::new(a.table, a.recording.clone())
     };
+    if let Some((layout, every_s)) = live {
+        return cmd_live(&opts, layout, every_s, a.trace.as_deref());
+    }
     let mut out = firmware_sim::run::run(&opts).context("run failed")?;
     if let Some(dir) = &a.plot {
         let files = firmware_sim::plots::write_all(dir, &out)
@@ -313,13 +406,35 @@ fn cmd_run(a: RunArgs) -> Result<ExitCode> {
     } else {
         print!("{}", out.report);
     }
-    Ok(
-        if out.report.status == RunStatus::Estimator(Status::Ok) && out.report.size_mm.is_some() {
-            ExitCode::SUCCESS
-        } else {
-            ExitCode::from(NO_SIZE_OR_ROW_FAILED)
-        },
+    Ok(run_exit(&out.report))
+}
+
+/// `run --recording -`: the live stream from stdin, JSON lines on stdout.
+fn cmd_live(
+    opts: &RunOptions,
+    layout: RawLayout,
+    every_s: f64,
+    trace: Option<&std::path::Path>,
+) -> Result<ExitCode> {
+    let opts = RunOptions {
+        progress: false,
+        ..opts.clone()
+    };
+    let table = firmware_sim::run::read_table(&opts.table).context("run failed")?;
+    let end = firmware_sim::run::run_live(
+        &opts,
+        &table,
+        std::io::stdin().lock(),
+        layout,
+        every_s,
+        std::io::stdout().lock(),
     )
+    .context("run failed")?;
+    if let (Some(path), Some(t)) = (trace, &end.trace) {
+        t.write_csv(path)
+            .with_context(|| format!("writing the trace {}", path.display()))?;
+    }
+    Ok(run_exit(&end.report))
 }
 
 fn cmd_batch(a: BatchArgs) -> Result<ExitCode> {

@@ -25,6 +25,7 @@ pub use crate::report::{speed_fix_str, LoadSource, RunStatus};
 use crate::report::{FaultFinding, RunReport};
 
 mod input;
+mod live;
 mod load_range;
 mod outcome;
 mod resolution;
@@ -33,6 +34,7 @@ mod stream;
 mod trace;
 
 use input::FileInput;
+pub use live::{run_live, LiveEnd};
 use outcome::Named;
 use stream::Flow;
 pub use trace::{Trace, TracePoint, TRACE_HEADER};
@@ -180,6 +182,23 @@ pub enum RunError {
     /// A block size of 0.
     #[error("block size must be at least 1 sample")]
     BadBlock,
+    /// A raw stream (`--recording -`) that cannot be read or ends inside a frame.
+    #[error("stdin (raw samples)")]
+    Stream {
+        /// Why.
+        #[source]
+        source: crate::raw::RawError,
+    },
+    /// The live stream's lines could not be written (other than a closed pipe).
+    #[error("cannot write the stream's lines")]
+    Output {
+        /// Why.
+        #[source]
+        source: std::io::Error,
+    },
+    /// A live stream's line period that is not positive and finite.
+    #[error("--every-s must be positive and finite, got {0} s")]
+    BadEvery(f64),
     /// The conditions file could not be read or is refused.
     #[error("conditions file {}", path.display())]
     Conditions {

@@ -6,6 +6,7 @@ use std::path::PathBuf;
 use super::setup::Stated;
 use super::stream::Blocks;
 use super::{RunError, RunOptions};
+use crate::raw::RawReader;
 use crate::recording::{open, Format, OpenOptions, Recording, RecordingError, RecordingReader};
 use crate::report::FsSource;
 
@@ -106,5 +107,16 @@ fn fs_source(opts: &RunOptions, meta: &Recording) -> Result<FsSource, RunError> 
                 Format::Npy | Format::Mat => "sampling-rate variable",
             },
         }),
+    }
+}
+
+/// A raw stream of samples ([`crate::raw`]), as a source of blocks.
+pub(super) struct RawInput<R>(pub RawReader<R>);
+
+impl<R: std::io::Read> Blocks for RawInput<R> {
+    fn read_block(&mut self, buf: &mut [f32]) -> Result<usize, RunError> {
+        self.0
+            .read_block(buf)
+            .map_err(|source| RunError::Stream { source })
     }
 }

@@ -9,6 +9,7 @@ use firmware_sim::manifest::{recordings_dir, RECORDINGS_ENV};
 use serde_json::Value;
 
 mod batch_threads;
+mod live;
 mod sample_rate;
 mod table_new;
 
