@@ -173,6 +173,7 @@ mod tests {
             },
             fs_hz: 12_000.0,
             fs_source: crate::report::FsSource::Given,
+            why: None,
             file_fs_hz: None,
             shaft_hz: 30.0,
             speed_source: SpeedProvenance {

@@ -310,6 +310,10 @@ pub struct RunReport {
     /// estimator's) or
     /// `interval_unresolved` (the harness's resolution check).
     pub status: RunStatus,
+    /// Why no size is given: one sentence from the status and the numbers behind it
+    /// ([`crate::explain::explain`], as `batch`'s `why` column); `None` where the status is
+    /// `ok`.
+    pub why: Option<String>,
     /// The estimator's own status (before the harness's resolution check): any of `status`'s
     /// values but `interval_unresolved`.
     #[serde(serialize_with = "status_name")]

@@ -52,7 +52,7 @@ pub(super) fn report(
     let keep_size = !res.unresolved;
     let mm = |x: Option<f32>| x.filter(|_| keep_size).map(|v| f64::from(v) * 1e3);
     let band = Band::of(e, fs_hz, surface_speed);
-    RunReport {
+    let mut r = RunReport {
         recording: named.recording.clone(),
         signal: named.signal.clone(),
         table: TableInfo {
@@ -79,6 +79,7 @@ pub(super) fn report(
         fault_select: opts.fault,
         fault_kind: FaultFinding::of(e),
         status: res.status,
+        why: None,
         estimator_status: e.status,
         input_problem: match e.status {
             Status::InputProblem(p) => Some(p),
@@ -121,7 +122,9 @@ pub(super) fn report(
         nonfinite_samples: e.counters.nonfinite_samples,
         clipped_samples: e.counters.clipped_samples,
         plots: Vec::new(),
-    }
+    };
+    r.why = crate::explain::explain(&r);
+    r
 }
 
 /// What the band in use can time.
