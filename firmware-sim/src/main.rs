@@ -51,6 +51,9 @@ Examples:
   firmware-sim batch my/manifest.csv --out results.json
   # one table for every row without a table cell
   firmware-sim batch my/manifest.csv --table tables/6205.tbl
+  # a folder of WAVs from one machine (or a glob: 'pump/*.wav'), on 4 threads; a file's
+  # sidecar pump/x.wav.json ({\"speed_hz\": 24.5}) overrides the flags for it
+  firmware-sim batch pump/ --table 6205 --speed-hz 24.8 --load-n 800 --threads 4 --out r.csv
 
 Manifest columns (by header name, any order): path (required); table; fs_hz (required where
 the file states no rate: CSV, NPY); signal_variable; shaft_rpm or speed_hz; radial_load_n;
@@ -207,8 +210,26 @@ struct RunArgs {
 
 #[derive(clap::Args, Debug)]
 struct BatchArgs {
-    /// The manifest (CSV): one row per recording, only `path` required (see README)
+    /// The manifest (CSV): one row per recording, only `path` required (see README); or a
+    /// folder, or a glob such as 'recs/pump_*.wav': one row per recording file, its
+    /// conditions from its sidecar <file>.json (manifest columns as keys) or the flags below
     manifest: PathBuf,
+    /// Sampling rate, Hz, of every row that gives none (its cell, its file)
+    #[arg(long)]
+    fs_hz: Option<f64>,
+    /// Shaft speed, Hz, of every row that gives none (nominal: refined from the signal where
+    /// the file records none)
+    #[arg(long, conflicts_with = "speed_rpm")]
+    speed_hz: Option<f64>,
+    /// As --speed-hz, in rpm
+    #[arg(long)]
+    speed_rpm: Option<f64>,
+    /// Radial load, N, of every row that gives none
+    #[arg(long)]
+    load_n: Option<f64>,
+    /// The signal (WAV channel, CSV / NPY column, MAT variable) of every row that gives none
+    #[arg(long)]
+    signal: Option<String>,
     /// The table of every row without a `table` cell: a .tbl path or a table's name
     /// (NU1007: <TABLES>/NU1007.tbl)
     #[arg(long, value_name = "PATH|NAME")]
@@ -438,10 +459,24 @@ fn cmd_live(
 }
 
 fn cmd_batch(a: BatchArgs) -> Result<ExitCode> {
+    if let Some(q) = a.load_n {
+        anyhow::ensure!(
+            q.is_finite() && q >= 0.0,
+            "--load-n must be finite and >= 0, got {q}"
+        );
+    }
+    let defaults = firmware_sim::batch::RowDefaults {
+        fs_hz: positive("fs-hz", a.fs_hz)?,
+        speed_hz: positive("speed-hz", a.speed_hz)?
+            .or(positive("speed-rpm", a.speed_rpm)?.map(|r| r / 60.0)),
+        load_n: a.load_n,
+        signal: a.signal,
+    };
     let opts = firmware_sim::batch::BatchOptions {
         table: a.table,
         threads: a.threads,
         progress: !a.quiet,
+        defaults,
         ..firmware_sim::batch::BatchOptions::new(a.tables, a.block)
     };
     let start = std::time::Instant::now();

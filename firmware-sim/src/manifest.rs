@@ -31,6 +31,10 @@ use std::collections::HashMap;
 use std::fmt;
 use std::path::{Path, PathBuf};
 
+mod folder;
+
+pub use folder::SidecarError;
+
 use crate::recording::csv::{split_fields, Delim};
 use crate::recording::OpenOptions;
 
@@ -217,9 +221,13 @@ pub struct Manifest {
 }
 
 impl Manifest {
-    /// Read and parse a manifest file.
+    /// Read and parse a manifest file; or, where `path` is a folder or a glob (`*`, `?` in
+    /// its file name), one row per recording in it, with its sidecar's cells (`folder`).
     pub fn read(path: impl AsRef<Path>) -> Result<Manifest, ManifestError> {
         let path = path.as_ref();
+        if folder::is_folder_or_glob(path) {
+            return folder::read(path);
+        }
         let text = std::fs::read_to_string(path).map_err(|source| ManifestError::Io {
             path: path.to_path_buf(),
             source,
@@ -263,6 +271,21 @@ pub enum ManifestError {
     /// No header line.
     #[error("manifest is empty")]
     Empty,
+    /// A folder or a glob without a recording in it.
+    #[error("no recordings (.wav, .csv, .npy, .mat) in {}", pattern.display())]
+    NoRecordings {
+        /// The folder or the glob.
+        pattern: PathBuf,
+    },
+    /// A recording's sidecar (`<file>.json`) cannot be read or is refused.
+    #[error("sidecar {}", path.display())]
+    Sidecar {
+        /// The sidecar.
+        path: PathBuf,
+        /// Why.
+        #[source]
+        source: SidecarError,
+    },
     /// A required column is absent from the header.
     #[error("manifest has no column {0:?}")]
     MissingColumn(&'static str),
@@ -367,73 +390,81 @@ pub fn parse(text: &str) -> Result<Vec<ManifestRow>, ManifestError> {
                 expected: names.len(),
             });
         }
-        let get = |col: &'static str| -> &str {
+        let get = |col: &str| -> &str {
             index
                 .get(col)
                 .and_then(|&i| fields.get(i))
                 .map_or("", |s| s.trim())
         };
-        let bad = |column: &'static str, reason: BadValue| ManifestError::BadField {
-            line,
-            column,
-            value: get(column).to_string(),
-            reason,
-        };
-        let required = |col: &'static str| -> Result<String, ManifestError> {
-            let v = get(col);
-            if v.is_empty() {
-                Err(bad(col, BadValue::Empty))
-            } else {
-                Ok(v.to_string())
-            }
-        };
-        let optional_text =
-            |col: &'static str| Some(get(col).to_string()).filter(|s| !s.is_empty());
-        let optional_number =
-            |col: &'static str| get(col).parse::<f64>().ok().filter(|v| v.is_finite());
-        // A number that, where given, must be finite and above zero.
-        let positive = |col: &'static str| -> Result<Option<f64>, ManifestError> {
-            if get(col).is_empty() {
-                return Ok(None);
-            }
-            let v = get(col)
-                .parse::<f64>()
-                .map_err(|e| bad(col, BadValue::NotANumber(e)))?;
-            if v.is_finite() && v > 0.0 {
-                Ok(Some(v))
-            } else {
-                Err(bad(col, BadValue::NotPositive))
-            }
-        };
-        let samples = match get("samples") {
-            "" => None,
-            v => Some(
-                v.parse::<u64>()
-                    .map_err(|e| bad("samples", BadValue::NotACount(e)))?,
-            ),
-        };
-        rows.push(ManifestRow {
-            line,
-            path: PathBuf::from(required("path")?),
-            table: optional_text("table"),
-            dataset: get("dataset").to_string(),
-            bearing: get("bearing").to_string(),
-            fault: Some(get("fault"))
-                .filter(|s| !s.is_empty())
-                .map(FaultKind::parse),
-            size_mm: optional_number("size_mm"),
-            radial_load_n: optional_number("radial_load_n"),
-            motor_load: optional_text("motor_load"),
-            shaft_rpm: positive("shaft_rpm")?,
-            speed_hz: positive("speed_hz")?,
-            rpm_variable: optional_text("rpm_variable"),
-            fs_hz: positive("fs_hz")?,
-            signal_variable: optional_text("signal_variable"),
-            samples,
-            sha256: optional_text("sha256").map(|h| h.to_ascii_lowercase()),
-        });
+        rows.push(row_from_cells(line, get)?);
     }
     Ok(rows)
+}
+
+/// One row from its cells by column name (`get` gives `""` for an absent or empty cell), on
+/// line `line` of its manifest (for a folder, the file's 1-based place in it).
+pub(crate) fn row_from_cells<'a>(
+    line: usize,
+    get: impl Fn(&str) -> &'a str,
+) -> Result<ManifestRow, ManifestError> {
+    let bad = |column: &'static str, reason: BadValue| ManifestError::BadField {
+        line,
+        column,
+        value: get(column).to_string(),
+        reason,
+    };
+    let required = |col: &'static str| -> Result<String, ManifestError> {
+        let v = get(col);
+        if v.is_empty() {
+            Err(bad(col, BadValue::Empty))
+        } else {
+            Ok(v.to_string())
+        }
+    };
+    let optional_text = |col: &'static str| Some(get(col).to_string()).filter(|s| !s.is_empty());
+    let optional_number =
+        |col: &'static str| get(col).parse::<f64>().ok().filter(|v| v.is_finite());
+    // A number that, where given, must be finite and above zero.
+    let positive = |col: &'static str| -> Result<Option<f64>, ManifestError> {
+        if get(col).is_empty() {
+            return Ok(None);
+        }
+        let v = get(col)
+            .parse::<f64>()
+            .map_err(|e| bad(col, BadValue::NotANumber(e)))?;
+        if v.is_finite() && v > 0.0 {
+            Ok(Some(v))
+        } else {
+            Err(bad(col, BadValue::NotPositive))
+        }
+    };
+    let samples = match get("samples") {
+        "" => None,
+        v => Some(
+            v.parse::<u64>()
+                .map_err(|e| bad("samples", BadValue::NotACount(e)))?,
+        ),
+    };
+    Ok(ManifestRow {
+        line,
+        path: PathBuf::from(required("path")?),
+        table: optional_text("table"),
+        dataset: get("dataset").to_string(),
+        bearing: get("bearing").to_string(),
+        fault: Some(get("fault"))
+            .filter(|s| !s.is_empty())
+            .map(FaultKind::parse),
+        size_mm: optional_number("size_mm"),
+        radial_load_n: optional_number("radial_load_n"),
+        motor_load: optional_text("motor_load"),
+        shaft_rpm: positive("shaft_rpm")?,
+        speed_hz: positive("speed_hz")?,
+        rpm_variable: optional_text("rpm_variable"),
+        fs_hz: positive("fs_hz")?,
+        signal_variable: optional_text("signal_variable"),
+        samples,
+        sha256: optional_text("sha256").map(|h| h.to_ascii_lowercase()),
+    })
 }
 
 #[cfg(test)]

@@ -73,6 +73,36 @@ pub struct BatchOptions {
     pub threads: Option<usize>,
     /// Show a bar of rows done (drawn only where stdout and stderr are terminals).
     pub progress: bool,
+    /// The conditions of every row that gives none of its own (`--fs-hz`, `--speed-hz`,
+    /// `--load-n`, `--signal`): a folder of recordings from one machine.
+    pub defaults: RowDefaults,
+}
+
+/// What a row without its own cell runs with ([`BatchOptions::defaults`]).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct RowDefaults {
+    /// Sampling rate, Hz.
+    pub fs_hz: Option<f64>,
+    /// Shaft speed, Hz (nominal where the file records none, as a manifest's).
+    pub speed_hz: Option<f64>,
+    /// Radial load, N.
+    pub load_n: Option<f64>,
+    /// The signal (WAV channel, CSV / NPY column, MAT variable).
+    pub signal: Option<String>,
+}
+
+impl RowDefaults {
+    /// `row` with these where it gives none.
+    fn fill(&self, row: &mut ManifestRow) {
+        row.fs_hz = row.fs_hz.or(self.fs_hz);
+        if row.shaft_hz().is_none() {
+            row.speed_hz = self.speed_hz;
+        }
+        row.radial_load_n = row.radial_load_n.or(self.load_n);
+        if row.signal_variable.is_none() {
+            row.signal_variable.clone_from(&self.signal);
+        }
+    }
 }
 
 impl BatchOptions {
@@ -84,6 +114,7 @@ impl BatchOptions {
             block,
             threads: None,
             progress: false,
+            defaults: RowDefaults::default(),
         }
     }
 }
@@ -599,7 +630,10 @@ pub fn run_manifest(
     opts: &BatchOptions,
     mut line: impl FnMut(&str),
 ) -> Result<BatchRun, BatchError> {
-    let manifest = Manifest::read(manifest_path)?;
+    let mut manifest = Manifest::read(manifest_path)?;
+    for row in &mut manifest.rows {
+        opts.defaults.fill(row);
+    }
     let Tables {
         rows: tables,
         bytes,

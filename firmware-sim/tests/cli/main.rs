@@ -8,6 +8,7 @@ use std::process::{Command, Output};
 use firmware_sim::manifest::{recordings_dir, RECORDINGS_ENV};
 use serde_json::Value;
 
+mod batch_folder;
 mod batch_threads;
 mod live;
 mod sample_rate;
