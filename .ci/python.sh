@@ -65,6 +65,10 @@ for tool in cargo rustc rustup maturin; do
   fi
 done
 env PATH="$clean_path" python -m pip install "${pip_q[@]}" --only-binary :all: "${wheel}[test]"
+# The `test` extra brings dask[distributed] (python/examples/fleet_dask.py's test): checked here,
+# so a missing one fails with its name rather than inside pytest.
+env PATH="$clean_path" python -c "import dask.distributed, sys; print('dask', dask.__version__)" \
+  || { echo "FAIL: dask[distributed] is not installed (python/pyproject.toml's test extra)" >&2; exit 1; }
 
 elsewhere="$work/elsewhere"
 mkdir -p "$elsewhere"
@@ -87,8 +91,9 @@ echo "python: size_mm $py_size; firmware-sim run: size_mm $cli_size"
 echo "-- [$((SECONDS - start)) s] pytest from $elsewhere against the installed package"
 pytest_args=(-q -p no:cacheprovider)
 if [ ! -d "$root/../shared/recordings" ] && [ "${CI:-}" != true ]; then
-  echo "../shared/recordings is absent (and CI is not true): leaving out test_shared_recordings.py"
-  pytest_args+=(--ignore "$root/python/tests/test_shared_recordings.py")
+  echo "../shared/recordings is absent (and CI is not true): leaving out test_shared_recordings.py and test_fleet_dask.py"
+  pytest_args+=(--ignore "$root/python/tests/test_shared_recordings.py"
+    --ignore "$root/python/tests/test_fleet_dask.py")
 fi
 (cd "$elsewhere" && env PATH="$wvenv/bin:$cargo_bin:/usr/bin:/bin" \
   python -m pytest "${pytest_args[@]}" "$root/python/tests")

@@ -122,8 +122,11 @@ def test_run_recording_takes_samples_in_memory():
     for rec, kw in [((x, fs_hz), {}), ((x.astype(np.float64), fs_hz), {}), (x, dict(fs_hz=fs_hz))]:
         py = sg.run_recording(rec, TABLE, speed_hz=3, load_n=1200, **kw)
         assert py["recording"] == "<array>"
-        assert {k: v for k, v in py.items() if k not in ("recording", "signal")} == \
-            {k: v for k, v in cli.items() if k not in ("recording", "signal")}
+        # The fields that name the input: the file's header gave its rate, the array's is given.
+        assert (py["fs_source"], py["file_fs_hz"]) == ("given", None)
+        naming = ("recording", "signal", "fs_source", "file_fs_hz")
+        assert {k: v for k, v in py.items() if k not in naming} == \
+            {k: v for k, v in cli.items() if k not in naming}
     codes, scale, fs_hz = quantised()
     a = sg.run_recording((codes, fs_hz), TABLE, speed_hz=3, load_n=1200, scale=scale)
     b = sg.run_recording(((codes * scale).astype(np.float32), fs_hz), TABLE, speed_hz=3,
