@@ -38,6 +38,10 @@ Examples:
       --speed-hz 3 --plot out/ --trace trace.csv
   # in a script: sized or not
   if firmware-sim run --table t.tbl --recording r.wav --speed-hz 3 --json > r.json; then ...
+  # a live stream: raw samples on stdin, one JSON line every 5 s of stream and at the end
+  arecord -f S16_LE -c 2 -r 48000 -t raw | firmware-sim run --table tables/6205.tbl \\
+      --recording - --format s16le --channels 2 --channel 1 --fs-hz 48000 --speed-hz 24.8 \\
+      --every-s 5
 
 Exit codes: 0 a size is reported (status ok); 1 it ran, no size (the status says why);
 2 usage or input error.";

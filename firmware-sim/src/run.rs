@@ -9,6 +9,9 @@
 //! recording plays, and [`RunOptions::trace_every_s`] keeps the estimate every so often of
 //! stream ([`Trace::points`], written by [`Trace::write_csv`]).
 //!
+//! [`run_live`] streams raw samples from a byte stream (stdin) instead of a file, writing a
+//! JSON line of the report every so often of stream (`firmware-sim run --recording -`).
+//!
 //! Where the radial load is unknown, the estimator runs at the table's rig load and the report
 //! also gives the size inverted at both ends of the table's load axis from the same interval.
 //! Where the measured interval spans too few samples (or is shorter than the envelope's time
