@@ -33,7 +33,9 @@ pub fn json_to_py<'py>(py: Python<'py>, text: &str) -> PyResult<Bound<'py, PyAny
 ///   recording ``<array>``. An empty array raises ``ArrayError``.
 /// - ``table``: a ``Table`` or a ``.tbl`` file name.
 /// - ``signal``: WAV channel, CSV column, NPY column or MAT variable (``struct.field``).
-/// - ``fs_hz``: sampling rate, Hz (where the file does not state it; overrides the file).
+/// - ``fs_hz``: sampling rate, Hz (required where the file does not state it; where the file
+///   states another rate, ``RecordingError`` naming both, unless ``fs_hz_override=True``
+///   says it is meant). The report's ``fs_source`` and ``file_fs_hz`` say which was used.
 /// - ``speed_hz`` / ``speed_rpm``: shaft speed (else from the file).
 /// - ``load_n``: radial load, N (else from the file, else unknown: the table's rig load, with
 ///   bounds over its load axis); ``load_range_n=(low, high)``: the load lies in a range, N.
@@ -46,9 +48,9 @@ pub fn json_to_py<'py>(py: Python<'py>, text: &str) -> PyResult<Bound<'py, PyAny
 /// ``OSError``: the file cannot be read), ``RecordingError``, ``TableError`` or
 /// ``ConfigError`` (both ``ValueError``) with the harness's message.
 #[pyfunction]
-#[pyo3(signature = (recording, table, *, signal=None, fs_hz=None, speed_hz=None, speed_rpm=None, load_n=None, load_range_n=None, refine_speed=false, fault="auto", block=DEFAULT_BLOCK, clip_level=None, scale=None))]
+#[pyo3(signature = (recording, table, *, signal=None, fs_hz=None, fs_hz_override=false, speed_hz=None, speed_rpm=None, load_n=None, load_range_n=None, refine_speed=false, fault="auto", block=DEFAULT_BLOCK, clip_level=None, scale=None))]
 #[pyo3(
-    text_signature = "(recording, table, *, signal=None, fs_hz=None, speed_hz=None, speed_rpm=None, load_n=None, load_range_n=None, refine_speed=False, fault='auto', block=512, clip_level=None, scale=None)"
+    text_signature = "(recording, table, *, signal=None, fs_hz=None, fs_hz_override=False, speed_hz=None, speed_rpm=None, load_n=None, load_range_n=None, refine_speed=False, fault='auto', block=512, clip_level=None, scale=None)"
 )]
 #[allow(clippy::too_many_arguments)]
 pub fn run_recording<'py>(
@@ -57,6 +59,7 @@ pub fn run_recording<'py>(
     table: &Bound<'py, PyAny>,
     signal: Option<String>,
     fs_hz: Option<f64>,
+    fs_hz_override: bool,
     speed_hz: Option<f64>,
     speed_rpm: Option<f64>,
     load_n: Option<f64>,
@@ -97,6 +100,7 @@ pub fn run_recording<'py>(
     let opts = RunOptions {
         signal,
         fs_hz,
+        fs_hz_override,
         speed_hz,
         load_n: load_n
             .map(|v| args::non_negative("load_n", v))

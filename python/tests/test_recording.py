@@ -76,3 +76,20 @@ def test_load_range_gives_the_size_at_both_ends():
     lo, hi = e.size_range_mm
     assert e.status == "ok" and lo != hi
     assert e.size_low_mm <= min(lo, hi) and e.size_high_mm >= max(lo, hi)
+
+
+def test_a_rate_that_contradicts_the_file_raises_unless_overridden():
+    table = sg.Table.load("tables/NU1007.tbl")
+    try:
+        sg.run_recording(SAMPLE, table, fs_hz=48_000, speed_hz=3, load_n=1200)
+    except sg.RecordingError as e:
+        assert "48000 Hz" in str(e) and "header says 20000 Hz" in str(e), str(e)
+    else:
+        raise AssertionError("fs_hz=48000 on a 20 kHz WAV did not raise")
+    py = sg.run_recording(SAMPLE, table, fs_hz=48_000, fs_hz_override=True, speed_hz=3,
+                          load_n=1200)
+    cli = cargo_json("firmware-sim", "run", *CLI_ARGS, "--fs-hz", "48000", "--fs-hz-override",
+                     codes=(0, 1))
+    assert py == cli
+    assert (py["fs_hz"], py["fs_source"], py["file_fs_hz"]) == \
+        (48000.0, "given, overriding the file's", 20000.0)

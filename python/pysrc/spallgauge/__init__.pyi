@@ -211,6 +211,7 @@ def run_recording(
     *,
     signal: Optional[str] = None,
     fs_hz: Optional[float] = None,
+    fs_hz_override: bool = False,
     speed_hz: Optional[float] = None,
     speed_rpm: Optional[float] = None,
     load_n: Optional[float] = None,
@@ -223,7 +224,8 @@ def run_recording(
 ) -> dict[str, Any]:
     """Replay a recording through the firmware estimator: the dict `firmware-sim run --json`
     prints (sizes in mm, intervals in s). The recording is a file, (samples, fs_hz), or an
-    array with fs_hz= (converted once to float32; the report names it "<array>"). Without
+    array with fs_hz= (converted once to float32; the report names it "<array>"). An fs_hz
+    that contradicts the file's rate raises RecordingError unless fs_hz_override=True. Without
     load_n the load is unknown. Releases the GIL."""
 
 def read_recording(
