@@ -1,12 +1,14 @@
 //! firmware-sim: replays test-rig recordings through estimator-core block by block.
 
+use std::io::IsTerminal as _;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand, ValueEnum};
 use estimator_core::estimator::{FaultSelect, Status};
-use firmware_sim::report::RunStatus;
+use firmware_sim::raw::{RawFormat, RawLayout};
+use firmware_sim::report::{RunReport, RunStatus};
 use firmware_sim::run::{RefineSpeed, RunOptions, DEFAULT_BLOCK};
 
 /// Exit codes, as `--help` states them (and README.md).
@@ -36,6 +38,10 @@ Examples:
       --speed-hz 3 --plot out/ --trace trace.csv
   # in a script: sized or not
   if firmware-sim run --table t.tbl --recording r.wav --speed-hz 3 --json > r.json; then ...
+  # a live stream: raw samples on stdin, one JSON line every 5 s of stream and at the end
+  arecord -f S16_LE -c 2 -r 48000 -t raw | firmware-sim run --table tables/6205.tbl \\
+      --recording - --format s16le --channels 2 --channel 1 --fs-hz 48000 --speed-hz 24.8 \\
+      --every-s 5
 
 Exit codes: 0 a size is reported (status ok); 1 it ran, no size (the status says why);
 2 usage or input error.";
@@ -49,6 +55,9 @@ Examples:
   firmware-sim batch my/manifest.csv --out results.json
   # one table for every row without a table cell
   firmware-sim batch my/manifest.csv --table tables/6205.tbl
+  # a folder of WAVs from one machine (or a glob: 'pump/*.wav'), on 4 threads; a file's
+  # sidecar pump/x.wav.json ({\"speed_hz\": 24.5}) overrides the flags for it
+  firmware-sim batch pump/ --table 6205 --speed-hz 24.8 --load-n 800 --threads 4 --out r.csv
 
 Manifest columns (by header name, any order): path (required); table; fs_hz (required where
 the file states no rate: CSV, NPY); signal_variable; shaft_rpm or speed_hz; radial_load_n;
@@ -101,20 +110,61 @@ impl From<FaultArg> for FaultSelect {
     }
 }
 
+#[derive(ValueEnum, Clone, Copy, Debug)]
+enum FormatArg {
+    /// Signed 16-bit integers
+    S16le,
+    /// Signed 32-bit integers
+    S32le,
+    /// 32-bit floats
+    F32le,
+}
+
+impl From<FormatArg> for RawFormat {
+    fn from(f: FormatArg) -> Self {
+        match f {
+            FormatArg::S16le => RawFormat::S16le,
+            FormatArg::S32le => RawFormat::S32le,
+            FormatArg::F32le => RawFormat::F32le,
+        }
+    }
+}
+
 #[derive(clap::Args, Debug)]
 struct RunArgs {
     /// Calibration table (.tbl)
     #[arg(long)]
     table: PathBuf,
-    /// Recording (.wav, .csv, .npy, .mat)
+    /// Recording (.wav, .csv, .npy, .mat), or `-`: raw samples from stdin (a live stream:
+    /// --format and --fs-hz required; one JSON line every --every-s)
     #[arg(long)]
     recording: PathBuf,
+    /// `--recording -`: the samples' encoding (little-endian)
+    #[arg(long, value_enum)]
+    format: Option<FormatArg>,
+    /// `--recording -`: interleaved channels per frame
+    #[arg(long, value_name = "N")]
+    channels: Option<usize>,
+    /// `--recording -`: the channel to read, 0-based
+    #[arg(long, value_name = "K")]
+    channel: Option<usize>,
+    /// `--recording -`: units per code (default: s16le 1/32768, s32le 1/2^31, i.e. ±1.0 at
+    /// full scale as the WAV reader; f32le 1)
+    #[arg(long)]
+    scale: Option<f64>,
+    /// `--recording -`: seconds of stream between the JSON lines (default 1)
+    #[arg(long)]
+    every_s: Option<f64>,
     /// Signal: WAV channel, CSV column, NPY column, MAT variable (struct.field)
     #[arg(long)]
     signal: Option<String>,
-    /// Sampling rate, Hz (required where the file does not state it; overrides the file)
+    /// Sampling rate, Hz: required where the file does not state it; where the file states
+    /// another rate, an error unless --fs-hz-override
     #[arg(long)]
     fs_hz: Option<f64>,
+    /// --fs-hz replaces the rate the file states (a header known to be wrong)
+    #[arg(long, requires = "fs_hz")]
+    fs_hz_override: bool,
     /// Shaft speed, Hz (else from the file)
     #[arg(long, conflicts_with = "speed_rpm")]
     speed_hz: Option<f64>,
@@ -164,8 +214,26 @@ struct RunArgs {
 
 #[derive(clap::Args, Debug)]
 struct BatchArgs {
-    /// The manifest (CSV): one row per recording, only `path` required (see README)
+    /// The manifest (CSV): one row per recording, only `path` required (see README); or a
+    /// folder, or a glob such as 'recs/pump_*.wav': one row per recording file, its
+    /// conditions from its sidecar <file>.json (manifest columns as keys) or the flags below
     manifest: PathBuf,
+    /// Sampling rate, Hz, of every row that gives none (its cell, its file)
+    #[arg(long)]
+    fs_hz: Option<f64>,
+    /// Shaft speed, Hz, of every row that gives none (nominal: refined from the signal where
+    /// the file records none)
+    #[arg(long, conflicts_with = "speed_rpm")]
+    speed_hz: Option<f64>,
+    /// As --speed-hz, in rpm
+    #[arg(long)]
+    speed_rpm: Option<f64>,
+    /// Radial load, N, of every row that gives none
+    #[arg(long)]
+    load_n: Option<f64>,
+    /// The signal (WAV channel, CSV / NPY column, MAT variable) of every row that gives none
+    #[arg(long)]
+    signal: Option<String>,
     /// The table of every row without a `table` cell: a .tbl path or a table's name
     /// (NU1007: <TABLES>/NU1007.tbl)
     #[arg(long, value_name = "PATH|NAME")]
@@ -185,6 +253,14 @@ struct BatchArgs {
     /// As --plot, into DIR/size_accuracy.png
     #[arg(long, value_name = "DIR")]
     plot_dir: Option<PathBuf>,
+    /// Threads the rows run on (default: one per core); the results are the same whatever
+    /// the count (rows in manifest order)
+    #[arg(long, value_name = "N", value_parser = parse_threads)]
+    threads: Option<usize>,
+    /// No per-row lines, no progress bar, no throughput line: only the summary (and what
+    /// was written)
+    #[arg(long, short)]
+    quiet: bool,
 }
 
 fn parse_range(s: &str) -> Result<(f64, f64), String> {
@@ -208,6 +284,14 @@ fn parse_block(s: &str) -> Result<usize, String> {
         Ok(0) => Err("must be at least 1 sample".into()),
         Ok(n) => Ok(n),
         Err(e) => Err(format!("not a sample count: {e}")),
+    }
+}
+
+fn parse_threads(s: &str) -> Result<usize, String> {
+    match s.parse::<usize>() {
+        Ok(0) => Err("must be at least 1 thread".into()),
+        Ok(n) => Ok(n),
+        Err(e) => Err(format!("not a thread count: {e}")),
     }
 }
 
@@ -246,7 +330,58 @@ fn run() -> Result<ExitCode> {
     }
 }
 
+/// The exit code of a run: sized (status ok) or not.
+fn run_exit(report: &RunReport) -> ExitCode {
+    if report.status == RunStatus::Estimator(Status::Ok) && report.size_mm.is_some() {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(NO_SIZE_OR_ROW_FAILED)
+    }
+}
+
+/// The raw stream's layout, where the recording is `-`; its flags refused for a file.
+fn live_layout(a: &RunArgs) -> Result<Option<(RawLayout, f64)>> {
+    let live = a.recording.as_os_str() == "-";
+    if !live {
+        let given = [
+            ("--format", a.format.is_some()),
+            ("--channels", a.channels.is_some()),
+            ("--channel", a.channel.is_some()),
+            ("--scale", a.scale.is_some()),
+            ("--every-s", a.every_s.is_some()),
+        ];
+        if let Some((flag, _)) = given.iter().find(|(_, g)| *g) {
+            anyhow::bail!("{flag} is for a raw stream (--recording -), not a file");
+        }
+        return Ok(None);
+    }
+    let format = a
+        .format
+        .context("--recording - (raw samples from stdin) needs --format s16le|s32le|f32le")?;
+    anyhow::ensure!(
+        a.fs_hz.is_some(),
+        "--recording - (raw samples from stdin) needs --fs-hz"
+    );
+    anyhow::ensure!(
+        a.plot.is_none(),
+        "--plot needs a recording file (a stream is not kept)"
+    );
+    anyhow::ensure!(
+        !std::io::stdin().is_terminal(),
+        "--recording -: stdin is a terminal; pipe raw {} samples into it",
+        RawFormat::from(format)
+    );
+    let layout = RawLayout {
+        format: format.into(),
+        channels: a.channels.unwrap_or(1),
+        channel: a.channel.unwrap_or(0),
+        scale: a.scale,
+    };
+    Ok(Some((layout, a.every_s.unwrap_or(1.0))))
+}
+
 fn cmd_run(a: RunArgs) -> Result<ExitCode> {
+    let live = live_layout(&a)?;
     let speed_hz =
         positive("speed-hz", a.speed_hz)?.or(positive("speed-rpm", a.speed_rpm)?.map(|r| r / 60.0));
     let fs_hz = positive("fs-hz", a.fs_hz)?;
@@ -259,6 +394,7 @@ fn cmd_run(a: RunArgs) -> Result<ExitCode> {
     let opts = RunOptions {
         signal: a.signal,
         fs_hz,
+        fs_hz_override: a.fs_hz_override,
         speed_hz,
         load_n: a.load_n,
         load_range_n: a.load_range_n,
@@ -274,8 +410,11 @@ fn cmd_run(a: RunArgs) -> Result<ExitCode> {
         conditions: a.conditions,
         trace_every_s: a.trace.is_some().then_some(a.trace_every_s),
         progress: true,
-        ..RunOptions::new(a.table, a.recording)
+        ..RunOptions::new(a.table, a.recording.clone())
     };
+    if let Some((layout, every_s)) = live {
+        return cmd_live(&opts, layout, every_s, a.trace.as_deref());
+    }
     let mut out = firmware_sim::run::run(&opts).context("run failed")?;
     if let Some(dir) = &a.plot {
         let files = firmware_sim::plots::write_all(dir, &out)
@@ -292,23 +431,83 @@ fn cmd_run(a: RunArgs) -> Result<ExitCode> {
     } else {
         print!("{}", out.report);
     }
-    Ok(
-        if out.report.status == RunStatus::Estimator(Status::Ok) && out.report.size_mm.is_some() {
-            ExitCode::SUCCESS
-        } else {
-            ExitCode::from(NO_SIZE_OR_ROW_FAILED)
-        },
+    Ok(run_exit(&out.report))
+}
+
+/// `run --recording -`: the live stream from stdin, JSON lines on stdout.
+fn cmd_live(
+    opts: &RunOptions,
+    layout: RawLayout,
+    every_s: f64,
+    trace: Option<&std::path::Path>,
+) -> Result<ExitCode> {
+    let opts = RunOptions {
+        progress: false,
+        ..opts.clone()
+    };
+    let table = firmware_sim::run::read_table(&opts.table).context("run failed")?;
+    let end = firmware_sim::run::run_live(
+        &opts,
+        &table,
+        std::io::stdin().lock(),
+        layout,
+        every_s,
+        std::io::stdout().lock(),
     )
+    .context("run failed")?;
+    if let (Some(path), Some(t)) = (trace, &end.trace) {
+        t.write_csv(path)
+            .with_context(|| format!("writing the trace {}", path.display()))?;
+    }
+    Ok(run_exit(&end.report))
 }
 
 fn cmd_batch(a: BatchArgs) -> Result<ExitCode> {
+    if let Some(q) = a.load_n {
+        anyhow::ensure!(
+            q.is_finite() && q >= 0.0,
+            "--load-n must be finite and >= 0, got {q}"
+        );
+    }
+    let defaults = firmware_sim::batch::RowDefaults {
+        fs_hz: positive("fs-hz", a.fs_hz)?,
+        speed_hz: positive("speed-hz", a.speed_hz)?
+            .or(positive("speed-rpm", a.speed_rpm)?.map(|r| r / 60.0)),
+        load_n: a.load_n,
+        signal: a.signal,
+    };
     let opts = firmware_sim::batch::BatchOptions {
         table: a.table,
+        threads: a.threads,
+        progress: !a.quiet,
+        defaults,
         ..firmware_sim::batch::BatchOptions::new(a.tables, a.block)
     };
-    let results = firmware_sim::batch::run_manifest(&a.manifest, &opts, |line| println!("{line}"))
-        .context("batch failed")?;
+    let start = std::time::Instant::now();
+    let quiet = a.quiet;
+    let done = firmware_sim::batch::run_manifest(&a.manifest, &opts, |line| {
+        if !quiet {
+            println!("{line}");
+        }
+    })
+    .context("batch failed")?;
+    let elapsed_s = start.elapsed().as_secs_f64();
+    let results = &done.results;
     println!("{}", results.summary());
+    if !quiet {
+        // On stderr: stdout stays the same whatever the thread count and the machine.
+        let rows = results.rows.len();
+        eprintln!(
+            "firmware-sim: batch: {rows} row{}, {:.2} Msamples in {elapsed_s:.2} s on {} thread{}: \
+             {:.1} rows/s, {:.2} Msamples/s",
+            if rows == 1 { "" } else { "s" },
+            done.samples as f64 / 1e6,
+            done.threads,
+            if done.threads == 1 { "" } else { "s" },
+            rows as f64 / elapsed_s,
+            done.samples as f64 / elapsed_s / 1e6
+        );
+    }
     if let Some(out) = &a.out {
         results
             .write(out)
@@ -320,7 +519,7 @@ fn cmd_batch(a: BatchArgs) -> Result<ExitCode> {
             .map(|d| d.join(firmware_sim::batch_plot::PLOT_FILE))
     });
     if let Some(p) = &plot {
-        firmware_sim::batch_plot::plot_size_accuracy(p, &results)
+        firmware_sim::batch_plot::plot_size_accuracy(p, results)
             .with_context(|| format!("writing {}", p.display()))?;
         println!("plot written to {}", p.display());
     }
