@@ -111,8 +111,16 @@ fn sizes() {
             size_of::<History<DEFAULT_HIST>>(),
         ),
         (
+            "  TimingRing<0> (no timing band apart)",
+            size_of::<estimator_core::capture::TimingRing<0>>(),
+        ),
+        (
             "Estimator<'_, 1024> (48 kHz, intervals to 16 ms)",
             size_of::<Estimator<'_, 1024>>(),
+        ),
+        (
+            "Estimator<'_, 512, 64, 256, 512> (a timing band apart)",
+            size_of::<Estimator<'_, 512, 64, 256, 512>>(),
         ),
         (
             "Table<'_> (a view; the bytes stay in flash)",
