@@ -12,8 +12,8 @@
 //!   its loss of compression, 1 mm at 200 N); without noise two on 6205, 0.5 mm faults at
 //!   200 N whose loss merges with the impact, so the entering pairs with it
 //!   (docs/design.md, "Timing in any band");
-//! * at least as many `ok` sizes within 5 % as today (a regression guard), and none wrong
-//!   in kind.
+//! * at least as many `ok` sizes within 5 % as today (a regression guard), none wrong in
+//!   kind, and no `ok` whose bounds exclude the true size.
 //!
 //! The same suite runs on a table `table-gen new` makes (`Bench::for_definition`): the 6205
 //! from the catalogue with a pump's ranges, built here, at the CWRU rate and the speed axis'
@@ -73,6 +73,29 @@ fn check(
         let kinds = at.iter().filter(|o| o.wrong_kind()).count();
         if kinds > 0 {
             failures.push(format!("{} at {snr:?} dB: {kinds} wrong kinds", bench.name));
+        }
+        // No `ok` whose bounds exclude the true size, anywhere (docs/design.md, "Bounds that
+        // carry the early entry"): a confident wrong answer.
+        let missed: Vec<String> = at
+            .iter()
+            .filter(|o| o.bounds_miss())
+            .map(|o| {
+                format!(
+                    "{:?} {} mm {} N: {:?} in [{:?}, {:?}] m",
+                    o.case.kind,
+                    o.case.size_mm,
+                    o.case.load_n,
+                    o.est.size_m,
+                    o.est.size_low_m,
+                    o.est.size_high_m
+                )
+            })
+            .collect();
+        if !missed.is_empty() {
+            failures.push(format!(
+                "{} at {snr:?} dB: ok bounds that exclude the truth: {missed:?}",
+                bench.name
+            ));
         }
     }
     failures
