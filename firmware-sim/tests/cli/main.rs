@@ -343,6 +343,39 @@ fn batch_over_the_shared_recordings() {
         .map(|a| a["documented"].as_u64().unwrap())
         .collect();
     assert_eq!(documented, [13, 0, 18, 31]);
+    // The README's table ("Real recordings") as printed: per data set the files, the
+    // sized `ok` rows, those within ±15 %, the naive reading within ±15 % and the confident
+    // wrong ones; HIT-SM's median and worst errors, estimator and naive, to the 0.1 % they
+    // are printed at.
+    let counts: Vec<[u64; 5]> = acc
+        .iter()
+        .map(|a| {
+            ["files", "ok", "within", "naive_within", "confident_wrong"]
+                .map(|k| a[k].as_u64().unwrap())
+        })
+        .collect();
+    assert_eq!(
+        counts,
+        [
+            [14, 0, 0, 0, 0],
+            [10, 0, 0, 0, 0],
+            [21, 16, 15, 0, 0],
+            [45, 16, 15, 0, 0]
+        ]
+    );
+    let hitsm = &acc[2];
+    for (key, printed) in [
+        ("median_abs_error_pct", 3.1),
+        ("worst_abs_error_pct", 29.7),
+        ("naive_median_abs_error_pct", 23.6),
+        ("naive_worst_abs_error_pct", 60.8),
+    ] {
+        let x = hitsm[key].as_f64().unwrap();
+        assert!(
+            (x - printed).abs() <= 0.05,
+            "HIT-SM {key}: {x} (README: {printed})"
+        );
+    }
 }
 
 /// The invariant the product is judged by: over every row with a documented size, no row
