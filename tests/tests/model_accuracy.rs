@@ -40,6 +40,38 @@ fn guard(table: &str) -> ([usize; 3], [usize; 3]) {
     }
 }
 
+/// Per table, the README's table ("Accuracy on every shipped table") as printed: `ok`,
+/// within 5 %, more than 10 % off, at ∞, 20 and 10 dB, at `SEED`.
+fn readme(table: &str) -> [[usize; 3]; 3] {
+    match table {
+        "NU1007" => [[14, 14, 0], [14, 14, 0], [12, 12, 0]],
+        "HIT-SM" => [[7, 7, 0], [0, 0, 0], [0, 0, 0]],
+        "6205" => [[14, 12, 2], [5, 2, 1], [0, 0, 0]],
+        "6203" => [[13, 13, 0], [4, 4, 0], [2, 2, 0]],
+        "MFPT" => [[13, 13, 0], [5, 3, 1], [1, 1, 0]],
+        other => panic!("no README row for table {other}"),
+    }
+}
+
+/// `bench`'s (`ok`, within 5 %, more than 10 % off) at each of `snrs`.
+fn figures(out: &[Outcome], snrs: &[Option<f64>]) -> Vec<[usize; 3]> {
+    snrs.iter()
+        .map(|snr| {
+            let errs: Vec<f64> = out
+                .iter()
+                .filter(|o| o.snr_db == *snr)
+                .filter_map(|o| o.ok_error())
+                .map(f64::abs)
+                .collect();
+            [
+                errs.len(),
+                errs.iter().filter(|e| **e <= 0.05).count(),
+                errs.iter().filter(|e| **e > 0.10).count(),
+            ]
+        })
+        .collect()
+}
+
 /// The guards of [`guard`] held for `bench`'s outcomes at `snrs`; what fails, described.
 fn check(
     bench: &Bench,
@@ -123,6 +155,14 @@ fn every_shipped_table_on_its_own_model_recordings() {
     for bench in benches() {
         let out = run_bench(&bench, 4.0, &snrs, SEED);
         failures.extend(check(&bench, &out, &snrs, guard(&bench.name)));
+        let measured = figures(&out, &snrs);
+        if measured != readme(&bench.name) {
+            failures.push(format!(
+                "{}: ok / within 5 % / over 10 % {measured:?}, the README says {:?}",
+                bench.name,
+                readme(&bench.name)
+            ));
+        }
     }
     assert!(failures.is_empty(), "{failures:#?}");
 }
@@ -168,7 +208,15 @@ fn a_table_from_table_gen_new_on_its_own_model_recordings() {
     let snrs = [None, Some(20.0), Some(10.0)];
     let out = run_bench(&bench, 4.0, &snrs, SEED);
     // As measured at SEED: none more than 10 % off, 14 / 13 / 13 of 16 within 5 %.
-    let failures = check(&bench, &out, &snrs, ([0, 0, 0], [14, 13, 13]));
+    let mut failures = check(&bench, &out, &snrs, ([0, 0, 0], [14, 13, 13]));
+    // The README's row for it (5.5 Hz), as printed.
+    let measured = figures(&out, &snrs);
+    let printed = [[14, 14, 0], [13, 13, 0], [13, 13, 0]];
+    if measured != printed {
+        failures.push(format!(
+            "6205-pump at 5.5 Hz: {measured:?}, the README says {printed:?}"
+        ));
+    }
     let _ = std::fs::remove_dir_all(&dir);
     assert!(failures.is_empty(), "{failures:#?}");
 }
