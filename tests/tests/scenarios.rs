@@ -273,3 +273,51 @@ fn a_slow_down_into_a_long_capture_and_back_is_followed() {
         .count();
     assert!(ok_slow >= 30, "{ok_slow} ok estimates at 1.05 Hz");
 }
+
+/// Issue 34, the bug: a tachometer read ten times a second with ±0.5 % jitter (NU1007,
+/// outer 0.7 mm, 800 N, 4 Hz, 6 dB, 60 s). Two readings of the same speed differ by up to
+/// 1 %, which moves the envelope spectrum's third BPFI harmonic by up to 1.3 bins: beyond
+/// `RETUNE_CLEAR_BINS`, the retune at the block's end cleared the kind's evidence, and the
+/// estimate fell back to `measuring` for a block (1 s) two or three times a minute (the
+/// more often, the more readings a block sees). The estimate must reach `ok` within 5 % in
+/// 20 s and hold it in every later per-second report, whatever the jitter's draws.
+#[test]
+fn tachometer_jitter_ten_times_a_second_does_not_clear_the_fault_kind() {
+    let (b, bytes) = bearing("NU1007");
+    let toml = format!("{HEAD}{}", stretch(60.0, 0.7, 800.0, 4.0, 1.0));
+    let s = Schedule::from_toml(&toml).unwrap();
+    let r = render(&b, &s);
+    let table = Table::from_bytes(&bytes).unwrap();
+    for seed in 1..=3 {
+        let feed = Feed {
+            tacho_every_s: Some(0.1),
+            tacho_jitter: 0.005,
+            seed,
+            ..Feed::default()
+        };
+        let reps = stream(table, Config::new(20_000.0, 4.0, 800.0), &r, s.fs_hz, &feed);
+        let good = |r: &Report| r.ok_error().is_some_and(|e| e.abs() <= TOLERANCE);
+        let trace: String = reps
+            .iter()
+            .map(|r| if good(r) { 'o' } else { '.' })
+            .collect();
+        let first = reps.iter().position(good);
+        assert!(
+            first.is_some_and(|i| reps[i].t_s <= 20.0),
+            "seed {seed}: no ok within 5 % in 20 s: {trace}"
+        );
+        let lost: Vec<String> = reps[first.unwrap_or(0)..]
+            .iter()
+            .filter(|r| !good(r))
+            .map(|r| {
+                format!(
+                    "{:.0} s {} {:?}",
+                    r.t_s,
+                    r.est.status.as_str(),
+                    r.est.evidence
+                )
+            })
+            .collect();
+        assert!(lost.is_empty(), "seed {seed}: {trace}\n{}", lost.join("\n"));
+    }
+}
