@@ -44,9 +44,13 @@ pub const DEFAULT_SNR_THRESHOLD_DB: f32 = 6.0;
 /// with a little jitter would otherwise restart the block every time, and at low speed,
 /// where a block lasts 4 revolutions, no block would ever complete.
 pub const RETUNE_DRIFT_BINS: f32 = 0.125;
-/// A retune that moves a line by at most this many bins keeps the accumulated evidence (the
-/// line is still inside the Hann window's main lobe, ±2 bins: a tachometer's ±0.5 % jitter
-/// moves NU1007's third BPFI harmonic at 3 Hz by 0.6 bins); a larger one clears it.
+/// A retune that moves a line by at most this many bins from the previous tuning keeps the
+/// accumulated evidence (the line is still inside the Hann window's main lobe, ±2 bins); so
+/// does one that stays within the caller's relative tolerance of the speed the evidence was
+/// gathered at ([`FaultAnalyzer::set_frequencies`]: a tachometer's jitter, whose readings of
+/// one speed differ by up to twice it: ±0.5 % moves NU1007's third BPFI harmonic by up to
+/// 1.3 bins between two readings, and cleared the kind two or three times a minute with a
+/// reading every 0.1 s, issue 34). A larger change clears it.
 pub const RETUNE_CLEAR_BINS: f32 = 1.0;
 
 const OUTER_BINS: usize = HARMONICS;
@@ -152,6 +156,11 @@ pub struct FaultAnalyzer {
     /// The shaft frequency the bins are retuned to at the end of the running block, Hz (0:
     /// none): a block is analysed at one tuning.
     pending_hz: f32,
+    /// The shaft frequency the accumulated evidence is referenced to (the tuning at its last
+    /// clear), Hz, and the relative change from it the pending retune keeps the evidence
+    /// within ([`FaultAnalyzer::set_frequencies`]).
+    evidence_hz: f32,
+    pending_keep: f32,
 }
 
 impl FaultAnalyzer {
@@ -175,6 +184,8 @@ impl FaultAnalyzer {
         blocks: 0,
         tuned_hz: [0.0; 3],
         pending_hz: 0.0,
+        evidence_hz: 0.0,
+        pending_keep: 0.0,
     };
 
     /// Analyser for a full-rate envelope at `fs_hz` and the bearing's frequencies.
@@ -288,10 +299,17 @@ impl FaultAnalyzer {
     /// Retune to new frequencies (a speed change, a tachometer reading). A change within
     /// [`RETUNE_DRIFT_BINS`] of the tuned frequencies is ignored; a larger one is applied at
     /// the end of the running block (a block is analysed at one tuning), keeping the
-    /// accumulated evidence if no line moves more than [`RETUNE_CLEAR_BINS`], else clearing
-    /// it. Frequencies are taken as proportional to the shaft's (as a bearing's are). On
-    /// error the analyser is left unchanged.
-    pub fn set_frequencies(&mut self, freqs: &Frequencies) -> Result<(), FaultError> {
+    /// accumulated evidence if no line moves more than [`RETUNE_CLEAR_BINS`] or the shaft
+    /// frequency is within `keep_rel` (relative) of the one the evidence was gathered at,
+    /// else clearing it: each block is analysed at the speed known at its time, so a reading
+    /// that only jitters around the same speed leaves the evidence as valid as it was.
+    /// Frequencies are taken as proportional to the shaft's (as a bearing's are). On error
+    /// the analyser is left unchanged.
+    pub fn set_frequencies(
+        &mut self,
+        freqs: &Frequencies,
+        keep_rel: f32,
+    ) -> Result<(), FaultError> {
         let plan = Self::plan(self.fs_hz, freqs)?;
         if self.tuned_hz[0] <= 0.0 {
             self.retune(&plan);
@@ -299,6 +317,7 @@ impl FaultAnalyzer {
             self.pending_hz = 0.0;
         } else {
             self.pending_hz = plan.tuned_hz[0];
+            self.pending_keep = keep_rel;
         }
         Ok(())
     }
@@ -330,8 +349,9 @@ impl FaultAnalyzer {
             bpfi_hz: f64::from(bpfi0) * k,
             bsf_hz: 0.0,
         };
+        let near = libm::fabsf(fr / self.evidence_hz - 1.0) <= self.pending_keep;
         match Self::plan(self.fs_hz, &freqs) {
-            Ok(plan) if self.shift_bins(&plan) <= RETUNE_CLEAR_BINS => self.tune(&plan),
+            Ok(plan) if near || self.shift_bins(&plan) <= RETUNE_CLEAR_BINS => self.tune(&plan),
             Ok(plan) => self.retune(&plan),
             Err(_) => self.pending_hz = 0.0,
         }
@@ -340,6 +360,7 @@ impl FaultAnalyzer {
     /// Forget the accumulated evidence and the current block.
     pub fn clear(&mut self) {
         self.restart_block();
+        self.evidence_hz = self.tuned_hz[0];
         self.outer_acc = 0.0;
         self.inner_acc = 0.0;
         self.noise_acc = 0.0;
@@ -491,7 +512,7 @@ mod tests {
         let period = fs / rate_hz;
         for n in 0..(4.0 * fs) as usize {
             if let Some(hz) = tach(n) {
-                a.set_frequencies(&g.frequencies(hz)).unwrap();
+                a.set_frequencies(&g.frequencies(hz), 0.0).unwrap();
             }
             let k = libm::floorf(n as f32 / period);
             let since = (n as f32 - k * period) / fs;
@@ -546,6 +567,30 @@ mod tests {
         let (v, e) = run_with_tachometer(bpfo, 0.0, 0.5, jitter);
         assert_eq!(v, Some(Verdict::Outer), "{e:?}");
         assert!(e.blocks >= 3, "{e:?}");
+        // Issue 34: ±0.5 % readings every 0.1 s that swing from one end to the other (1 %
+        // apart, the third BPFI harmonic 1.3 bins): beyond RETUNE_CLEAR_BINS, so without a
+        // tolerance every block's end cleared the evidence; within twice a 0.5 % speed
+        // tolerance of the speed it was gathered at, it is kept.
+        let swing = |n: usize| {
+            n.is_multiple_of(every)
+                .then(|| 4.0 * (1.0 + 0.005 * if (n / every) % 2 == 0 { 1.0 } else { -1.0 }))
+        };
+        let with_keep = |keep_rel: f32| {
+            let fs = 20_000.0f32;
+            let mut a =
+                FaultAnalyzer::new(fs, &g.frequencies(4.0), DEFAULT_SNR_THRESHOLD_DB).unwrap();
+            let period = fs / bpfo;
+            for n in 0..(4.0 * fs) as usize {
+                if let Some(hz) = swing(n) {
+                    a.set_frequencies(&g.frequencies(hz), keep_rel).unwrap();
+                }
+                let since = (n as f32 % period) / fs;
+                a.push(1.0 + 0.5 * libm::expf(-since / 1e-3));
+            }
+            a.evidence()
+        };
+        assert!(with_keep(0.0).blocks <= 1, "{:?}", with_keep(0.0));
+        assert!(with_keep(0.01).blocks >= 3, "{:?}", with_keep(0.01));
         // A real speed change (4 → 4.4 Hz, 10 %) at 2.5 s retunes at the end of the running
         // block (3 s) and starts over: one block (3–4 s) of evidence at the end.
         let step = |n: usize| (n == 50_000).then_some(4.4);
@@ -567,7 +612,7 @@ mod tests {
         let mut a = FaultAnalyzer::new(20_000.0, &g.frequencies(4.0), 6.0).unwrap();
         assert_eq!(a.verdict(), None);
         a.push(f32::NAN);
-        assert!(a.set_frequencies(&g.frequencies(f64::NAN)).is_err());
-        assert!(a.set_frequencies(&g.frequencies(30.0)).is_ok());
+        assert!(a.set_frequencies(&g.frequencies(f64::NAN), 0.01).is_err());
+        assert!(a.set_frequencies(&g.frequencies(30.0), 0.01).is_ok());
     }
 }

@@ -62,7 +62,7 @@
 //! | long capture ([`crate::long_capture`]) | where the full-rate capture cannot hold the table's longest interval: the last `PULSE` cells of the band-passed signal's peak magnitude over `cell` samples | all when the cell changes (a speed change beyond the hysteresis: the cell in use kept while it holds the interval and is at most a quarter larger than the smallest; the full rate again with 10 % to spare) and at `configure`; the template restarts with it |
 //! | interval histories | the last `HIST` intervals, `T·f_shaft` | the oldest with each new one; those away from a moved template entry; all on a load change beyond [`Config::load_tolerance`] ([`Estimator::set_load_n`]) |
 //! | revolution's strongest pulse | one candidate inner interval | each revolution; on a load change |
-//! | envelope spectrum | Goertzel powers over blocks of `≈ 4/f_shaft`, the envelope capped at [`SPECTRUM_CAP`] typical impacts | each block's weight decays by `1/`[`crate::fault_kind::HORIZON_BLOCKS`] per block, a block louder than [`crate::fault_kind::BLOCK_WEIGHT_CAP`]× the recent ones is scaled down to that; a speed change beyond [`crate::fault_kind::RETUNE_DRIFT_BINS`] retunes at the block's end, clearing the evidence only beyond [`crate::fault_kind::RETUNE_CLEAR_BINS`] |
+//! | envelope spectrum | Goertzel powers over blocks of `≈ 4/f_shaft`, the envelope capped at [`SPECTRUM_CAP`] typical impacts | each block's weight decays by `1/`[`crate::fault_kind::HORIZON_BLOCKS`] per block, a block louder than [`crate::fault_kind::BLOCK_WEIGHT_CAP`]× the recent ones is scaled down to that; a speed change beyond [`crate::fault_kind::RETUNE_DRIFT_BINS`] retunes at the block's end, clearing the evidence only beyond [`crate::fault_kind::RETUNE_CLEAR_BINS`] from the last tuning and beyond 2 × [`Config::speed_tolerance`] from the speed it was gathered at (a tachometer's jitter keeps it) |
 //! | input checks | non-finite and clipped samples in two buckets of [`HEALTH_WINDOW_S`] | the older bucket every 0.5 s: the checks read the last 0.5–1 s |
 //! | flat run ([`InputProblem::Silent`]) | samples since the value last changed | at any change |
 //! | [`Counters`] | lifetime totals | nothing until `configure` |
@@ -611,11 +611,21 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
         &self.cfg
     }
 
-    /// Change the shaft speed, Hz: retunes the spectrum bins (its evidence restarts) and
-    /// the refractory period; the interval history is kept (speed-normalised).
+    /// Change the shaft speed, Hz: retunes the spectrum bins at the running block's end
+    /// (their evidence is kept while the speed stays within twice [`Config::speed_tolerance`]
+    /// of the one it was gathered at, the spread of a tachometer's readings of one speed, or
+    /// the lines move by at most [`crate::fault_kind::RETUNE_CLEAR_BINS`]; it restarts
+    /// beyond) and the refractory period; the interval history is kept (speed-normalised).
     #[cfg_attr(feature = "optimize-size", optimize(size))]
     pub fn set_speed_hz(&mut self, shaft_hz: f32) -> Result<(), ConfigError> {
-        retune_speed(&self.table, &mut self.spectrum, &mut self.trigger, shaft_hz)?;
+        let keep_rel = 2.0 * self.cfg.speed_tolerance;
+        retune_speed(
+            &self.table,
+            &mut self.spectrum,
+            &mut self.trigger,
+            shaft_hz,
+            keep_rel,
+        )?;
         self.cfg.shaft_hz = shaft_hz;
         self.update_max_gap();
         Ok(())
@@ -739,19 +749,21 @@ struct Pending {
     len: usize,
 }
 
-/// The speed-dependent part of [`Estimator::set_speed_hz`]: the spectrum's bins and the
-/// trigger's refractory period for `shaft_hz` (checked first; on error nothing changes).
-/// Not generic: compiled once, in this crate.
+/// The speed-dependent part of [`Estimator::set_speed_hz`]: the spectrum's bins (keeping
+/// their evidence within `keep_rel` of its speed) and the trigger's refractory period for
+/// `shaft_hz` (checked first; on error nothing changes). Not generic: compiled once, in
+/// this crate.
 #[inline(never)]
 fn retune_speed(
     table: &Table<'_>,
     spectrum: &mut FaultAnalyzer,
     trigger: &mut Trigger,
     shaft_hz: f32,
+    keep_rel: f32,
 ) -> Result<(), ConfigError> {
     check_speed(shaft_hz)?;
     let freqs = table.geometry().frequencies(f64::from(shaft_hz));
-    spectrum.set_frequencies(&freqs)?;
+    spectrum.set_frequencies(&freqs, keep_rel)?;
     trigger.set_refractory_s(0.5 / freqs.bpfo_hz.max(freqs.bpfi_hz) as f32);
     Ok(())
 }
