@@ -572,8 +572,15 @@ mod tests {
         // tolerance every block's end cleared the evidence; within twice a 0.5 % speed
         // tolerance of the speed it was gathered at, it is kept.
         let swing = |n: usize| {
-            n.is_multiple_of(every)
-                .then(|| 4.0 * (1.0 + 0.005 * if (n / every) % 2 == 0 { 1.0 } else { -1.0 }))
+            n.is_multiple_of(every).then(|| {
+                4.0 * (1.0
+                    + 0.005
+                        * if (n / every).is_multiple_of(2) {
+                            1.0
+                        } else {
+                            -1.0
+                        })
+            })
         };
         let with_keep = |keep_rel: f32| {
             let fs = 20_000.0f32;
