@@ -49,6 +49,14 @@ pub const LOSS_ON_TAIL: f32 = 0.5;
 /// follows a spall that grows, or a speed within the capture's shape; the sum stays below
 /// `HORIZON`, where an `f32` still adds a capture's cells).
 pub const HORIZON: f32 = 256.0;
+/// The miss rate ([`ImpactTemplate::missed`]) is a mean over about this many captures.
+pub const MISS_SPAN: u32 = 64;
+/// A run of captures without an entry near the template's whose chance, at the recent miss
+/// rate, falls below this says the entry has moved ([`ImpactTemplate::missed`]).
+pub const MOVED_CHANCE: f32 = 1e-4;
+/// The miss rate a run's chance is computed with is at least this: four misses in a row
+/// on a stream where nearly every capture is timed.
+pub const MIN_MISS_RATE: f32 = 0.1;
 /// Candidates kept by [`ImpactTemplate::entry`].
 const TOP: usize = 6;
 
@@ -98,6 +106,13 @@ pub struct ImpactTemplate<const N: usize> {
     len: usize,
     stride: usize,
     count: u32,
+    /// Of the captures judged against a found entry ([`ImpactTemplate::missed`],
+    /// [`ImpactTemplate::timed`]): the fraction without an entry near it (a mean over the
+    /// first [`MISS_SPAN`], then an exponential one), how many were judged, and the chance
+    /// of the current run of misses at that rate.
+    miss_rate: f32,
+    judged: u32,
+    run_chance: f32,
 }
 
 impl<const N: usize> Default for ImpactTemplate<N> {
@@ -114,6 +129,9 @@ impl<const N: usize> ImpactTemplate<N> {
             len: N,
             stride: 1,
             count: 0,
+            miss_rate: 0.0,
+            judged: 0,
+            run_chance: 1.0,
         }
     }
 
@@ -123,13 +141,42 @@ impl<const N: usize> ImpactTemplate<N> {
         self.len = N;
         self.stride = 1;
         self.count = 0;
+        self.miss_rate = 0.0;
+        self.judged = 0;
+        self.run_chance = 1.0;
     }
 
     /// Empty the template, keeping its shape (the evidence it held was measured at
-    /// other conditions: a load change).
+    /// other conditions: a load change, a moved entry). The miss rate, a property of the
+    /// stream, is kept.
     pub fn restart(&mut self) {
         self.sum.fill(0.0);
         self.count = 0;
+        self.run_chance = 1.0;
+    }
+
+    /// A capture whose entry was timed near the template's found entry.
+    pub fn timed(&mut self) {
+        self.judge(0.0);
+        self.run_chance = 1.0;
+    }
+
+    /// A capture with no entry near the template's found entry. Returns true when the run
+    /// of such captures is too long to be chance: at the recent miss rate `q` (at least
+    /// [`MIN_MISS_RATE`]) a run of `k` has the chance `q^k`, and below [`MOVED_CHANCE`] the
+    /// entry has moved (the fault changed: HIT-SM outer 3.28 → 2.05 mm at 900 rpm, where
+    /// 86 % and 50 % of the captures are timed, put no entry near the old one in 54 of 56
+    /// captures). The caller then restarts the template and what was timed against it.
+    pub fn missed(&mut self) -> bool {
+        self.run_chance *= self.miss_rate.max(MIN_MISS_RATE);
+        self.judge(1.0);
+        self.run_chance < MOVED_CHANCE
+    }
+
+    /// Fold one judged capture (1: missed) into the miss rate.
+    fn judge(&mut self, miss: f32) {
+        self.judged = self.judged.saturating_add(1);
+        self.miss_rate += (miss - self.miss_rate) / self.judged.min(MISS_SPAN) as f32;
     }
 
     /// Empty the template and cover `samples` capture samples up to the impact: in cells of
@@ -144,6 +191,7 @@ impl<const N: usize> ImpactTemplate<N> {
         self.stride = stride;
         self.len = (samples / stride).clamp(1, N);
         self.count = 0;
+        self.run_chance = 1.0;
     }
 
     /// Cells in use, the impact's last.

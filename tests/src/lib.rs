@@ -3,4 +3,5 @@
 //! here.
 
 pub mod model_suite;
+pub mod real_stream;
 pub mod scenario;

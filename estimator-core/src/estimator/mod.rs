@@ -648,6 +648,17 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
         Ok(())
     }
 
+    /// A capture without an entry near the template's found one: after a run of them too
+    /// long to be chance ([`ImpactTemplate::missed`]) the entry has moved (the fault
+    /// changed), and the template and the intervals timed against it start over, as after
+    /// a load change: an `ok` at the old size would otherwise outlive the fault.
+    #[inline(never)]
+    fn missed_entry(&mut self) {
+        if matches!(self.entry, Entry::Found { .. }) && self.template.missed() {
+            self.segment_history(self.cfg.load_n);
+        }
+    }
+
     /// Start the interval history over at load `load_n` (see [`Estimator::set_load_n`]).
     #[cold]
     #[inline(never)]

@@ -509,8 +509,12 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
             entry_near(capture, p, gap, window, min_amp, self.timing.max_valley)
         else {
             self.counters.unpaired_pulses = self.counters.unpaired_pulses.saturating_add(1);
+            self.missed_entry();
             return;
         };
+        if let Entry::Found { .. } = self.entry {
+            self.template.timed();
+        }
         let (t_entry, t_impact) = match self.timing.locate {
             Locate::Peak => (
                 refine_log_parabolic(capture, k_entry),
