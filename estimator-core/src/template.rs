@@ -54,8 +54,8 @@ pub const MISS_SPAN: u32 = 64;
 /// A run of captures without an entry near the template's whose chance, at the recent miss
 /// rate, falls below this says the entry has moved ([`ImpactTemplate::missed`]).
 pub const MOVED_CHANCE: f32 = 1e-4;
-/// The miss rate a run's chance is computed with is at least this: four misses in a row
-/// on a stream where nearly every capture is timed.
+/// The miss rate a run's chance is computed with is at least this: five misses in a row
+/// on a stream where nearly every capture is timed (0.1⁵ < [`MOVED_CHANCE`]).
 pub const MIN_MISS_RATE: f32 = 0.1;
 /// Candidates kept by [`ImpactTemplate::entry`].
 const TOP: usize = 6;
@@ -108,10 +108,12 @@ pub struct ImpactTemplate<const N: usize> {
     count: u32,
     /// Of the captures judged against a found entry ([`ImpactTemplate::missed`],
     /// [`ImpactTemplate::timed`]): the fraction without an entry near it (a mean over the
-    /// first [`MISS_SPAN`], then an exponential one), how many were judged, and the chance
-    /// of the current run of misses at that rate.
+    /// first [`MISS_SPAN`], then an exponential one, of the runs of misses that ended in a
+    /// timed capture), how many were judged, the current run of misses and its chance at
+    /// that rate.
     miss_rate: f32,
     judged: u32,
+    run: u32,
     run_chance: f32,
 }
 
@@ -131,6 +133,7 @@ impl<const N: usize> ImpactTemplate<N> {
             count: 0,
             miss_rate: 0.0,
             judged: 0,
+            run: 0,
             run_chance: 1.0,
         }
     }
@@ -143,6 +146,7 @@ impl<const N: usize> ImpactTemplate<N> {
         self.count = 0;
         self.miss_rate = 0.0;
         self.judged = 0;
+        self.run = 0;
         self.run_chance = 1.0;
     }
 
@@ -152,12 +156,23 @@ impl<const N: usize> ImpactTemplate<N> {
     pub fn restart(&mut self) {
         self.sum.fill(0.0);
         self.count = 0;
-        self.run_chance = 1.0;
+        self.end_run();
     }
 
-    /// A capture whose entry was timed near the template's found entry.
+    /// A capture whose entry was timed near the template's found entry: the run of misses
+    /// before it was the stream's, and joins the miss rate.
     pub fn timed(&mut self) {
+        for _ in 0..self.run.min(MISS_SPAN) {
+            self.judge(1.0);
+        }
         self.judge(0.0);
+        self.end_run();
+    }
+
+    /// Forget the current run of misses (not folded into the rate: a run that ends in a
+    /// restart was the change, not the stream).
+    fn end_run(&mut self) {
+        self.run = 0;
         self.run_chance = 1.0;
     }
 
@@ -168,8 +183,8 @@ impl<const N: usize> ImpactTemplate<N> {
     /// 86 % and 50 % of the captures are timed, put no entry near the old one in 54 of 56
     /// captures). The caller then restarts the template and what was timed against it.
     pub fn missed(&mut self) -> bool {
+        self.run = self.run.saturating_add(1);
         self.run_chance *= self.miss_rate.max(MIN_MISS_RATE);
-        self.judge(1.0);
         self.run_chance < MOVED_CHANCE
     }
 
@@ -191,7 +206,7 @@ impl<const N: usize> ImpactTemplate<N> {
         self.stride = stride;
         self.len = (samples / stride).clamp(1, N);
         self.count = 0;
-        self.run_chance = 1.0;
+        self.end_run();
     }
 
     /// Cells in use, the impact's last.
@@ -666,5 +681,33 @@ mod tests {
             entry_near(&c, 500, 250.0, 15.0, 0.2, 0.7).is_none(),
             "nothing there"
         );
+    }
+
+    /// Issue 34: a run of misses is a moved entry once its chance at the recent miss rate
+    /// falls below MOVED_CHANCE: 5 in a row where nearly every capture is timed, about 14
+    /// where half are; a hit ends the run; a restart keeps the rate.
+    #[test]
+    fn a_run_of_misses_too_long_for_the_miss_rate_says_the_entry_moved() {
+        let run_to_move = |t: &mut ImpactTemplate<16>| (1..=100).find(|_| t.missed()).unwrap();
+        let mut t = ImpactTemplate::<16>::new();
+        for _ in 0..200 {
+            t.timed();
+        }
+        assert_eq!(run_to_move(&mut t), 5);
+        let mut t = ImpactTemplate::<16>::new();
+        for k in 0..200 {
+            if k % 2 == 0 {
+                t.timed();
+            } else {
+                assert!(!t.missed(), "capture {k}");
+            }
+        }
+        let k = run_to_move(&mut t);
+        assert!((12..=16).contains(&k), "{k}");
+        t.restart();
+        let k = run_to_move(&mut t);
+        assert!((12..=16).contains(&k), "after a restart: {k}");
+        t.clear();
+        assert_eq!(run_to_move(&mut t), 5);
     }
 }

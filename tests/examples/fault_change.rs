@@ -26,7 +26,12 @@ fn main() {
     for p in &trace {
         println!("{}", p.line(&segments));
     }
-    let v = judge_fault_change(&segments, &trace, bpfo_hz);
+    let last = segments.last().map(|s| s.file).unwrap();
+    let alone = stream_files(&[last])
+        .and_then(|(_, t, _)| t.last().and_then(|p| p.ok_mm()))
+        .unwrap_or(f64::NAN);
+    println!("{last} alone: {alone:.3} mm");
+    let v = judge_fault_change(&segments, &trace, bpfo_hz, alone);
     for f in &v {
         println!("FAIL {f}");
     }

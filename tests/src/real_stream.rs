@@ -155,8 +155,14 @@ pub fn stream_files(files: &[&'static str]) -> Option<(Vec<Segment>, Vec<Point>,
 /// What the trace shows against the segments' truth: after each change of fault an `ok`
 /// within [`REAL_TOLERANCE`] of the new size within [`CHANGE_PASSAGES`] passages, no `ok`
 /// nearer the old size than the new one after that, and the last estimate `ok` at the last
-/// segment's size. Returns the failures.
-pub fn judge_fault_change(segments: &[Segment], trace: &[Point], bpfo_hz: f64) -> Vec<String> {
+/// segment's size and within 5 % of `last_alone_mm`, what that segment's recording reads
+/// alone. Returns the failures.
+pub fn judge_fault_change(
+    segments: &[Segment],
+    trace: &[Point],
+    bpfo_hz: f64,
+    last_alone_mm: f64,
+) -> Vec<String> {
     let mut fails = Vec::new();
     let near = |mm: f64, size: f64| (mm / size - 1.0).abs() <= REAL_TOLERANCE;
     for (k, w) in segments.windows(2).enumerate() {
@@ -181,7 +187,8 @@ pub fn judge_fault_change(segments: &[Segment], trace: &[Point], bpfo_hz: f64) -
                 old.size_mm, new.size_mm, new.start_s
             )),
         }
-        for p in seg.iter().filter(|p| p.t_s > new.start_s + allowance) {
+        let after = first.map_or(new.start_s + allowance, |p| p.t_s);
+        for p in seg.iter().filter(|p| p.t_s > after) {
             if let Some(mm) = p.ok_mm() {
                 if (mm - old.size_mm).abs() < (mm - new.size_mm).abs() {
                     fails.push(format!(
@@ -193,9 +200,12 @@ pub fn judge_fault_change(segments: &[Segment], trace: &[Point], bpfo_hz: f64) -
         }
     }
     match (trace.last(), segments.last()) {
-        (Some(p), Some(s)) if p.ok_mm().is_some_and(|mm| near(mm, s.size_mm)) => {}
+        (Some(p), Some(s))
+            if p.ok_mm().is_some_and(|mm| {
+                near(mm, s.size_mm) && (mm / last_alone_mm - 1.0).abs() <= 0.05
+            }) => {}
         (Some(p), Some(s)) => fails.push(format!(
-            "the last estimate, at {:.2} s, is {} {:?}: not ok at {} mm",
+            "the last estimate, at {:.2} s, is {} {:?}: not ok at {} mm (alone: {last_alone_mm:.3} mm)",
             p.t_s,
             p.est.status.as_str(),
             p.est.size_m,

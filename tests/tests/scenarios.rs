@@ -10,6 +10,7 @@
 
 use estimator_core::estimator::Config;
 use estimator_core::table::Table;
+use spallgauge_tests::real_stream::{fault_change_trace, judge_fault_change, stream_files};
 use spallgauge_tests::scenario::{bearing, event_ends, judge, render, stream, Feed, Report};
 use table_gen::schedule::Schedule;
 
@@ -320,4 +321,35 @@ fn tachometer_jitter_ten_times_a_second_does_not_clear_the_fault_kind() {
             .collect();
         assert!(lost.is_empty(), "seed {seed}: {trace}\n{}", lost.join("\n"));
     }
+}
+
+/// Issue 34, the bug: a real fault change kept the old size. The HIT-SM outer faults at
+/// 900 rpm, 3.28 mm, 2.05 mm, 3.28 mm, 2.05 mm (5.12 s each), streamed as one signal through
+/// one estimator: the template (a horizon of 256 captures) went on showing the old entry,
+/// the captures found none near it, and the estimate went `stale`, then `ok` at the old
+/// 3.28 mm in the 2.05 mm segment, and the last segment ended `ambiguous` (the template
+/// holding both entries). After each change the estimate must be `ok` within 15 % of the
+/// new size within 100 fault passages (1.9 s), never `ok` nearer the old size after that,
+/// and end `ok` at the 2.05 mm reading (within 5 % of that recording's own).
+#[test]
+#[cfg_attr(
+    no_shared_recordings,
+    ignore = "needs ../shared/recordings or $SPALLGAUGE_RECORDINGS (see tests/build.rs)"
+)]
+fn a_fault_change_on_a_real_rig_restarts_the_template_instead_of_keeping_the_old_size() {
+    let (segments, trace, bpfo_hz) =
+        fault_change_trace().expect("this test needs the shared recordings (../shared/recordings)");
+    let last = segments.last().map(|s| s.file).unwrap();
+    let alone = stream_files(&[last])
+        .and_then(|(_, t, _)| t.last().and_then(|p| p.ok_mm()))
+        .unwrap_or_else(|| panic!("{last} alone is not ok"));
+    let f = judge_fault_change(&segments, &trace, bpfo_hz, alone);
+    let lines: Vec<String> = trace.iter().map(|p| p.line(&segments)).collect();
+    assert!(
+        f.is_empty(),
+        "{}\n{} failures:\n{}",
+        lines.join("\n"),
+        f.len(),
+        f.join("\n")
+    );
 }
