@@ -108,12 +108,10 @@ pub struct ImpactTemplate<const N: usize> {
     count: u32,
     /// Of the captures judged against a found entry ([`ImpactTemplate::missed`],
     /// [`ImpactTemplate::timed`]): the fraction without an entry near it (a mean over the
-    /// first [`MISS_SPAN`], then an exponential one, of the runs of misses that ended in a
-    /// timed capture), how many were judged, the current run of misses and its chance at
-    /// that rate.
+    /// first [`MISS_SPAN`], then an exponential one), how many were judged, and the chance
+    /// of the current run of misses at that rate.
     miss_rate: f32,
     judged: u32,
-    run: u32,
     run_chance: f32,
 }
 
@@ -133,7 +131,6 @@ impl<const N: usize> ImpactTemplate<N> {
             count: 0,
             miss_rate: 0.0,
             judged: 0,
-            run: 0,
             run_chance: 1.0,
         }
     }
@@ -146,7 +143,6 @@ impl<const N: usize> ImpactTemplate<N> {
         self.count = 0;
         self.miss_rate = 0.0;
         self.judged = 0;
-        self.run = 0;
         self.run_chance = 1.0;
     }
 
@@ -156,36 +152,29 @@ impl<const N: usize> ImpactTemplate<N> {
     pub fn restart(&mut self) {
         self.sum.fill(0.0);
         self.count = 0;
-        self.end_run();
+        self.run_chance = 1.0;
     }
 
     /// A capture whose entry was timed near the template's found entry: the run of misses
-    /// before it was the stream's, and joins the miss rate.
+    /// ends.
     pub fn timed(&mut self) {
-        for _ in 0..self.run.min(MISS_SPAN) {
-            self.judge(1.0);
-        }
         self.judge(0.0);
-        self.end_run();
-    }
-
-    /// Forget the current run of misses (not folded into the rate: a run that ends in a
-    /// restart was the change, not the stream).
-    fn end_run(&mut self) {
-        self.run = 0;
         self.run_chance = 1.0;
     }
 
     /// A capture with no entry near the template's found entry. Returns true when the run
     /// of such captures is too long to be chance: at the recent miss rate `q` (at least
-    /// [`MIN_MISS_RATE`]) a run of `k` has the chance `q^k`, and below [`MOVED_CHANCE`] the
+    /// [`MIN_MISS_RATE`]; the run's own misses join it as they come; and only once
+    /// [`MISS_SPAN`] captures were judged: with 16, HIT-SM inner 1.36 mm at 600 rpm, whose
+    /// single pulses mostly miss its weak entry, was restarted by a run and read `measuring`
+    /// instead of `unpaired`) a run of `k` has the chance `q^k`, and below [`MOVED_CHANCE`] the
     /// entry has moved (the fault changed: HIT-SM outer 3.28 → 2.05 mm at 900 rpm, where
     /// 86 % and 50 % of the captures are timed, put no entry near the old one in 54 of 56
     /// captures). The caller then restarts the template and what was timed against it.
     pub fn missed(&mut self) -> bool {
-        self.run = self.run.saturating_add(1);
         self.run_chance *= self.miss_rate.max(MIN_MISS_RATE);
-        self.run_chance < MOVED_CHANCE
+        self.judge(1.0);
+        self.judged >= MISS_SPAN && self.run_chance < MOVED_CHANCE
     }
 
     /// Fold one judged capture (1: missed) into the miss rate.
@@ -206,7 +195,7 @@ impl<const N: usize> ImpactTemplate<N> {
         self.stride = stride;
         self.len = (samples / stride).clamp(1, N);
         self.count = 0;
-        self.end_run();
+        self.run_chance = 1.0;
     }
 
     /// Cells in use, the impact's last.
@@ -690,7 +679,7 @@ mod tests {
     fn a_run_of_misses_too_long_for_the_miss_rate_says_the_entry_moved() {
         let run_to_move = |t: &mut ImpactTemplate<16>| (1..=100).find(|_| t.missed()).unwrap();
         let mut t = ImpactTemplate::<16>::new();
-        for _ in 0..200 {
+        for _ in 0..MISS_SPAN {
             t.timed();
         }
         assert_eq!(run_to_move(&mut t), 5);
@@ -705,9 +694,11 @@ mod tests {
         let k = run_to_move(&mut t);
         assert!((12..=16).contains(&k), "{k}");
         t.restart();
+        // The run joined the rate (≈ 0.6 now): the next run must be longer.
         let k = run_to_move(&mut t);
-        assert!((12..=16).contains(&k), "after a restart: {k}");
+        assert!((16..=30).contains(&k), "after a restart: {k}");
+        // The rate is not known before MISS_SPAN judged captures: no run says moved.
         t.clear();
-        assert_eq!(run_to_move(&mut t), 5);
+        assert!((0..100).all(|_| !t.missed()));
     }
 }
