@@ -5,8 +5,8 @@
 
 use super::*;
 
-impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
-    Estimator<'a, PULSE, HIST, TEMPLATE>
+impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize, const TIMING: usize>
+    Estimator<'a, PULSE, HIST, TEMPLATE, TIMING>
 {
     /// Process a block of samples (any length; the result does not depend on the split).
     /// An estimator not yet configured ([`Estimator::EMPTY`]) ignores them.
@@ -184,10 +184,35 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
             }
             return;
         };
+        if self.cfg.timing_band == TimingBand::Auto && TIMING >= PULSE {
+            self.start_timing_band(sel);
+        }
         self.bank = None;
         self.bandpass = Cascade::new(c);
         self.band_hz = Some((sel.low_hz, sel.high_hz));
         self.set_detection_rate(sel.low_hz, sel.high_hz);
+    }
+
+    /// [`TimingBand::Auto`] with a learnt band `sel`: the captures are timed in the bank's
+    /// next band up, which overlaps `sel` by half (its lower edge at `sel`'s geometric
+    /// centre): a lower edge `r` times higher completes `r` times the cycles over the
+    /// unloading, in a band `r` times wider, while half of it still holds what made `sel`
+    /// the most impulsive (`sel` itself where it is the highest band).
+    #[cold]
+    #[inline(never)]
+    #[cfg_attr(feature = "optimize-size", optimize(size))]
+    fn start_timing_band(&mut self, sel: Selection) {
+        let top = self
+            .bank
+            .as_ref()
+            .and_then(|bank| bank.band_hz(sel.index + 1));
+        let designed = top.and_then(|(low_hz, high_hz)| {
+            butterworth_bandpass4(self.cfg.fs_hz, low_hz, high_hz)
+                .ok()
+                .map(|c| ((low_hz, high_hz), c))
+        });
+        self.timing_band_hz = designed.map(|(b, _)| b);
+        self.raw.reset(designed.map(|(_, c)| c));
     }
 
     /// Choose the envelope decimation for the band and rebuild the trigger and the spectrum
@@ -266,6 +291,9 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
             self.armed_samples += xs.len() as u64;
         }
         let first = self.ring.count();
+        if self.timing_band_hz.is_some() {
+            self.raw.extend(xs);
+        }
         let (a, b) = self.ring.append(xs.len());
         self.bandpass.process_into(xs, (&mut *a, &mut *b));
         if self.long.is_on() {
@@ -386,11 +414,12 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
     /// from the signal ring (false if it no longer holds them).
     #[inline(always)]
     fn capture_full_rate(&mut self, end: u64, len: usize) -> bool {
+        let n = len + HILBERT_TAPS - 1;
         let captured = match &mut self.work {
-            Work::Capture(buf) => self
-                .ring
-                .stretch(end, len + HILBERT_TAPS - 1)
-                .zip(buf.get_mut(..len)),
+            Work::Capture(buf) if self.timing_band_hz.is_some() => {
+                self.raw.banded(end, n).zip(buf.get_mut(..len))
+            }
+            Work::Capture(buf) => self.ring.stretch(end, n).zip(buf.get_mut(..len)),
             Work::Speed(_) => None,
         };
         let Some((x, capture)) = captured else {
@@ -422,38 +451,18 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
     /// `end` is the capture's last sample (signal-history index).
     fn on_pulse(&mut self, end: u64) {
         self.counters.pulses = self.counters.pulses.saturating_add(1);
-        let Work::Capture(buf) = &self.work else {
+        if !matches!(self.work, Work::Capture(_)) {
             return;
-        };
-        let capture = buf.get(..self.capture_len).unwrap_or_default();
-        // In capture samples: a long capture's cells, its anchor known to within one.
-        let fs = self.capture_rate_hz();
-        let d = if self.long.is_on() {
-            1
-        } else {
-            self.decimation.max(1) as usize
-        };
-        // The impact: the largest maximum within the anchor's uncertainty.
-        let anchor = self.capture_pre;
-        let (lo, hi) = (
-            anchor.saturating_sub(d + 1),
-            (anchor + d + 1).min(capture.len()),
-        );
-        let impact = capture
-            .get(lo..hi)
-            .unwrap_or_default()
-            .iter()
-            .enumerate()
-            .fold(None, |best: Option<(usize, f32)>, (k, &v)| match best {
-                Some((_, bv)) if bv >= v => best,
-                _ => Some((lo + k, v)),
-            });
-        let Some((p, peak)) = impact else {
+        }
+        let Some((p, peak)) = self.add_to_template() else {
             self.counters.unpaired_pulses = self.counters.unpaired_pulses.saturating_add(1);
             return;
         };
-        if !self.template.add(capture, p) {
-            self.counters.unpaired_pulses = self.counters.unpaired_pulses.saturating_add(1);
+        if self.timing_band_hz.is_some()
+            && self.template.count() == 2 * self.cfg.min_pulses as u32
+            && self.template.floor_ratio() > MAX_TIMING_FLOOR
+        {
+            self.drop_timing_band();
             return;
         }
         // The trigger ignores events below a tenth of the typical impact (a running mean
@@ -461,7 +470,55 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
         self.impact_level += (peak - self.impact_level) * 0.125;
         self.floor_rev = self.revolution;
         self.trigger.set_floor(IMPACT_FLOOR * self.impact_level);
-        let band = self.band_hz.map_or(fs, |(a, b)| b - a);
+        let Some((gap, window)) = self.entry_window() else {
+            self.counters.unpaired_pulses = self.counters.unpaired_pulses.saturating_add(1);
+            return;
+        };
+        let Some(g) = self.time_pair(p, gap, window) else {
+            self.counters.unpaired_pulses = self.counters.unpaired_pulses.saturating_add(1);
+            self.missed_entry();
+            return;
+        };
+        if let Entry::Found { .. } = self.entry {
+            self.template.timed();
+        }
+        self.push_interval(end, peak, g);
+    }
+
+    /// The capture's impact (the largest maximum within the anchor's uncertainty,
+    /// [`Estimator::impact_reach`]), in capture samples, and its height; the capture is added
+    /// to the template. `None` where it has no impact or the template refuses it.
+    fn add_to_template(&mut self) -> Option<(usize, f32)> {
+        let Work::Capture(buf) = &self.work else {
+            return None;
+        };
+        let capture = buf.get(..self.capture_len).unwrap_or_default();
+        let d = self.impact_reach();
+        let anchor = self.capture_pre;
+        let (lo, hi) = (
+            anchor.saturating_sub(d + 1),
+            (anchor + d + 1).min(capture.len()),
+        );
+        let (p, peak) = capture
+            .get(lo..hi)
+            .unwrap_or_default()
+            .iter()
+            .enumerate()
+            .fold(None, |best: Option<(usize, f32)>, (k, &v)| match best {
+                Some((_, bv)) if bv >= v => best,
+                _ => Some((lo + k, v)),
+            })?;
+        self.template.add(capture, p).then_some((p, peak))
+    }
+
+    /// Where this capture's entry is looked for, in capture samples before the impact: the
+    /// template's gap and a window around it (every admissible gap until the template is
+    /// ready; `None` where it shows no entry, or two). The template is searched again here
+    /// (every [`ENTRY_EVERY`]-th capture once settled), and where its entry moved, the
+    /// intervals away from it are dropped.
+    fn entry_window(&mut self) -> Option<(f32, f32)> {
+        let fs = self.capture_rate_hz();
+        let band = self.timed_band_hz().map_or(fs, |(a, b)| b - a);
         let resolution = (1.5 * fs / band).max(3.0);
         let search = EntrySearch {
             // Down to what the band resolves: where the loss of compression is closer to
@@ -478,8 +535,6 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
         if n <= 2 * min || n.is_multiple_of(ENTRY_EVERY) || self.entry == Entry::NotReady {
             self.entry = self.template.entry(&search);
         }
-        let (level, spread) = self.trigger.level_spread();
-        let min_amp = level + 3.0 * spread;
         let (gap, window) = match self.entry {
             Entry::Found { gap, .. } => (gap, (0.1 * gap).max(resolution)),
             // Until the template is ready every admissible entry is timed; what disagrees
@@ -488,10 +543,7 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
                 let (a, b) = (search.min_gap, search.max_gap);
                 (0.5 * (a + b), 0.5 * (b - a))
             }
-            Entry::NotFound | Entry::Ambiguous { .. } => {
-                self.counters.unpaired_pulses = self.counters.unpaired_pulses.saturating_add(1);
-                return;
-            }
+            Entry::NotFound | Entry::Ambiguous { .. } => return None,
         };
         if let Entry::Found { .. } = self.entry {
             if (gap - self.hist_gap).abs() > window {
@@ -505,16 +557,20 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
                 self.hist_gap = gap;
             }
         }
-        let Some((k_entry, _)) =
-            entry_near(capture, p, gap, window, min_amp, self.timing.max_valley)
-        else {
-            self.counters.unpaired_pulses = self.counters.unpaired_pulses.saturating_add(1);
-            self.missed_entry();
-            return;
+        Some((gap, window))
+    }
+
+    /// This capture's dual-impulse interval, speed-normalised (`T·f_shaft`): its entry near
+    /// `gap ± window` samples before the impact at `p`, above the trigger's noise floor and
+    /// with a dip before the impact, both events timed as [`Config::locate`] says.
+    fn time_pair(&mut self, p: usize, gap: f32, window: f32) -> Option<f32> {
+        let Work::Capture(buf) = &self.work else {
+            return None;
         };
-        if let Entry::Found { .. } = self.entry {
-            self.template.timed();
-        }
+        let capture = buf.get(..self.capture_len).unwrap_or_default();
+        let (level, spread) = self.trigger.level_spread();
+        let min_amp = level + 3.0 * spread;
+        let (k_entry, _) = entry_near(capture, p, gap, window, min_amp, self.timing.max_valley)?;
         let (t_entry, t_impact) = match self.timing.locate {
             Locate::Peak => (
                 refine_log_parabolic(capture, k_entry),
@@ -531,7 +587,13 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
                 (peak_e, peak_i)
             }
         };
-        let g = (t_impact - t_entry) / fs * self.cfg.shaft_hz;
+        Some((t_impact - t_entry) / self.capture_rate_hz() * self.cfg.shaft_hz)
+    }
+
+    /// A timed interval `g` (speed-normalised) of the capture ending at `end` with impact
+    /// height `peak`: into the outer history (every pulse), and the inner one by way of the
+    /// revolution's strongest pulse (the load zone is passed once a revolution).
+    fn push_interval(&mut self, end: u64, peak: f32, g: f32) {
         self.outer.push(g);
         self.timed_at = Some(end);
         match self.rev_best {
@@ -545,6 +607,44 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize>
                 self.rev_best = Some((self.revolution, peak, g));
             }
             None => self.rev_best = Some((self.revolution, peak, g)),
+        }
+    }
+
+    /// The timing band's average shows the impact too little above its floor
+    /// ([`MAX_TIMING_FLOOR`]): the captures are timed in the demodulation band from now on,
+    /// and what was timed in the other band (the template, the intervals, the rise offset)
+    /// starts over.
+    #[cold]
+    #[inline(never)]
+    #[cfg_attr(feature = "optimize-size", optimize(size))]
+    fn drop_timing_band(&mut self) {
+        self.timing_band_hz = None;
+        self.raw.reset(None);
+        self.template.restart();
+        self.entry = Entry::NotReady;
+        self.hist_gap = 0.0;
+        self.outer.clear();
+        self.inner.clear();
+        self.rev_best = None;
+        self.timed_at = None;
+        self.rise_offset = RunningMean::EMPTY;
+    }
+
+    /// How far from the capture's anchor its impact may lie, capture samples: the anchor is
+    /// known to the detection decimation, and a timing band apart from the demodulation band
+    /// delays the impact's envelope peak by less than the narrower band does (a 4th-order
+    /// Butterworth band-pass delays by about `0.45/B`): up to half an inverse width of the
+    /// demodulation band earlier.
+    fn impact_reach(&self) -> usize {
+        if self.long.is_on() {
+            return 1;
+        }
+        let d = self.decimation.max(1) as usize;
+        match (self.timing_band_hz, self.band_hz) {
+            (Some(_), Some((low_hz, high_hz))) => {
+                d + libm::ceilf(0.5 * self.cfg.fs_hz / (high_hz - low_hz)) as usize
+            }
+            _ => d,
         }
     }
 

@@ -104,10 +104,17 @@ fn train(
 fn size_of_estimator_is_small() {
     let size = core::mem::size_of::<Estimator<'static>>();
     std::println!("size_of::<Estimator>() = {size} bytes");
+    // The firmware's RAM budget (static + peak stack, docs/firmware.md) is 24 KiB; the
+    // estimator at its default capacities leaves the board image's other statics and the
+    // stacks 8 KiB of it.
     assert!(size <= 16 * 1024, "{size}");
-    // The capacity for 48 kHz with intervals up to 16 ms still fits the budget.
+    // The capacity for 48 kHz with intervals up to 16 ms, and the same with the raw ring a
+    // timing band apart needs, still fit the budget.
     let large = core::mem::size_of::<Estimator<'static, 1024>>();
-    assert!(large <= 16 * 1024, "{large}");
+    assert!(large <= 24 * 1024, "{large}");
+    let timed = core::mem::size_of::<Estimator<'static, 512, 64, 256, 512>>();
+    std::println!("with a timing band: {timed} bytes");
+    assert!(timed <= 16 * 1024, "{timed}");
 }
 
 #[test]
@@ -144,6 +151,59 @@ fn outer_fault_end_to_end() {
     // Step 4 from a reference size agrees with the table inversion (T linear in L).
     let l4 = est.step4_size_m(0.48e-3).unwrap();
     assert!((l4 - s).abs() < 0.01 * size, "{l4} vs {s}");
+}
+
+/// A timing band apart: a fixed one the raw ring serves times the captures in it (the same
+/// size as in the demodulation band, within 1 %); one it cannot serve is a typed error; and
+/// the automatic one, the bank's next band up, is dropped where its average shows the
+/// impact hardly above its floor (the kit's pulses ring at 2.8 kHz only: above the
+/// demodulation band there is noise), the captures then timed in the demodulation band.
+#[test]
+fn timing_band_apart_times_in_its_band_or_is_dropped() {
+    let bytes = table_bytes();
+    let table = Table::from_bytes(&bytes).unwrap();
+    let size = 0.8e-3;
+    let t_true = table
+        .interval_s(FaultKind::Outer, 1500.0, 4.0, size)
+        .unwrap();
+    let bpfo = geometry().frequencies(4.0).bpfo_hz;
+    let x = train(5.0, bpfo, t_true, Modulation::Constant, 0.03);
+    let mut cfg = Config::new(FS, 4.0, 1500.0);
+    cfg.timing_band = TimingBand::Fixed {
+        low_hz: 2000.0,
+        high_hz: 6000.0,
+    };
+    let refused: Result<Estimator<'_>, _> = Estimator::new(cfg, table);
+    assert_eq!(refused.err(), Some(ConfigError::BadCapacity));
+    let mut fixed: Estimator<'_, 512, 64, 256, 512> = Estimator::new(cfg, table).unwrap();
+    fixed.process(&x);
+    let e = fixed.estimate();
+    assert_eq!(e.status, Status::Ok, "{e:?}");
+    assert_eq!(e.timing_band_hz, Some((2000.0, 6000.0)));
+    assert_ne!(e.band_hz, e.timing_band_hz);
+    let s = f64::from(e.size_m.unwrap());
+    assert!((s / size - 1.0).abs() < 0.01, "{s}");
+    // Quiet: the next band up ([3.0, 6.24] kHz above [2.08, 4.33]) holds enough of the ring.
+    // Noisier (σ 0.1): its average's floor is over `MAX_TIMING_FLOOR`, and it is dropped.
+    for (noise, kept) in [(0.03, true), (0.1, false)] {
+        let x = train(5.0, bpfo, t_true, Modulation::Constant, noise);
+        let mut auto: Estimator<'_, 512, 64, 256, 512> =
+            Estimator::new(Config::new(FS, 4.0, 1500.0), table).unwrap();
+        auto.process(&x);
+        let e = auto.estimate();
+        assert_eq!(e.status, Status::Ok, "{e:?}");
+        let (lo, hi) = e.band_hz.unwrap();
+        let next_up = (libm::sqrtf(lo * hi), hi * hi / libm::sqrtf(lo * hi));
+        let timed = e.timing_band_hz.unwrap();
+        if kept {
+            assert!((timed.0 / next_up.0 - 1.0).abs() < 1e-3, "{e:?}");
+            assert!((timed.1 / next_up.1 - 1.0).abs() < 1e-3, "{e:?}");
+        } else {
+            assert_eq!(e.timing_band_hz, e.band_hz, "{e:?}");
+        }
+        let s = f64::from(e.size_m.unwrap());
+        assert!((s / size - 1.0).abs() < 0.01, "{noise}: {s}");
+    }
 }
 
 #[test]
