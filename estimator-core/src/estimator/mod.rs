@@ -58,11 +58,11 @@
 //! | band | the demodulation band | nothing until [`Estimator::configure`] (a learning window without a usable band is learnt again) |
 //! | trigger noise floor ([`Trigger`]) | lower quartile of the detection envelope | multiplicatively, time constant `adapt_s` 0.5 s: a ×0.01 step in ≈ 0.8 s, ×100 in ≈ 2.3 s, a 1 ms knock at once |
 //! | trigger floor ([`IMPACT_FLOOR`]) | running mean of the accepted impacts' peaks (≈ 8 captures) | halves every [`FLOOR_HALVING_REVS`] revolutions without an accepted capture |
-//! | template, entry | impact-aligned average of about the last [`crate::template::HORIZON`] (256) captures | each capture's weight decays by 1/256 with every later one; all when the capture's shape changes (a speed change outside [`KEEP_SHAPE`], ≈ −5 %…+10 %, the band, `configure`) and on a load change beyond [`Config::load_tolerance`] |
+//! | template, entry | impact-aligned average of about the last [`crate::template::HORIZON`] (256) captures | each capture's weight decays by 1/256 with every later one; all when the capture's shape changes (a speed change outside [`KEEP_SHAPE`], ≈ −5 %…+10 %, the band, `configure`), on a load change beyond [`Config::load_tolerance`], and with the interval histories on a run of captures without an entry near the found one too long to be chance at the stream's miss rate ([`crate::template::ImpactTemplate::missed`]: a fault change) |
 //! | long capture ([`crate::long_capture`]) | where the full-rate capture cannot hold the table's longest interval: the last `PULSE` cells of the band-passed signal's peak magnitude over `cell` samples | all when the cell changes (a speed change beyond the hysteresis: the cell in use kept while it holds the interval and is at most a quarter larger than the smallest; the full rate again with 10 % to spare) and at `configure`; the template restarts with it |
-//! | interval histories | the last `HIST` intervals, `T·f_shaft` | the oldest with each new one; those away from a moved template entry; all on a load change beyond [`Config::load_tolerance`] ([`Estimator::set_load_n`]) |
+//! | interval histories | the last `HIST` intervals, `T·f_shaft` | the oldest with each new one; those away from a moved template entry; all when the template restarts on a run of misses; all on a load change beyond [`Config::load_tolerance`] ([`Estimator::set_load_n`]) |
 //! | revolution's strongest pulse | one candidate inner interval | each revolution; on a load change |
-//! | envelope spectrum | Goertzel powers over blocks of `≈ 4/f_shaft`, the envelope capped at [`SPECTRUM_CAP`] typical impacts | each block's weight decays by `1/`[`crate::fault_kind::HORIZON_BLOCKS`] per block, a block louder than [`crate::fault_kind::BLOCK_WEIGHT_CAP`]× the recent ones is scaled down to that; a speed change beyond [`crate::fault_kind::RETUNE_DRIFT_BINS`] retunes at the block's end, clearing the evidence only beyond [`crate::fault_kind::RETUNE_CLEAR_BINS`] |
+//! | envelope spectrum | Goertzel powers over blocks of `≈ 4/f_shaft`, the envelope capped at [`SPECTRUM_CAP`] typical impacts | each block's weight decays by `1/`[`crate::fault_kind::HORIZON_BLOCKS`] per block, a block louder than [`crate::fault_kind::BLOCK_WEIGHT_CAP`]× the recent ones is scaled down to that; a speed change beyond [`crate::fault_kind::RETUNE_DRIFT_BINS`] retunes at the block's end, clearing the evidence only beyond [`crate::fault_kind::RETUNE_CLEAR_BINS`] from the last tuning and beyond 2 × [`Config::speed_tolerance`] from the speed it was gathered at (a tachometer's jitter keeps it) |
 //! | input checks | non-finite and clipped samples in two buckets of [`HEALTH_WINDOW_S`] | the older bucket every 0.5 s: the checks read the last 0.5–1 s |
 //! | flat run ([`InputProblem::Silent`]) | samples since the value last changed | at any change |
 //! | [`Counters`] | lifetime totals | nothing until `configure` |
@@ -537,11 +537,21 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize, const TIM
         &self.cfg
     }
 
-    /// Change the shaft speed, Hz: retunes the spectrum bins (its evidence restarts) and
-    /// the refractory period; the interval history is kept (speed-normalised).
+    /// Change the shaft speed, Hz: retunes the spectrum bins at the running block's end
+    /// (their evidence is kept while the speed stays within twice [`Config::speed_tolerance`]
+    /// of the one it was gathered at, the spread of a tachometer's readings of one speed, or
+    /// the lines move by at most [`crate::fault_kind::RETUNE_CLEAR_BINS`]; it restarts
+    /// beyond) and the refractory period; the interval history is kept (speed-normalised).
     #[cfg_attr(feature = "optimize-size", optimize(size))]
     pub fn set_speed_hz(&mut self, shaft_hz: f32) -> Result<(), ConfigError> {
-        retune_speed(&self.table, &mut self.spectrum, &mut self.trigger, shaft_hz)?;
+        let keep_rel = 2.0 * self.cfg.speed_tolerance;
+        retune_speed(
+            &self.table,
+            &mut self.spectrum,
+            &mut self.trigger,
+            shaft_hz,
+            keep_rel,
+        )?;
         self.cfg.shaft_hz = shaft_hz;
         self.update_max_gap();
         Ok(())
@@ -562,6 +572,17 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize, const TIM
         }
         self.cfg.load_n = load_n;
         Ok(())
+    }
+
+    /// A capture without an entry near the template's found one: after a run of them too
+    /// long to be chance ([`ImpactTemplate::missed`]) the entry has moved (the fault
+    /// changed), and the template and the intervals timed against it start over, as after
+    /// a load change: an `ok` at the old size would otherwise outlive the fault.
+    #[inline(never)]
+    fn missed_entry(&mut self) {
+        if matches!(self.entry, Entry::Found { .. }) && self.template.missed() {
+            self.segment_history(self.cfg.load_n);
+        }
     }
 
     /// Start the interval history over at load `load_n` (see [`Estimator::set_load_n`]).

@@ -8,19 +8,21 @@ use crate::impulse::{DetectorConfig, Trigger};
 use crate::kinematics::Frequencies;
 use crate::table::Table;
 
-/// The speed-dependent part of [`Estimator::set_speed_hz`]: the spectrum's bins and the
-/// trigger's refractory period for `shaft_hz` (checked first; on error nothing changes).
-/// Not generic: compiled once, in this crate.
+/// The speed-dependent part of [`Estimator::set_speed_hz`]: the spectrum's bins (keeping
+/// their evidence within `keep_rel` of its speed) and the trigger's refractory period for
+/// `shaft_hz` (checked first; on error nothing changes). Not generic: compiled once, in
+/// this crate.
 #[inline(never)]
 pub(super) fn retune_speed(
     table: &Table<'_>,
     spectrum: &mut FaultAnalyzer,
     trigger: &mut Trigger,
     shaft_hz: f32,
+    keep_rel: f32,
 ) -> Result<(), ConfigError> {
     check_speed(shaft_hz)?;
     let freqs = table.geometry().frequencies(f64::from(shaft_hz));
-    spectrum.set_frequencies(&freqs)?;
+    spectrum.set_frequencies(&freqs, keep_rel)?;
     trigger.set_refractory_s(0.5 / freqs.bpfo_hz.max(freqs.bpfi_hz) as f32);
     Ok(())
 }

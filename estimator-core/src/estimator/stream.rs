@@ -476,8 +476,12 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize, const TIM
         };
         let Some(g) = self.time_pair(p, gap, window) else {
             self.counters.unpaired_pulses = self.counters.unpaired_pulses.saturating_add(1);
+            self.missed_entry();
             return;
         };
+        if let Entry::Found { .. } = self.entry {
+            self.template.timed();
+        }
         self.push_interval(end, peak, g);
     }
 
