@@ -209,13 +209,26 @@ fn a_table_from_table_gen_new_on_its_own_model_recordings() {
     let out = run_bench(&bench, 4.0, &snrs, SEED);
     // As measured at SEED: none more than 10 % off, 14 / 13 / 13 of 16 within 5 %.
     let mut failures = check(&bench, &out, &snrs, ([0, 0, 0], [14, 13, 13]));
-    // The README's row for it (5.5 Hz), as printed.
-    let measured = figures(&out, &snrs);
-    let printed = [[14, 14, 0], [13, 13, 0], [13, 13, 0]];
-    if measured != printed {
-        failures.push(format!(
-            "6205-pump at 5.5 Hz: {measured:?}, the README says {printed:?}"
-        ));
+    // The README's rows for it, as printed: 5.5 Hz, 25 Hz and 1.5 Hz (16 s recordings: an
+    // inner fault passes the load zone once a revolution; a long capture).
+    let rows: [(Option<f64>, f64, [[usize; 3]; 3]); 3] = [
+        (None, 4.0, [[14, 14, 0], [13, 13, 0], [13, 13, 0]]),
+        (Some(25.0), 4.0, [[14, 14, 0], [10, 5, 1], [1, 0, 0]]),
+        (Some(1.5), 16.0, [[13, 13, 0], [14, 14, 0], [14, 14, 0]]),
+    ];
+    for (speed_hz, duration_s, printed) in rows {
+        let measured = match speed_hz {
+            None => figures(&out, &snrs),
+            Some(_) => {
+                let b = Bench::for_definition(&def, &tbl, 48_000.0, speed_hz).unwrap();
+                figures(&run_bench(&b, duration_s, &snrs, SEED), &snrs)
+            }
+        };
+        if measured != printed {
+            failures.push(format!(
+                "6205-pump at {speed_hz:?} Hz: {measured:?}, the README says {printed:?}"
+            ));
+        }
     }
     let _ = std::fs::remove_dir_all(&dir);
     assert!(failures.is_empty(), "{failures:#?}");

@@ -74,8 +74,11 @@ fn new_and_build(dir: &Path, designation: &str, name: &str) -> (PathBuf, PathBuf
 /// (fault, size mm, load N, speed Hz, duration s, sampling rate Hz)
 type Case = (&'static str, f64, f64, f64, f64, f64);
 
-fn size_each(dir: &Path, def: &Path, tbl: &Path, cases: &[Case]) {
+/// Each case simulated and replayed: every one sized `ok` in kind within 3 %; returns each
+/// case's (relative size error, capture cell in samples).
+fn size_each(dir: &Path, def: &Path, tbl: &Path, cases: &[Case]) -> Vec<(f64, u32)> {
     let mut failures = Vec::new();
+    let mut measured = Vec::new();
     for (i, &(fault, size, load, speed, secs, fs)) in cases.iter().enumerate() {
         let rec = dir.join(format!("rec{i}.wav"));
         let a = |v: f64| v.to_string();
@@ -105,6 +108,7 @@ fn size_each(dir: &Path, def: &Path, tbl: &Path, cases: &[Case]) {
         let got = out.report.size_mm;
         let err = got.map(|g| (g - size) / size);
         eprintln!("{fault} {size} mm {load} N {speed} Hz at {fs} Hz: {got:?} mm ({err:?})");
+        measured.push((err.unwrap_or(f64::NAN), out.report.capture_cell_samples));
         if !(out.report.fault_kind.as_str() == fault && err.is_some_and(|e| e.abs() <= 0.03)) {
             failures.push(format!(
                 "{fault} {size} mm {load} N {speed} Hz: {} {:?} mm",
@@ -114,6 +118,7 @@ fn size_each(dir: &Path, def: &Path, tbl: &Path, cases: &[Case]) {
         }
     }
     assert!(failures.is_empty(), "{failures:#?}");
+    measured
 }
 
 #[test]
@@ -133,7 +138,7 @@ fn new_ball_bearing_builds_and_sizes_within_3_percent() {
     // At the CWRU rate (48 kHz) across the speed range, 1 Hz to 29 Hz (at the slow end the
     // intervals, up to 0.1 s, are longer than the full-rate capture holds: a long capture),
     // and at 2.7 Hz at 20 kHz.
-    size_each(
+    let measured = size_each(
         &dir,
         &def,
         &tbl,
@@ -146,6 +151,12 @@ fn new_ball_bearing_builds_and_sizes_within_3_percent() {
             ("outer", 2.6, 3100.0, 2.7, 12.0, 20_000.0),
         ],
     );
+    // The README's figure: at 1 Hz and 48 kHz a long capture in cells of 10 samples, sized
+    // within 0.5 % (docs/design.md, "Long intervals": +0.01 % and +0.43 %).
+    for &(err, cell) in &measured[..2] {
+        assert_eq!(cell, 10, "{measured:?}");
+        assert!(err.abs() <= 0.005, "{measured:?}");
+    }
 }
 
 #[test]
