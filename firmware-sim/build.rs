@@ -14,31 +14,8 @@
 //! watching a path that does not exist would rerun the script, and rebuild the crate, on
 //! every build.
 
-use std::path::PathBuf;
-
-/// Must match `firmware_sim::manifest::RECORDINGS_ENV`.
-const RECORDINGS_ENV: &str = "SPALLGAUGE_RECORDINGS";
+include!("recordings_gate.rs");
 
 fn main() {
-    println!("cargo::rustc-check-cfg=cfg(no_shared_recordings)");
-    println!("cargo::rerun-if-changed=build.rs");
-    println!("cargo::rerun-if-env-changed={RECORDINGS_ENV}");
-    println!("cargo::rerun-if-env-changed=CI");
-    let dir = match std::env::var_os(RECORDINGS_ENV) {
-        Some(d) if !d.is_empty() => PathBuf::from(d),
-        _ => PathBuf::from(std::env::var_os("CARGO_MANIFEST_DIR").unwrap_or_default())
-            .join("../../shared/recordings"),
-    };
-    let ci = std::env::var("CI").is_ok_and(|v| {
-        let v = v.trim();
-        v.eq_ignore_ascii_case("true") || v == "1"
-    });
-    if dir.is_dir() {
-        println!(
-            "cargo::rerun-if-changed={}",
-            dir.join("manifest.csv").display()
-        );
-    } else if !ci {
-        println!("cargo::rustc-cfg=no_shared_recordings");
-    }
+    gate("recordings_gate.rs");
 }

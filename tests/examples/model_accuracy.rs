@@ -7,9 +7,9 @@
 //!   [--duration-s 16]`
 //!   (loads, sizes and the seat mode from the table and the definition,
 //!   `Bench::for_definition`).
-//! * `--timing-apart` (either form): each capture timed in the band bank's highest band,
-//!   band-passed after capture (`Config::timing_band`, an estimator with a raw ring), in
-//!   place of the demodulation band (docs/design.md, "Detection and timing apart").
+//! * `--timing-apart` (either form): each capture timed in a timing band apart from the
+//!   demodulation band, band-passed after capture (`Config::timing_band`'s `Auto`, an
+//!   estimator with a raw ring; docs/design.md, "Detection and timing apart").
 #![allow(clippy::unwrap_used)]
 
 use spallgauge_tests::model_suite::{benches, run_bench_in, Bench};

@@ -35,31 +35,33 @@ fn main() {
         .interval_s(kind, c.load_n, c.speed_hz, c.size_mm * 1e-3)
         .unwrap();
     let cfg = Config::new(c.fs_hz as f32, c.speed_hz as f32, c.load_n as f32);
-    // `--timing-apart` (7th argument): each capture timed in the bank's highest band.
+    // `--timing-apart` (7th argument): each capture timed in the timing band apart
+    // (`Config::timing_band`'s `Auto`: the bank's next band up, or the demodulation band
+    // where that one's average is noise).
     if a.get(7).is_some_and(|f| f == "--timing-apart") {
-        let mut est: Estimator<'_, 1024, 64, 256, 1024> = Estimator::new(cfg, table).unwrap();
-        x.chunks(512).for_each(|blk| est.process(blk));
-        let mut buf = [0f32; 1024];
-        print_template(
-            &est.estimate(),
-            est.entry(),
-            est.template(&mut buf),
-            t,
-            c.fs_hz,
-        );
-        return;
+        probe::<1024>(cfg, table, &x, t, c.fs_hz);
+    } else {
+        probe::<0>(cfg, table, &x, t, c.fs_hz);
     }
-    let mut est: Estimator<'_, 1024> = Estimator::new(cfg, table).unwrap();
-    for blk in x.chunks(512) {
-        est.process(blk);
-    }
+}
+
+/// Stream `x` through an estimator with a raw ring of `TIMING` samples, then print it.
+fn probe<const TIMING: usize>(
+    cfg: Config,
+    table: estimator_core::table::Table<'_>,
+    x: &[f32],
+    t: f64,
+    fs_hz: f64,
+) {
+    let mut est: Estimator<'_, 1024, 64, 256, TIMING> = Estimator::new(cfg, table).unwrap();
+    x.chunks(512).for_each(|blk| est.process(blk));
     let mut buf = [0f32; 1024];
     print_template(
         &est.estimate(),
         est.entry(),
         est.template(&mut buf),
         t,
-        c.fs_hz,
+        fs_hz,
     );
 }
 

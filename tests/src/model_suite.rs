@@ -254,7 +254,7 @@ pub fn run_entry(
 
 /// [`run_entry`]; with `timing_apart`, by an estimator with a raw ring for a timing band
 /// apart from the demodulation band ([`Config::timing_band`]'s default, `Auto`: the band
-/// bank's highest band).
+/// bank's next band up, dropped where its average is noise).
 pub fn run_entry_in(
     table: Table<'_>,
     case: &Case,
@@ -265,11 +265,19 @@ pub fn run_entry_in(
     let mut cfg = Config::new(case.fs_hz as f32, case.speed_hz as f32, case.load_n as f32);
     adjust(&mut cfg);
     if timing_apart {
-        let mut est: Estimator<'_, 1024, 64, 256, 1024> = Estimator::new(cfg, table).unwrap();
-        x.chunks(512).for_each(|b| est.process(b));
-        return (est.estimate(), est.entry());
+        stream_through::<1024>(cfg, table, x)
+    } else {
+        stream_through::<0>(cfg, table, x)
     }
-    let mut est: Estimator<'_, 1024> = Estimator::new(cfg, table).unwrap();
+}
+
+/// `x` in 512-sample blocks through the harness's estimator with a raw ring of `TIMING`.
+fn stream_through<const TIMING: usize>(
+    cfg: Config,
+    table: Table<'_>,
+    x: &[f32],
+) -> (Estimate, estimator_core::template::Entry) {
+    let mut est: Estimator<'_, 1024, 64, 256, TIMING> = Estimator::new(cfg, table).unwrap();
     for block in x.chunks(512) {
         est.process(block);
     }

@@ -65,12 +65,14 @@ pub enum BandSelect {
 /// after capture from the raw samples ([`crate::capture::TimingRing`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum TimingBand {
-    /// With [`BandSelect::Auto`], the band bank's highest band (up to `0.45·fs`), where it
-    /// lies above the demodulation band; with a fixed band, that band. Why: the entry (the
-    /// loss of compression, the sharp end of a smooth unloading) is timed without bias only
-    /// by a band whose lower edge completes cycles over the unloading, and the kurtogram,
-    /// under noise, picks the low band of the seat modes (docs/design.md, "Detection and
-    /// timing apart").
+    /// With [`BandSelect::Auto`] and a raw ring (`TIMING ≥ PULSE`), the band bank's next
+    /// band up from the demodulation band, dropped for the demodulation band where its
+    /// average shows the impact within 5× of its floor
+    /// ([`MAX_TIMING_FLOOR`](super::MAX_TIMING_FLOOR)); otherwise the demodulation band.
+    /// Why: the entry (the loss of compression, the sharp end of a smooth unloading) is
+    /// timed without bias only by a band whose lower edge completes cycles over the
+    /// unloading, and the kurtogram, under noise, picks the low band of the seat modes
+    /// (docs/design.md, "Detection and timing apart").
     Auto,
     /// The demodulation band (one band for both).
     Detection,
