@@ -117,16 +117,23 @@ fn size_of_estimator_is_small() {
     assert!(timed <= 16 * 1024, "{timed}");
 }
 
-#[test]
-fn outer_fault_end_to_end() {
-    let bytes = table_bytes();
-    let table = Table::from_bytes(&bytes).unwrap();
+/// The outer fault of [`outer_fault_end_to_end`]: 0.8 mm at 1500 N and 4 Hz, 5 s of the
+/// kit's train with white noise of σ `noise`: its size (m), true interval (s) and samples.
+fn outer_08mm(table: &Table<'_>, noise: f64) -> (f64, f64, Vec<f32>) {
     let size = 0.8e-3;
     let t_true = table
         .interval_s(FaultKind::Outer, 1500.0, 4.0, size)
         .unwrap();
     let bpfo = geometry().frequencies(4.0).bpfo_hz;
-    let x = train(5.0, bpfo, t_true, Modulation::Constant, 0.03);
+    let x = train(5.0, bpfo, t_true, Modulation::Constant, noise);
+    (size, t_true, x)
+}
+
+#[test]
+fn outer_fault_end_to_end() {
+    let bytes = table_bytes();
+    let table = Table::from_bytes(&bytes).unwrap();
+    let (size, t_true, x) = outer_08mm(&table, 0.03);
     let mut est: Estimator<'_> = Estimator::new(Config::new(FS, 4.0, 1500.0), table).unwrap();
     let start = std::time::Instant::now();
     est.process(&x);
@@ -155,19 +162,14 @@ fn outer_fault_end_to_end() {
 
 /// A timing band apart: a fixed one the raw ring serves times the captures in it (the same
 /// size as in the demodulation band, within 1 %); one it cannot serve is a typed error; and
-/// the automatic one, the bank's next band up, is dropped where its average shows the
-/// impact hardly above its floor (the kit's pulses ring at 2.8 kHz only: above the
-/// demodulation band there is noise), the captures then timed in the demodulation band.
+/// the automatic one, the bank's next band up, is kept where the kit's 2.8 kHz ring still
+/// stands out in it and dropped where its average shows the impact within 5× of its floor
+/// (more noise), the captures then timed in the demodulation band.
 #[test]
 fn timing_band_apart_times_in_its_band_or_is_dropped() {
     let bytes = table_bytes();
     let table = Table::from_bytes(&bytes).unwrap();
-    let size = 0.8e-3;
-    let t_true = table
-        .interval_s(FaultKind::Outer, 1500.0, 4.0, size)
-        .unwrap();
-    let bpfo = geometry().frequencies(4.0).bpfo_hz;
-    let x = train(5.0, bpfo, t_true, Modulation::Constant, 0.03);
+    let (size, _, x) = outer_08mm(&table, 0.03);
     let mut cfg = Config::new(FS, 4.0, 1500.0);
     cfg.timing_band = TimingBand::Fixed {
         low_hz: 2000.0,
@@ -186,7 +188,7 @@ fn timing_band_apart_times_in_its_band_or_is_dropped() {
     // Quiet: the next band up ([3.0, 6.24] kHz above [2.08, 4.33]) holds enough of the ring.
     // Noisier (σ 0.1): its average's floor is over `MAX_TIMING_FLOOR`, and it is dropped.
     for (noise, kept) in [(0.03, true), (0.1, false)] {
-        let x = train(5.0, bpfo, t_true, Modulation::Constant, noise);
+        let (_, _, x) = outer_08mm(&table, noise);
         let mut auto: Estimator<'_, 512, 64, 256, 512> =
             Estimator::new(Config::new(FS, 4.0, 1500.0), table).unwrap();
         auto.process(&x);
