@@ -101,7 +101,7 @@ use retune::{detection_trigger, retune_speed};
 pub use sizing::{early_entry_bias_s, resolution_s, timing_bias_s};
 use state::{health_span, Health, Pending, RunningMean, Work};
 pub use tuning::*;
-use validate::{check_config, check_load, check_speed};
+use validate::{check_load, check_speed, check_tuning};
 
 pub use config::{
     BandSelect, Config, ConfigError, FaultSelect, TimingBand, DEFAULT_MAX_EVIDENCE_AGE_PERIODS,
@@ -297,8 +297,31 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize, const TIM
     /// then every part is reset (the state starts over as in a new estimator). On error the
     /// estimator is left as it was.
     pub fn configure(&mut self, cfg: Config, table: Table<'a>) -> Result<(), ConfigError> {
-        check_config(&cfg, &table, (PULSE, HIST, TEMPLATE))?;
+        if PULSE < 64 || HIST < 4 || TEMPLATE < 16 {
+            return Err(ConfigError::BadCapacity);
+        }
         let fs = cfg.fs_hz;
+        if !(fs.is_finite() && fs > 0.0) {
+            return Err(ConfigError::BadSampleRate);
+        }
+        check_speed(cfg.shaft_hz)?;
+        check_load(cfg.load_n)?;
+        if let Some((lo, hi)) = cfg.load_range_n {
+            check_load(lo)?;
+            check_load(hi)?;
+            if lo > hi {
+                return Err(ConfigError::BadLoad);
+            }
+        }
+        check_tuning(&cfg, HIST)?;
+        for (sel, kind) in [
+            (FaultSelect::Outer, FaultKind::Outer),
+            (FaultSelect::Inner, FaultKind::Inner),
+        ] {
+            if cfg.fault == sel && !table.has_kind(kind) {
+                return Err(ConfigError::KindNotInTable(kind));
+            }
+        }
         let timing = match cfg.timing_band {
             // A fixed timing band that the raw ring cannot serve is refused, not ignored.
             TimingBand::Fixed { .. } if TIMING < PULSE => return Err(ConfigError::BadCapacity),

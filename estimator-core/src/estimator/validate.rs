@@ -1,50 +1,12 @@
 //! The checks [`Estimator::configure`](super::Estimator::configure) and the setters make
 //! before anything changes: each parameter in its range, or a [`ConfigError`] naming it.
 
-use super::{Config, ConfigError, FaultSelect};
+use super::{Config, ConfigError};
 use crate::kinematics::SPEED_RANGE_HZ;
-use crate::table::{FaultKind, Table};
-
-/// Everything [`Estimator::configure`](super::Estimator::configure) checks before it
-/// changes anything, in this order: the capacities `(PULSE, HIST, TEMPLATE)`, the sample
-/// rate, the speed, the load and its range, the tuning fields, and a selected fault kind
-/// the table has.
-pub(super) fn check_config(
-    cfg: &Config,
-    table: &Table<'_>,
-    (pulse, hist, template): (usize, usize, usize),
-) -> Result<(), ConfigError> {
-    if pulse < 64 || hist < 4 || template < 16 {
-        return Err(ConfigError::BadCapacity);
-    }
-    let fs = cfg.fs_hz;
-    if !(fs.is_finite() && fs > 0.0) {
-        return Err(ConfigError::BadSampleRate);
-    }
-    check_speed(cfg.shaft_hz)?;
-    check_load(cfg.load_n)?;
-    if let Some((lo, hi)) = cfg.load_range_n {
-        check_load(lo)?;
-        check_load(hi)?;
-        if lo > hi {
-            return Err(ConfigError::BadLoad);
-        }
-    }
-    check_tuning(cfg, hist)?;
-    for (sel, kind) in [
-        (FaultSelect::Outer, FaultKind::Outer),
-        (FaultSelect::Inner, FaultKind::Inner),
-    ] {
-        if cfg.fault == sel && !table.has_kind(kind) {
-            return Err(ConfigError::KindNotInTable(kind));
-        }
-    }
-    Ok(())
-}
 
 /// The tuning fields of `cfg`, each in its range ([`ConfigError::BadParameter`] names the
 /// first that is not).
-fn check_tuning(cfg: &Config, hist: usize) -> Result<(), ConfigError> {
+pub(super) fn check_tuning(cfg: &Config, hist: usize) -> Result<(), ConfigError> {
     let pos = |x: f32| x.is_finite() && x > 0.0;
     let nonneg = |x: f32| x.is_finite() && x >= 0.0;
     let fraction = |x: f32| nonneg(x) && x < 1.0;
