@@ -7,6 +7,39 @@ use crate::table::SizeCurve;
 impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize, const TIMING: usize>
     Estimator<'a, PULSE, HIST, TEMPLATE, TIMING>
 {
+    /// The interval history of `kind`, oldest first, speed-normalised (`T·f_shaft`, in
+    /// revolutions; divide by the shaft speed for seconds).
+    pub fn interval_history(&self, kind: FaultKind) -> &[f32] {
+        match kind {
+            FaultKind::Outer => self.outer.values(),
+            FaultKind::Inner => self.inner.values(),
+        }
+    }
+
+    /// The envelope decimation of pulse detection and the envelope spectrum: the envelope
+    /// is evaluated every this many samples (1 until the band is chosen; see
+    /// [`ENVELOPE_OVERSAMPLING`]).
+    pub fn envelope_decimation(&self) -> u32 {
+        self.decimation
+    }
+
+    /// Longest dual-impulse interval that can be measured now, s: the table's largest size
+    /// crossed at the current surface speed (+10 %), or what the capture holds before its
+    /// impact, whichever is shorter. Where `PULSE` full-rate samples do not hold the
+    /// former (e.g. `PULSE = 256` at 48 kHz holds 3.96 ms, while the NU1007 table's 1.3 mm
+    /// at 1.5 Hz takes 9 ms) the capture is a long one, in cells of
+    /// [`Estimator::capture_cell_samples`] samples ([`LONG_CAPTURE`]), and this is what it
+    /// holds; only beyond cells of `LONG_CAPTURE` samples is it the shorter, and the status
+    /// [`Status::CaptureTooShort`].
+    pub fn max_interval_s(&self) -> f32 {
+        self.timing.max_gap_s
+    }
+
+    /// The settings in force.
+    pub fn config(&self) -> &Config {
+        &self.cfg
+    }
+
     /// What the impact-aligned template says about the entry so far.
     pub fn entry(&self) -> Entry {
         self.entry
