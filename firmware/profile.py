@@ -7,7 +7,7 @@ the executions of the block that holds it; `arm-none-eabi-addr2line -i` maps it 
 source line through the inlining chain. `firmware/profile.sh` runs the image and this.
 
 Usage: profile.py LOG IMAGE SAMPLES [--lines N]
-Prints, per sample (SAMPLES: the samples the run processed, both modes together):
+Prints, per sample (SAMPLES: the samples the run processed, every scenario and mode together):
 the functions (symbols) with the most instructions, then the estimator-core source lines
 (innermost estimator-core frame), then `estimate()`'s split (its first call).
 """

@@ -12,6 +12,6 @@ trap 'rm -rf "$tmp"' EXIT
 qemu-system-arm -machine mps2-an386 -cpu cortex-m4 -nographic -monitor none \
   -semihosting-config enable=on,target=native -icount shift=0,sleep=off -kernel "$bin" \
   -d in_asm,exec,nochain -D "$tmp/exec.log" >"$tmp/out" 2>&1
-# Both modes' samples (the `figures` lines).
-samples=$(sed -n 's/^figures [a-z]*: samples=\([0-9]*\).*/\1/p' "$tmp/out" | awk '{ s += $1 } END { print s }')
+# Every scenario's and mode's samples (the `figures` lines).
+samples=$(sed -n 's/^figures [A-Za-z0-9-]* [a-z]*: samples=\([0-9]*\).*/\1/p' "$tmp/out" | awk '{ s += $1 } END { print s }')
 python3 "$root/firmware/profile.py" "$tmp/exec.log" "$bin" "$samples" "$@"

@@ -4,24 +4,27 @@
 # 5, the shortest in which every mode reaches an estimate, which is checked: see below)
 #
 # The driver (estimator-core/examples/callgrind_driver.rs) generates a deterministic 48 kHz
-# synthetic recording (dual impulses at BPFO + noise) and feeds it to Estimator::process in
-# 10 ms blocks from one non-inlined function, `run`. Two independent counts of the processing
+# synthetic recording (dual impulses at BPFO + noise) of one of the firmware's two scenarios
+# (NU1007: roller bearing, 4 Hz, 1000 N; 6205: ball bearing, 3 mm outer fault, 25 Hz,
+# 1000 N) and feeds it to Estimator::process in 10 ms blocks from one non-inlined function,
+# `run`. Two independent counts of the processing
 # alone, which must agree:
 #   toggle  callgrind --toggle-collect on `run` (only instructions executed inside it)
 #   diff    total(mode) − total(gen), where `gen` builds the signal and estimator only
 # Modes: fixed = fixed 3–6 kHz band (steady state), auto = automatic band selection (1 s
 # kurtogram learning, then steady state), both with per-pulse work (timing, history); long =
 # the same fault at 1 Hz, fixed band, where the default capture cannot hold the table's
-# longest interval and captures in cells (a long capture; its baseline is gen-long).
+# longest interval and captures in cells (a long capture; its baseline is gen-long);
+# ball-fixed (fixed 3–7 kHz band) and ball-auto = the 6205 scenario (its baseline gen-ball).
 # Every measured run must also measure: its estimate (the driver's output line) is status Ok,
 # kind Outer (the pulses come at BPFO) and its size within 2 % of the true size, the size whose
 # table interval at the run's load and speed is the signal's dual-impulse interval
-# (tests/examples/size_truth.rs; the scenario's parameters are read from
+# (tests/examples/size_truth.rs; the scenarios' parameters are read from
 # estimator-core/benches/common/mod.rs): a run whose detection broke would count fewer
 # instructions and pass any budget.
 # Exit status 1 if the two counts disagree by > 2 %, if a run's estimate is not its truth, or
-# if MAX_INSTR_PER_SAMPLE is set and a mode exceeds it (a CI regression guard, e.g.
-# MAX_INSTR_PER_SAMPLE=300).
+# if MAX_INSTR_PER_SAMPLE is set and a mode of either scenario exceeds it (a CI regression
+# guard, e.g. MAX_INSTR_PER_SAMPLE=300).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -42,9 +45,16 @@ constant() { # constant <NAME>: the value of `pub const NAME: f32|f64 = <value>;
   [ -n "$v" ] || { echo "FAIL: $common: no constant $1 (the scenario changed?)" >&2; exit 1; }
   echo "$v"
 }
-table=$(sed -n 's|^pub static TABLE: &\[u8\] = include_bytes!("../../../\(.*\)");|\1|p' "$common")
-[ -f "$table" ] || { echo "FAIL: $common: no table include_bytes! (the scenario changed?)" >&2; exit 1; }
-for expr in "1.0 / BPFO_HZ, INTERVAL_S" "scale / BPFO_HZ, scale * INTERVAL_S" "let scale = f64::from(SHAFT_HZ / SLOW_SHAFT_HZ);"; do
+table_of() { # table_of <STATIC>: the path of `pub static STATIC: &[u8] = include_bytes!(...)`
+  local t
+  t=$(sed -n "s|^pub static $1: &\\[u8\\] = include_bytes!(\"../../../\\(.*\\)\");|\\1|p" "$common")
+  [ -f "$t" ] || { echo "FAIL: $common: no $1 include_bytes! (the scenario changed?)" >&2; exit 1; }
+  echo "$t"
+}
+table=$(table_of TABLE)
+ball_table=$(table_of BALL_TABLE)
+for expr in "1.0 / BPFO_HZ, INTERVAL_S" "scale / BPFO_HZ, scale * INTERVAL_S" "let scale = f64::from(SHAFT_HZ / SLOW_SHAFT_HZ);" \
+  "1.0 / BALL_BPFO_HZ, BALL_INTERVAL_S"; do
   grep -qF "$expr" "$common" || { echo "FAIL: $common: no '$expr' (the scenario changed?)" >&2; exit 1; }
 done
 load_n=$(constant LOAD_N)
@@ -54,6 +64,7 @@ interval_s=$(constant INTERVAL_S)
 slow_interval_s=$(awk -v t="$interval_s" -v f="$shaft_hz" -v s="$slow_hz" 'BEGIN { printf "%.17g", t * f / s }')
 truth_fast=$("$truth_bin" "$table" outer "$load_n" "$shaft_hz" "$interval_s")
 truth_slow=$("$truth_bin" "$table" outer "$load_n" "$slow_hz" "$slow_interval_s")
+truth_ball=$("$truth_bin" "$ball_table" outer "$(constant BALL_LOAD_N)" "$(constant BALL_SHAFT_HZ)" "$(constant BALL_INTERVAL_S)")
 size_tolerance=0.02 # the estimator tests' tolerance at 48 kHz (decimated_detection_matches_full_rate)
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
@@ -72,13 +83,16 @@ count() {
 samples=$(awk -v s="$secs" 'BEGIN { printf "%d", s * 48000 }')
 gen=$(count gen -- gen "$secs")
 gen_long=$(count gen-long -- gen-long "$secs")
+gen_ball=$(count gen-ball -- gen-ball "$secs")
 printf '%-6s %12s %12s %10s %10s   %s\n' mode "Ir toggle" "Ir diff" "instr/smp" "(diff)" "driver output"
 status=0
-for mode in fixed auto long; do
+declare -A per_sample=()
+for mode in fixed auto long ball-fixed ball-auto; do
   tog=$(count "$mode-t" --toggle-collect='*callgrind_driver::run*' -- "$mode" "$secs")
   tot=$(count "$mode" -- "$mode" "$secs")
   base=$gen
   [ "$mode" = long ] && base=$gen_long
+  [[ "$mode" == ball-* ]] && base=$gen_ball
   diff=$((tot - base))
   awk -v m="$mode" -v t="$tog" -v d="$diff" -v n="$samples" -v out="$(cat "$tmp/$mode.stdout")" 'BEGIN {
     printf "%-6s %12d %12d %10.1f %10.1f   %s\n", m, t, d, t / n, d / n, out
@@ -91,6 +105,7 @@ for mode in fixed auto long; do
   case $mode in
   fixed | auto) truth=$truth_fast ;;
   long) truth=$truth_slow ;;
+  ball-fixed | ball-auto) truth=$truth_ball ;;
   *) echo "FAIL: $mode: no true size known for this mode (add it above)" >&2; exit 1 ;;
   esac
   out=$(cat "$tmp/$mode.stdout")
@@ -103,12 +118,15 @@ for mode in fixed auto long; do
       "size ${size:--} m (want Ok, Outer, $truth m within $size_tolerance)" >&2
     status=1
   fi
+  per_sample[$mode]=$(awk -v t="$tog" -v n="$samples" 'BEGIN { printf "%.1f", t / n }')
   if [ -n "${MAX_INSTR_PER_SAMPLE:-}" ] &&
     ! awk -v t="$tog" -v n="$samples" -v m="$MAX_INSTR_PER_SAMPLE" 'BEGIN { exit !(t / n <= m) }'; then
-    echo "FAIL: $mode exceeds MAX_INSTR_PER_SAMPLE=$MAX_INSTR_PER_SAMPLE" >&2
+    echo "FAIL: $mode instr/smp ${per_sample[$mode]} exceeds MAX_INSTR_PER_SAMPLE=$MAX_INSTR_PER_SAMPLE" >&2
     status=1
   fi
 done
 echo "($samples samples = $secs s at 48 kHz; instr/smp includes per-pulse work; goal <= 150)"
-echo "(true sizes: fixed and auto $truth_fast m, long $truth_slow m; each run's within $size_tolerance)"
+echo "(true sizes: fixed and auto $truth_fast m, long $truth_slow m, ball-fixed and ball-auto $truth_ball m; each run's within $size_tolerance)"
+echo "callgrind NU1007: instr_per_sample_fixed=${per_sample[fixed]} instr_per_sample_auto=${per_sample[auto]} instr_per_sample_long=${per_sample[long]}"
+echo "callgrind 6205: instr_per_sample_fixed=${per_sample[ball-fixed]} instr_per_sample_auto=${per_sample[ball-auto]}"
 exit $status

@@ -1,5 +1,5 @@
 //! Driver for `scripts/callgrind.sh`: generates a deterministic synthetic recording at
-//! 48 kHz and runs [`Estimator::process`] over it, so that callgrind can count the
+//! 48 kHz (the NU1007 or the 6205 scenario, `benches/common/mod.rs`) and runs [`Estimator::process`] over it, so that callgrind can count the
 //! instructions per sample.
 //!
 //! ```text
@@ -10,6 +10,9 @@
 //!          long   the same fault at 1 Hz, fixed band: the capture in cells (a long
 //!                 capture, `estimator_core::long_capture`)
 //!          gen-long  the baseline of `long`
+//!          ball-fixed, ball-auto  the ball-bearing scenario (6205, 3 mm outer fault,
+//!                 25 Hz, 1000 N), fixed 3–7 kHz band / band learning
+//!          gen-ball  the baseline of `ball-fixed` and `ball-auto`
 //!          sizes  print size_of of the estimator and its parts (default capacities), exit
 //!          time   wall-clock throughput, best and median of 30 × 1 s (fixed band, warmed
 //!                 up): best-of is robust to a loaded machine, unlike a mean
@@ -132,6 +135,44 @@ fn sizes() {
     }
 }
 
+/// The recording, the table and the configuration of `mode` (`seconds` long).
+fn setup(mode: &str, seconds: f32) -> (Vec<f32>, &'static [u8], Config) {
+    let n = (seconds * common::FS) as usize;
+    let (x, table, shaft_hz, load_n) = match mode {
+        "long" | "gen-long" => (
+            common::slow_signal(n),
+            common::TABLE,
+            common::SLOW_SHAFT_HZ,
+            common::LOAD_N,
+        ),
+        "ball-fixed" | "ball-auto" | "gen-ball" => (
+            common::ball_signal(n),
+            common::BALL_TABLE,
+            common::BALL_SHAFT_HZ,
+            common::BALL_LOAD_N,
+        ),
+        _ => (
+            common::signal(n),
+            common::TABLE,
+            common::SHAFT_HZ,
+            common::LOAD_N,
+        ),
+    };
+    let mut cfg = Config::new(common::FS, shaft_hz, load_n);
+    let fixed = match mode {
+        "gen" | "auto" | "gen-long" | "gen-ball" | "ball-auto" => None,
+        "fixed" | "long" => Some(common::FIXED_BAND_HZ),
+        "ball-fixed" => Some(common::BALL_FIXED_BAND_HZ),
+        m => panic!(
+            "unknown mode {m:?} (gen, auto, fixed, long, gen-long, gen-ball, ball-fixed, ball-auto)"
+        ),
+    };
+    if let Some((low_hz, high_hz)) = fixed {
+        cfg.band = BandSelect::Fixed { low_hz, high_hz };
+    }
+    (x, table, cfg)
+}
+
 fn main() {
     let mut args = std::env::args().skip(1);
     let mode = args.next().unwrap_or_else(|| "auto".into());
@@ -144,28 +185,9 @@ fn main() {
         return;
     }
     let seconds: f32 = args.next().map_or(10.0, |s| s.parse().expect("seconds"));
-    let n = (seconds * common::FS) as usize;
-    let slow = mode == "long" || mode == "gen-long";
-    let x = if slow {
-        common::slow_signal(n)
-    } else {
-        common::signal(n)
-    };
-    let table = Table::from_bytes(common::TABLE).expect("table");
-    let shaft_hz = if slow {
-        common::SLOW_SHAFT_HZ
-    } else {
-        common::SHAFT_HZ
-    };
-    let mut cfg = Config::new(common::FS, shaft_hz, common::LOAD_N);
-    match mode.as_str() {
-        "gen" | "auto" | "gen-long" => {}
-        "fixed" | "long" => {
-            let (low_hz, high_hz) = common::FIXED_BAND_HZ;
-            cfg.band = BandSelect::Fixed { low_hz, high_hz };
-        }
-        m => panic!("unknown mode {m:?} (gen, auto, fixed, long, gen-long)"),
-    }
+    let (x, table, cfg) = setup(&mode, seconds);
+    let n = x.len();
+    let table = Table::from_bytes(table).expect("table");
     let mut est: Estimator<'_> = Estimator::new(cfg, table).expect("estimator");
     if !mode.starts_with("gen") {
         run(&mut est, &x);

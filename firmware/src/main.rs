@@ -1,5 +1,7 @@
 //! spallgauge on a Cortex-M4F: the application a firmware engineer starts from.
 //!
+//! * It runs each measured scenario ([`scenario::Scenario`]: a roller and a ball bearing) in
+//!   both modes, one after the other, with the same estimator static.
 //! * The calibration table stays in flash (`include_bytes!`, parsed in place: a
 //!   `Table<'static>` is a view of those bytes).
 //! * The interrupt owns the estimator. It lives in a `static` ([`EST`]), built in place by
@@ -9,7 +11,7 @@
 //! * Samples arrive as DMA half buffers of 16-bit ADC codes: SysTick stands in for the ADC's
 //!   half-transfer interrupt, every 10 ms (480 samples at 48 kHz), and its handler converts
 //!   the completed half, 32 samples at a time, and hands them to `Estimator::process` while
-//!   the "DMA" (reading a recording in flash) refills it.
+//!   the "DMA" (reading the scenario's recording in flash) refills it.
 //! * Thread mode reads the tachometer and load cell once a second and publishes the readings
 //!   ([`READINGS`], a seqlock of three words); the handler applies them (`set_speed_hz`,
 //!   `set_load_n`) before its next half.
@@ -41,7 +43,7 @@ use cortex_m::peripheral::SYST;
 use cortex_m_rt::{entry, exception};
 use cortex_m_semihosting::{debug, hprintln};
 use estimator_core::estimator::Estimate;
-use scenario::{FirmwareEstimator, Mode, HALF};
+use scenario::{FirmwareEstimator, Mode, Scenario, HALF};
 
 /// A value with one holder at a time, claimed through an atomic flag: thread mode while the
 /// interrupt is off (construction, and reading the handler's counts after the stream), the
@@ -216,7 +218,8 @@ struct Dma {
     halves: [[i16; HALF]; 2],
     /// The half that completes next.
     next: usize,
-    /// The ADC stand-in: the next sample of [`SIGNAL`].
+    /// The ADC stand-in: the recording it reads ([`signal`]) and its next sample.
+    source: &'static [u8],
     at: usize,
     /// Half buffers left in the run (0: the stream is over, the handler only serves
     /// [`ESTIMATE`]).
@@ -235,6 +238,7 @@ struct Dma {
 static DMA: Owned<Dma> = Owned::new(Dma {
     halves: [[0; HALF]; 2],
     next: 0,
+    source: &[],
     at: 0,
     left: 0,
     applied: 0,
@@ -243,14 +247,19 @@ static DMA: Owned<Dma> = Owned::new(Dma {
     estimate_ticks: 0,
 });
 
-/// The recording the "DMA" reads: 16-bit ADC codes, little-endian, in flash (rendered by
-/// `build.rs`).
-static SIGNAL: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/signal.i16"));
+/// The recording the "DMA" reads in `scenario`: 16-bit ADC codes, little-endian, in flash
+/// (rendered by `build.rs`).
+fn signal(scenario: Scenario) -> &'static [u8] {
+    match scenario {
+        Scenario::Nu1007 => include_bytes!(concat!(env!("OUT_DIR"), "/signal-NU1007.i16")),
+        Scenario::Ball6205 => include_bytes!(concat!(env!("OUT_DIR"), "/signal-6205.i16")),
+    }
+}
 
-/// Fill `half` from [`SIGNAL`] at sample `*at` (zeros past its end), advancing `*at`.
-fn dma_fill(half: &mut [i16], at: &mut usize) {
+/// Fill `half` from `source` at sample `*at` (zeros past its end), advancing `*at`.
+fn dma_fill(half: &mut [i16], source: &[u8], at: &mut usize) {
     for x in half.iter_mut() {
-        let bytes = SIGNAL
+        let bytes = source
             .get(2 * *at..2 * *at + 2)
             .and_then(|b| b.try_into().ok());
         *x = bytes.map_or(0, i16::from_le_bytes);
@@ -309,28 +318,44 @@ fn run() -> Result<(), &'static str> {
 
     // The lowest address the stack reached (the peak, from the top of RAM), since reset.
     let mut lowest = stack::top();
-    let sp = phase(&mut lowest);
-    let (table, table_instr) = instr::measure(syst, scenario::table);
+    for scenario in Scenario::ALL {
+        run_scenario(syst, scenario, &mut lowest)?;
+    }
+    lowest = lowest.min(stack::deepest());
+    print_peak(stack::top() - lowest);
+    Ok(())
+}
+
+/// One scenario: its table parsed, then both modes' runs, each reported. Inlined, so that
+/// the phases' stack is measured from [`run`]'s frame as before there were two scenarios.
+#[inline(always)]
+fn run_scenario(
+    syst: &mut SYST,
+    scenario: Scenario,
+    lowest: &mut usize,
+) -> Result<(), &'static str> {
+    let sp = phase(lowest);
+    let (table, table_instr) = instr::measure(syst, || scenario::table(scenario));
     let table = table.map_err(|_| "the table does not parse")?;
-    let table_stack = depth(sp, &mut lowest);
+    let table_stack = depth(sp, lowest);
 
     for mode in [Mode::Fixed, Mode::Auto] {
         // Construction, in place, with the interrupt off.
-        let sp = phase(&mut lowest);
-        let (built, new_instr) = instr::measure(syst, || build(mode, table));
+        let sp = phase(lowest);
+        let (built, new_instr) = instr::measure(syst, || build(scenario, mode, table));
         built?;
-        let new_stack = depth(sp, &mut lowest);
+        let new_stack = depth(sp, lowest);
 
         // The stream: SysTick interrupts every half buffer until the source is done.
-        let sp = phase(&mut lowest);
-        let samples = stream(syst)?;
-        let process_stack = depth(sp, &mut lowest);
+        let sp = phase(lowest);
+        let samples = stream(syst, scenario)?;
+        let process_stack = depth(sp, lowest);
 
         // The estimate, asked for after the stream: the handler's next tick computes it
         // and processes nothing.
-        let sp = phase(&mut lowest);
+        let sp = phase(lowest);
         await_estimate();
-        let estimate_stack = depth(sp, &mut lowest);
+        let estimate_stack = depth(sp, lowest);
         syst.disable_interrupt();
 
         let (process_ticks, estimate_ticks, rejected) = DMA
@@ -340,6 +365,7 @@ fn run() -> Result<(), &'static str> {
             return Err("a sensor update was rejected");
         }
         report(
+            scenario,
             mode,
             &Figures {
                 samples,
@@ -354,8 +380,6 @@ fn run() -> Result<(), &'static str> {
             },
         )?;
     }
-    lowest = lowest.min(stack::deepest());
-    print_peak(stack::top() - lowest);
     Ok(())
 }
 
@@ -383,26 +407,33 @@ fn calibrate(syst: &mut SYST) {
     hprintln!("calibration: spin 200000 instructions counted as {}", spin);
 }
 
-/// Configure the estimator in [`EST`] for `mode`, in place (the interrupt is off).
+/// Configure the estimator in [`EST`] for `scenario` in `mode`, in place (the interrupt is
+/// off).
 #[inline(never)]
-fn build(mode: Mode, table: estimator_core::Table<'static>) -> Result<(), &'static str> {
-    EST.with(|est| est.configure(mode.config(), table))
+fn build(
+    scenario: Scenario,
+    mode: Mode,
+    table: estimator_core::Table<'static>,
+) -> Result<(), &'static str> {
+    EST.with(|est| est.configure(mode.config(scenario), table))
         .ok_or("estimator busy")?
         .map_err(|_| "the configuration is rejected")
 }
 
-/// Stream the whole [`SIGNAL`] through the interrupt, publishing the sensor readings once a
-/// second; returns the samples processed. SysTick keeps interrupting afterwards, processing
+/// Stream the whole of `scenario`'s [`signal`] through the interrupt, publishing its sensor
+/// readings once a second; returns the samples processed. SysTick keeps interrupting afterwards, processing
 /// nothing, until thread mode disables it. Inlined, so that the interrupt's frames start
 /// right below [`run`]'s.
 #[inline(always)]
-fn stream(syst: &mut SYST) -> Result<u64, &'static str> {
+fn stream(syst: &mut SYST, scenario: Scenario) -> Result<u64, &'static str> {
     let halves = (scenario::LEN / HALF) as u32;
     DMA.with(|dma| {
+        let source = signal(scenario);
         let mut at = 0;
         for half in dma.halves.iter_mut() {
-            dma_fill(half, &mut at);
+            dma_fill(half, source, &mut at);
         }
+        dma.source = source;
         dma.next = 0;
         dma.at = at;
         dma.left = halves;
@@ -430,7 +461,7 @@ fn stream(syst: &mut SYST) -> Result<u64, &'static str> {
         // before its next half.
         if scenario::update_due(done, published, halves) {
             published += 1;
-            let (speed_hz, load_n) = scenario::sensors(published);
+            let (speed_hz, load_n) = scenario::sensors(scenario, published);
             READINGS.publish(speed_hz, load_n);
         }
         cortex_m::asm::wfi();
@@ -476,6 +507,7 @@ fn process_half(est: &mut FirmwareEstimator, dma: &mut Dma) {
     let Dma {
         halves,
         next,
+        source,
         at,
         process_ticks,
         ..
@@ -491,7 +523,7 @@ fn process_half(est: &mut FirmwareEstimator, dma: &mut Dma) {
         let after = SYST::get_current();
         *process_ticks += u64::from(ticks(before, after));
     });
-    dma_fill(half, at);
+    dma_fill(half, source, at);
     *next = next.wrapping_add(1);
     HALVES_DONE.fetch_add(1, Ordering::SeqCst);
 }
@@ -519,17 +551,18 @@ fn serve_estimate(est: &FirmwareEstimator, ticks_out: &mut u32) {
     });
 }
 
-/// Copy the estimate out of its slot and print it, then the mode's figures.
+/// Copy the estimate out of its slot and print it, then the scenario's and mode's figures.
 #[inline(never)]
-fn report(mode: Mode, f: &Figures) -> Result<(), &'static str> {
+fn report(scenario: Scenario, mode: Mode, f: &Figures) -> Result<(), &'static str> {
     let estimate = ESTIMATE.take().ok_or("no estimate")?;
     // Formatted first, then written over semihosting in one piece.
     let mut line = heapless::String::<256>::new();
-    let _ = write!(line, "{}", scenario::Bits(mode, &estimate));
+    let _ = write!(line, "{}", scenario::Bits(scenario, mode, &estimate));
     hprintln!("{}", line.as_str());
     hprintln!(
-        "figures {}: samples={} process_instr={} estimate_instr={} new_instr={} table_instr={} \
+        "figures {} {}: samples={} process_instr={} estimate_instr={} new_instr={} table_instr={} \
          process_stack={} estimate_stack={} new_stack={} table_stack={}",
+        scenario.name(),
         mode.name(),
         f.samples,
         f.process_instr,
