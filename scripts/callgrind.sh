@@ -84,7 +84,7 @@ samples=$(awk -v s="$secs" 'BEGIN { printf "%d", s * 48000 }')
 gen=$(count gen -- gen "$secs")
 gen_long=$(count gen-long -- gen-long "$secs")
 gen_ball=$(count gen-ball -- gen-ball "$secs")
-printf '%-6s %12s %12s %10s %10s   %s\n' mode "Ir toggle" "Ir diff" "instr/smp" "(diff)" "driver output"
+printf '%-10s %12s %12s %10s %10s   %s\n' mode "Ir toggle" "Ir diff" "instr/smp" "(diff)" "driver output"
 status=0
 declare -A per_sample=()
 for mode in fixed auto long ball-fixed ball-auto; do
@@ -95,7 +95,7 @@ for mode in fixed auto long ball-fixed ball-auto; do
   [[ "$mode" == ball-* ]] && base=$gen_ball
   diff=$((tot - base))
   awk -v m="$mode" -v t="$tog" -v d="$diff" -v n="$samples" -v out="$(cat "$tmp/$mode.stdout")" 'BEGIN {
-    printf "%-6s %12d %12d %10.1f %10.1f   %s\n", m, t, d, t / n, d / n, out
+    printf "%-10s %12d %12d %10.1f %10.1f   %s\n", m, t, d, t / n, d / n, out
     if (t <= 0 || (t - d) / t > 0.02 || (d - t) / t > 0.02) exit 1 }' || {
     echo "FAIL: the two counts disagree by more than 2 % (or toggle-collect matched nothing)" >&2
     status=1
