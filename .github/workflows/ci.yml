@@ -113,7 +113,7 @@ jobs:
           bash scripts/tables.sh build-shard tables/MFPT.toml 2 2 "$sh"
           bash scripts/tables.sh merge tables/MFPT.toml "$sh/MFPT.tbl" "$sh"/MFPT.shard-*
           bash scripts/tables.sh compare tables/MFPT.toml "$sh/MFPT.tbl"
-      - name: cost per sample (callgrind; budget 150 instructions/sample, docs/cost.md)
+      - name: cost per sample (callgrind, NU1007 and 6205; budget 150 instructions/sample, docs/cost.md)
         run: |
           sudo apt-get update -qq
           sudo env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq valgrind
@@ -214,7 +214,7 @@ jobs:
             boards/nucleo-f411re -> target
       - name: firmware toolchain (Debian packages)
         run: bash scripts/setup-firmware.sh
-      - name: firmware check
+      - name: firmware check (both scenarios, NU1007 and 6205)
         run: bash firmware/check.sh
       - name: board image (Nucleo-F411RE, built and sized)
         run: bash boards/nucleo-f411re/check.sh
