@@ -326,8 +326,8 @@ fn run() -> Result<(), &'static str> {
     Ok(())
 }
 
-/// One scenario: its table parsed, then both modes' runs, each reported. Inlined, so that
-/// the phases' stack is measured from [`run`]'s frame as before there were two scenarios.
+/// One scenario: its table parsed, then both modes' runs, each reported. Inlined into
+/// [`run`], so that every phase's stack is measured from `run`'s frame.
 #[inline(always)]
 fn run_scenario(
     syst: &mut SYST,
@@ -421,9 +421,9 @@ fn build(
 }
 
 /// Stream the whole of `scenario`'s [`signal`] through the interrupt, publishing its sensor
-/// readings once a second; returns the samples processed. SysTick keeps interrupting afterwards, processing
-/// nothing, until thread mode disables it. Inlined, so that the interrupt's frames start
-/// right below [`run`]'s.
+/// readings once a second; returns the samples processed. SysTick keeps interrupting
+/// afterwards, processing nothing, until thread mode disables it. Inlined, so that the
+/// interrupt's frames start right below [`run`]'s.
 #[inline(always)]
 fn stream(syst: &mut SYST, scenario: Scenario) -> Result<u64, &'static str> {
     let halves = (scenario::LEN / HALF) as u32;
