@@ -36,7 +36,7 @@ cargo build --release -q -p spallgauge-tests --example size_truth
 bin=$CARGO_TARGET_DIR/release/examples/callgrind_driver
 truth_bin=$CARGO_TARGET_DIR/release/examples/size_truth
 
-# The driver's scenario (benches/common/mod.rs): its table, load, speeds and interval. A
+# The driver's scenarios (benches/common/mod.rs): their tables, loads, speeds and intervals. A
 # constant that cannot be read fails the run (the signal was redefined: update this).
 common=estimator-core/benches/common/mod.rs
 constant() { # constant <NAME>: the value of `pub const NAME: f32|f64 = <value>;`
