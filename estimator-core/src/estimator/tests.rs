@@ -591,3 +591,48 @@ fn long_capture_takes_the_smallest_cell_that_holds_the_longest_interval() {
     assert_eq!(cell, LONG_CAPTURE);
     assert!(s.need_s > s.room_s);
 }
+
+/// The template's noise σ was measured over every difference before its window's end, the
+/// entry bump's flanks included: the stronger and broader the entry, the larger the "noise",
+/// and a clean entry fell below `ENTRY_SIGNIFICANCE`. The 6205 scenario (3 mm outer fault,
+/// 25 Hz, 1000 N, 48 kHz) in a 3–6 kHz band (envelope decimation 6, a 24-sample lag): the
+/// template's entry stands at 0.8 of the impact over a floor of 0.04, yet it was `NotFound`
+/// and 844 of 851 pulses went unpaired (the same at decimation 4: the band's width sets the
+/// lag, not the decimation).
+#[test]
+fn entry_bump_is_not_counted_as_template_noise() {
+    let table = Table::from_bytes(include_bytes!("../../../tables/6205.tbl")).unwrap();
+    let interval_s = 1.497e-3;
+    let train = DualImpulseTrain {
+        ring_hz: 2900.0,
+        noise: Noise::Gauss(0.03),
+        seed: 42,
+        ..DualImpulseTrain::new(48_000.0, 1.0 / 89.620, interval_s)
+    };
+    let x: Vec<f32> = train.samples().take(3 * 48_000).collect();
+    for (low_hz, high_hz, max_decimation, decimation) in [
+        (3000.0, 6000.0, MAX_DECIMATION, 6),
+        (3000.0, 6500.0, MAX_DECIMATION, 5),
+        (4000.0, 7000.0, MAX_DECIMATION, 6),
+        (3000.0, 6000.0, 4, 4),
+    ] {
+        let mut cfg = Config::new(48_000.0, 25.0, 1000.0);
+        cfg.band = BandSelect::Fixed { low_hz, high_hz };
+        cfg.max_decimation = max_decimation;
+        let mut est: Estimator<'_> = Estimator::new(cfg, table).unwrap();
+        for block in x.chunks(480) {
+            est.process(block);
+        }
+        assert_eq!(est.envelope_decimation(), decimation);
+        let e = est.estimate();
+        let what = std::format!("{low_hz}–{high_hz} Hz, decimation {decimation}: {e:?}");
+        assert!(
+            matches!(est.entry, Entry::Found { gap, .. } if (gap / 48_000.0 - interval_s as f32).abs() < 0.05e-3),
+            "{what}"
+        );
+        assert!(e.counters.unpaired_pulses * 10 < e.counters.pulses, "{what}");
+        assert_eq!(e.status, Status::Ok, "{what}");
+        let size = e.size_m.unwrap();
+        assert!((size - 3.0e-3).abs() < 0.02 * 3.0e-3, "{what}");
+    }
+}
