@@ -595,10 +595,10 @@ fn long_capture_takes_the_smallest_cell_that_holds_the_longest_interval() {
 /// The template's noise σ was measured over every difference before its window's end, the
 /// entry bump's flanks included: the stronger and broader the entry, the larger the "noise",
 /// and a clean entry fell below `ENTRY_SIGNIFICANCE`. The 6205 scenario (3 mm outer fault,
-/// 25 Hz, 1000 N, 48 kHz) in a 3–6 kHz band (envelope decimation 6, a 24-sample lag): the
-/// template's entry stands at 0.8 of the impact over a floor of 0.04, yet it was `NotFound`
-/// and 844 of 851 pulses went unpaired (the same at decimation 4: the band's width sets the
-/// lag, not the decimation).
+/// 25 Hz, 1000 N, 48 kHz) in a 3–6 kHz band (a 24-sample lag): the template's entry stands
+/// at 0.8 of the impact over a floor of 0.04, yet it was `NotFound` and 844 of 851 pulses
+/// went unpaired, at every envelope decimation (4, 5, 6: the band's width sets the lag,
+/// not the decimation; in its 3–7 kHz band, an 18-sample lag, the entry passed at 5.3 σ).
 #[test]
 fn entry_bump_is_not_counted_as_template_noise() {
     let table = Table::from_bytes(include_bytes!("../../../tables/6205.tbl")).unwrap();
@@ -612,9 +612,10 @@ fn entry_bump_is_not_counted_as_template_noise() {
     let x: Vec<f32> = train.samples().take(3 * 48_000).collect();
     for (low_hz, high_hz, max_decimation, decimation) in [
         (3000.0, 6000.0, MAX_DECIMATION, 6),
+        (3000.0, 6000.0, 5, 5),
+        (3000.0, 6000.0, 4, 4),
         (3000.0, 6500.0, MAX_DECIMATION, 5),
         (4000.0, 7000.0, MAX_DECIMATION, 6),
-        (3000.0, 6000.0, 4, 4),
     ] {
         let mut cfg = Config::new(48_000.0, 25.0, 1000.0);
         cfg.band = BandSelect::Fixed { low_hz, high_hz };

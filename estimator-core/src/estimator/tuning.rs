@@ -23,12 +23,14 @@ pub const CHUNK: usize = 32;
 /// The envelope used for pulse detection and the envelope spectrum is evaluated every `D`
 /// samples, `D = ⌊fs / (ENVELOPE_OVERSAMPLING · bandwidth)⌋` clamped to
 /// `1..=`[`Config::max_decimation`]: the envelope of a band `B` wide varies on a time
-/// scale of `1/B`, so sampling it at `2.5·B` still sees every pulse well above the trigger
+/// scale of `1/B`, so sampling it at `2.4·B` still sees every pulse well above the trigger
 /// threshold (on model recordings the pulse counts and sizes are the same as at the full
 /// rate: `tests/tests/estimator_e2e.rs`, and `decimated_detection_matches_full_rate` in the
 /// unit tests). Dual-impulse timing always uses the full-rate envelope of each captured
-/// pulse.
-pub const ENVELOPE_OVERSAMPLING: f32 = 2.5;
+/// pulse. 2.4 rather than 2.5: a 4 kHz band at 48 kHz is decimated by 5, not 4, and a
+/// 5 kHz one by 4, not 3; a 3 kHz band stays at 6 (at 2.0, 8, the marginal pulses of
+/// `decimated_detection_matches_full_rate` go undetected).
+pub const ENVELOPE_OVERSAMPLING: f32 = 2.4;
 /// Margin of a pulse capture beyond [`Estimator::max_interval_s`] on either side of the
 /// trigger, s: room for the rise to the envelope peak and the decay after it.
 pub const CAPTURE_MARGIN_S: f32 = 1e-3;
