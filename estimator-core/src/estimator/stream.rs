@@ -267,10 +267,14 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize, const TIM
     pub(super) fn complete(&mut self, p: Pending, end: u64) {
         self.pending = None;
         let len = p.len.min(PULSE);
-        let held = if self.long.is_on() {
-            self.capture_cells(p.anchor, len)
+        let (held, len) = if self.long.is_on() {
+            (self.capture_cells(p.anchor, len), len)
         } else {
-            self.capture_full_rate(end, len)
+            // Only the samples the template and the timing read: up to the latest impact
+            // (the anchor's reach after it) and the one after that (its refinement). The
+            // rest of the capture, the margin after the anchor, is never read.
+            let used = (self.capture_pre + self.impact_reach() + 2).min(len);
+            (self.capture_full_rate(end, len, used), used)
         };
         if !held {
             // Lost, but counted: a pulse that gave no interval.
@@ -282,10 +286,10 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize, const TIM
         self.on_pulse(end);
     }
 
-    /// The full-rate envelope of the `len` samples ending at `end` into the capture buffer,
-    /// from the signal ring (false if it no longer holds them).
+    /// The full-rate envelope of the first `used` of the `len` samples ending at `end` into
+    /// the capture buffer, from the signal ring (false if it no longer holds them).
     #[inline(always)]
-    fn capture_full_rate(&mut self, end: u64, len: usize) -> bool {
+    fn capture_full_rate(&mut self, end: u64, len: usize, used: usize) -> bool {
         let n = len + HILBERT_TAPS - 1;
         let captured = match &mut self.work {
             Work::Capture(buf) if self.timing_band_hz.is_some() => {
@@ -297,6 +301,8 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize, const TIM
         let Some((x, capture)) = captured else {
             return false;
         };
+        let x = x.get(..used + HILBERT_TAPS - 1).unwrap_or(x);
+        let (capture, _) = capture.split_at_mut(used.min(capture.len()));
         self.hilbert.block(x, capture);
         true
     }
