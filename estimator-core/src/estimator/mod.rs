@@ -150,10 +150,12 @@ pub struct Estimator<
     capture_len: usize,
     /// Impact-aligned average of the captures (reset when the speed changes) and what it
     /// says about the entry; `hist_gap` is the template gap the interval history was
-    /// timed against (samples).
+    /// timed against (samples); `entry_searched_at` the sample count at the template's last
+    /// search once settled ([`ENTRY_EVERY_S`]).
     template: ImpactTemplate<TEMPLATE>,
     entry: Entry,
     hist_gap: f32,
+    entry_searched_at: u64,
     /// Running mean of the accepted impacts' envelope peaks (see [`IMPACT_FLOOR`]), and the
     /// revolution it was last updated or halved at ([`FLOOR_HALVING_REVS`]).
     impact_level: f32,
@@ -254,6 +256,7 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize, const TIM
         template: ImpactTemplate::new(),
         entry: Entry::NotReady,
         hist_gap: 0.0,
+        entry_searched_at: 0,
         impact_level: 0.0,
         rise_offset: RunningMean::EMPTY,
         floor_rev: 0,
@@ -378,6 +381,7 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize, const TIM
         self.template.clear();
         self.entry = Entry::NotReady;
         self.hist_gap = 0.0;
+        self.entry_searched_at = 0;
         self.impact_level = 0.0;
         self.rise_offset = RunningMean::EMPTY;
         self.floor_rev = 0;

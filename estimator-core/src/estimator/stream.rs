@@ -407,11 +407,18 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize, const TIM
             resolution,
         };
         // The search reads an average of many pulses: once it is settled it is repeated
-        // every ENTRY_EVERY-th capture only (it costs ~26 k instructions; a pulse ~50 k).
+        // every ENTRY_EVERY-th capture only, and at most every ENTRY_EVERY_S (it costs ~26 k
+        // instructions, a pulse ~50 k: at a high pulse rate the search would outweigh the
+        // rest; the average of ~HORIZON captures moves little over ENTRY_EVERY_S).
         let n = self.template.count();
         let min = search.min_count.max(1);
-        if n <= 2 * min || n.is_multiple_of(ENTRY_EVERY) || self.entry == Entry::NotReady {
+        let now = self.counters.samples;
+        let span = (ENTRY_EVERY_S * self.cfg.fs_hz) as u64;
+        let due =
+            n.is_multiple_of(ENTRY_EVERY) && now.saturating_sub(self.entry_searched_at) >= span;
+        if n <= 2 * min || due || self.entry == Entry::NotReady {
             self.entry = self.template.entry(&search);
+            self.entry_searched_at = now;
         }
         let (gap, window) = match self.entry {
             Entry::Found { gap, .. } => (gap, (0.1 * gap).max(resolution)),

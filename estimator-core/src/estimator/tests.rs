@@ -631,7 +631,10 @@ fn entry_bump_is_not_counted_as_template_noise() {
             matches!(est.entry, Entry::Found { gap, .. } if (gap / 48_000.0 - interval_s as f32).abs() < 0.05e-3),
             "{what}"
         );
-        assert!(e.counters.unpaired_pulses * 10 < e.counters.pulses, "{what}");
+        assert!(
+            e.counters.unpaired_pulses * 10 < e.counters.pulses,
+            "{what}"
+        );
         assert_eq!(e.status, Status::Ok, "{what}");
         let size = e.size_m.unwrap();
         assert!((size - 3.0e-3).abs() < 0.02 * 3.0e-3, "{what}");

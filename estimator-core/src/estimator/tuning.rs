@@ -37,6 +37,9 @@ pub const CAPTURE_MARGIN_S: f32 = 1e-3;
 /// Once the template holds `2·min_pulses` captures its entry is searched again every this
 /// many captures only (`docs/cost.md`).
 pub const ENTRY_EVERY: u32 = 8;
+/// ... and at most once in this many seconds (at a high pulse rate, e.g. the 6205's BPFO of
+/// 89.6 Hz, every 24th capture; the NU1007's 27.7 Hz at 4 Hz stays at every 8th).
+pub const ENTRY_EVERY_S: f32 = 0.25;
 /// A capture is anchored on a later envelope maximum instead of the largest one when it is at
 /// least this fraction of the largest and the envelope dips between them to half of it: the
 /// impact (regaining contact at the exit edge) is the later event, and under heavy load the
