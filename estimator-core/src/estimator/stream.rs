@@ -215,7 +215,7 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize, const TIM
                     p.anchor_value = e;
                     p.valley = e;
                 } else {
-                    p.valley = p.valley.min(e);
+                    p.valley = crate::num::min_of(p.valley, e);
                     if e >= LATER_EVENT * p.anchor_value && p.valley <= 0.3 * e {
                         p.anchor = i;
                         p.anchor_value = e;
