@@ -250,7 +250,7 @@ impl<const N: usize> ImpactTemplate<N> {
             return false;
         };
         let peak = seg.last().copied().unwrap_or(0.0);
-        let largest = seg.iter().copied().fold(0.0f32, f32::max);
+        let largest = seg.iter().copied().fold(0.0f32, crate::num::max_of);
         if !(peak.is_finite() && peak > 0.0 && largest <= LARGEST_BEFORE * peak) {
             return false;
         }
@@ -329,7 +329,7 @@ pub fn entry_near(
             break;
         }
         let v = at(k);
-        valley = valley.min(v);
+        valley = crate::num::min_of(valley, v);
         if g < lo {
             continue;
         }

@@ -192,7 +192,7 @@ impl Trigger {
 
     /// Current trigger threshold: `level + k·spread`.
     pub fn threshold(&self) -> f32 {
-        (self.quartile * self.thr_scale).max(self.floor)
+        crate::num::max_of(self.floor, self.quartile * self.thr_scale)
     }
 
     /// Never trigger below `floor` (e.g. a fraction of the pulses already seen: on a very

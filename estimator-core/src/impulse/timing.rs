@@ -272,7 +272,9 @@ impl Gate {
 /// Smallest envelope value in `env[from..=to]` (0 if empty).
 pub(crate) fn min_over(env: &[f32], from: usize, to: usize) -> f32 {
     env.get(from..=to)
-        .map_or(0.0, |w| w.iter().copied().fold(f32::INFINITY, crate::num::min_of))
+        .map_or(0.0, |w| {
+            w.iter().copied().fold(f32::INFINITY, crate::num::min_of)
+        })
         .min(env.get(to).copied().unwrap_or(0.0))
 }
 
