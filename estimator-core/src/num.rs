@@ -65,6 +65,28 @@ pub fn sqrtf(x: f32) -> f32 {
     libm::sqrtf(x)
 }
 
+/// `acc.min(x)` for a running minimum `acc` that is never NaN (a NaN `x` is ignored, as
+/// [`f32::min`] does): one compare and select, where `f32::min` on an FPU without `vminnm`
+/// (the Cortex-M4F's FPv4) checks both operands for NaN first (three compares).
+#[inline(always)]
+pub fn min_of(acc: f32, x: f32) -> f32 {
+    if x < acc {
+        x
+    } else {
+        acc
+    }
+}
+
+/// `acc.max(x)` for a running maximum `acc` that is never NaN (see [`min_of`]).
+#[inline(always)]
+pub fn max_of(acc: f32, x: f32) -> f32 {
+    if x > acc {
+        x
+    } else {
+        acc
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -109,27 +131,5 @@ mod tests {
             );
         }
         assert!(sqrtf(-1.0).is_nan());
-    }
-}
-
-/// `acc.min(x)` for a running minimum `acc` that is never NaN (a NaN `x` is ignored, as
-/// [`f32::min`] does): one compare and select, where `f32::min` on an FPU without `vminnm`
-/// (the Cortex-M4F's FPv4) checks both operands for NaN first (three compares).
-#[inline(always)]
-pub fn min_of(acc: f32, x: f32) -> f32 {
-    if x < acc {
-        x
-    } else {
-        acc
-    }
-}
-
-/// `acc.max(x)` for a running maximum `acc` that is never NaN (see [`min_of`]).
-#[inline(always)]
-pub fn max_of(acc: f32, x: f32) -> f32 {
-    if x > acc {
-        x
-    } else {
-        acc
     }
 }
