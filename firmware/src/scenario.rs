@@ -51,8 +51,8 @@ impl Scenario {
     /// (`estimator::MIN_BAND_CYCLES`): 3 kHz completes 2.6 cycles over the NU1007's unloading
     /// time at 4 Hz and 1000 N, 1.6 over the 6205's (0.54 ms: 3 mm crossed at 1.47 m/s, less
     /// the 1.497 ms interval) at 25 Hz and 1000 N. The 6205's band is 4 kHz wide (envelope
-    /// decimation 4): 3–6 kHz (decimation 6), 3–6.5 and 4–7 kHz (5 and 6) leave 844 of its
-    /// 851 pulses unpaired, status `unpaired`.
+    /// decimation 5); 3–6, 3–6.5 and 4–7 kHz size it too (they left 844 of its 851 pulses
+    /// unpaired until the template's noise σ was read from its floor alone).
     pub fn fixed_band_hz(self) -> (f32, f32) {
         match self {
             Scenario::Nu1007 => (3000.0, 6000.0),

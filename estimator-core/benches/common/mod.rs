@@ -80,8 +80,7 @@ pub const BALL_BPFO_HZ: f64 = 89.620;
 pub const BALL_INTERVAL_S: f64 = 1.497e-3;
 /// Ringing frequency of its impulses, Hz.
 pub const BALL_RING_HZ: f64 = 2900.0;
-/// Its fixed band, Hz: 4 kHz wide (envelope decimation 4; at 5 and 6 its pulses go
-/// unpaired, `firmware/src/scenario.rs`).
+/// Its fixed band, Hz: 4 kHz wide (envelope decimation 5, `firmware/src/scenario.rs`).
 pub const BALL_FIXED_BAND_HZ: (f32, f32) = (3000.0, 7000.0);
 
 /// The ball-bearing scenario's calibration table.
