@@ -414,8 +414,11 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize, const TIM
         let min = search.min_count.max(1);
         let now = self.counters.samples;
         let span = (ENTRY_EVERY_S * self.cfg.fs_hz) as u64;
-        let due =
-            n.is_multiple_of(ENTRY_EVERY) && now.saturating_sub(self.entry_searched_at) >= span;
+        // The time limit holds while the entry is found: a template without one (a new
+        // fault, the template restarted) is searched at every ENTRY_EVERY-th capture.
+        let found = matches!(self.entry, Entry::Found { .. });
+        let due = n.is_multiple_of(ENTRY_EVERY)
+            && (!found || now.saturating_sub(self.entry_searched_at) >= span);
         if n <= 2 * min || due || self.entry == Entry::NotReady {
             self.entry = self.template.entry(&search);
             self.entry_searched_at = now;
