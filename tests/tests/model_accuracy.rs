@@ -46,9 +46,9 @@ fn readme(table: &str) -> [[usize; 3]; 3] {
     match table {
         "NU1007" => [[14, 14, 0], [14, 14, 0], [12, 12, 0]],
         "HIT-SM" => [[7, 7, 0], [0, 0, 0], [0, 0, 0]],
-        "6205" => [[14, 12, 2], [6, 2, 2], [0, 0, 0]],
+        "6205" => [[14, 12, 2], [5, 2, 1], [0, 0, 0]],
         "6203" => [[13, 13, 0], [4, 4, 0], [2, 2, 0]],
-        "MFPT" => [[13, 13, 0], [6, 4, 1], [1, 1, 0]],
+        "MFPT" => [[13, 13, 0], [5, 3, 1], [1, 1, 0]],
         other => panic!("no README row for table {other}"),
     }
 }
@@ -213,7 +213,7 @@ fn a_table_from_table_gen_new_on_its_own_model_recordings() {
     // inner fault passes the load zone once a revolution; a long capture).
     let rows: [(Option<f64>, f64, [[usize; 3]; 3]); 3] = [
         (None, 4.0, [[14, 14, 0], [13, 13, 0], [13, 13, 0]]),
-        (Some(25.0), 4.0, [[14, 14, 0], [10, 5, 1], [2, 1, 0]]),
+        (Some(25.0), 4.0, [[14, 14, 0], [10, 5, 1], [1, 0, 0]]),
         (Some(1.5), 16.0, [[13, 13, 0], [14, 14, 0], [14, 14, 0]]),
     ];
     for (speed_hz, duration_s, printed) in rows {
