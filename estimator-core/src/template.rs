@@ -364,9 +364,8 @@ struct Span {
     w1: usize,
     res: usize,
     /// The floor's mean before the window's end (the entry bump and the impact's skirt
-    /// clipped out), and that clip.
+    /// clipped out).
     floor_mean: f32,
-    clip: f32,
 }
 
 impl Cells<'_> {
@@ -471,8 +470,7 @@ impl Cells<'_> {
             (m, if n2 > 0 { d / n2 as f32 } else { 0.0 })
         };
         let (m0, d0) = floor(f32::INFINITY);
-        let clip = m0 + 3.0 * d0;
-        let (floor_mean, _) = floor(clip);
+        let (floor_mean, _) = floor(m0 + 3.0 * d0);
         let res = (cfg.resolution / st).max(1.0) as usize;
         Some(Span {
             p,
@@ -483,7 +481,6 @@ impl Cells<'_> {
             w1,
             res,
             floor_mean,
-            clip,
         })
     }
 
@@ -495,13 +492,8 @@ impl Cells<'_> {
         let lag = ((cfg.resolution / span.st).max(1.0) as usize).min(w1.max(1));
         let (mut dsum, mut dn) = (0.0f32, 0u32);
         for k in lag..=w1.saturating_sub(lag) {
-            let (a, b) = (self.at(k), self.at(k - lag));
-            // The floor's differences only: across the entry bump or the impact's skirt
-            // they measure the bump, not the noise.
-            if a <= span.clip && b <= span.clip {
-                dsum += (a - b).abs();
-                dn += 1;
-            }
+            dsum += (self.at(k) - self.at(k - lag)).abs();
+            dn += 1;
         }
         if dn > 0 {
             dsum / dn as f32 / (0.798 * core::f32::consts::SQRT_2) / span.peak
