@@ -215,43 +215,16 @@ pub fn encode(
     out: &mut [u8],
 ) -> Result<usize, EncodeError> {
     let (order, mask) = check_spec(spec).map_err(EncodeError::Spec)?;
-    let (nl, ns, nz) = (
-        spec.load_axis_n.len(),
-        spec.speed_axis_hz.len(),
-        spec.size_axis_m.len(),
-    );
-    let expected = value_count(spec.kinds.len(), nl, ns, nz).ok_or(EncodeError::TooLarge)?;
+    let grid = Grid::of(spec);
+    let expected =
+        value_count(spec.kinds.len(), grid.nl, grid.ns, grid.nz).ok_or(EncodeError::TooLarge)?;
     if intervals_s.len() != expected {
         return Err(EncodeError::IntervalCount {
             expected,
             found: intervals_s.len(),
         });
     }
-    // e = T · v for grid point `index` (speed index is (index / nz) % ns).
-    let geometry = spec.geometry;
-    let speeds = spec.speed_axis_hz;
-    let e_of = |index: usize, t: f64| -> f64 {
-        let v = speeds
-            .get((index / nz) % ns)
-            .map_or(f64::NAN, |&n| geometry.surface_speed_m_s(n));
-        t * v
-    };
-    let mut max_e = 0.0f64;
-    let mut max_index = 0;
-    for (index, t) in intervals_s.iter().enumerate() {
-        if let Some(t) = *t {
-            let e = e_of(index, t);
-            if !(t.is_finite() && t > 0.0 && e.is_finite()) {
-                return Err(EncodeError::BadInterval { index });
-            }
-            if e > max_e {
-                (max_e, max_index) = (e, index);
-            }
-        }
-    }
-    let resolution_m =
-        choose_resolution(max_e).ok_or(EncodeError::ValueTooLarge { index: max_index })?;
-
+    let resolution_m = grid.resolution_m(intervals_s)?;
     let needed = encoded_len(spec);
     if needed > u32::MAX as usize {
         return Err(EncodeError::TooLarge);
@@ -261,12 +234,26 @@ pub fn encode(
         .get_mut(..needed)
         .ok_or(EncodeError::BufferTooSmall { needed, available })?;
     let small = EncodeError::BufferTooSmall { needed, available };
+    let header_len = write_head(spec, mask, resolution_m, out).ok_or(small)?;
+    let payload = out.get_mut(PREAMBLE_LEN + header_len..).ok_or(small)?;
+    grid.write_values(&order, intervals_s, resolution_m, payload, small)?;
+    let crc_at = needed - CRC_LEN;
+    let crc = CRC32.checksum(out.get(..crc_at).ok_or(small)?);
+    out.get_mut(crc_at..)
+        .ok_or(small)?
+        .copy_from_slice(&crc.to_le_bytes());
+    Table::from_bytes(out).map_err(EncodeError::Spec)?;
+    Ok(needed)
+}
 
+/// The preamble (magic, format version, the table's length `out.len()`) and the postcard
+/// header into `out`; returns the header's length (`None` if `out` is too small).
+fn write_head(spec: &TableSpec<'_>, mask: u8, resolution_m: f64, out: &mut [u8]) -> Option<usize> {
     let header = WireHeader {
         bearing_name: spec.bearing_name,
         definition_hash: spec.definition_hash,
         model_version: spec.model_version,
-        geometry,
+        geometry: spec.geometry,
         kinds: mask,
         rig_load_n: spec.rig_load_n,
         value_encoding: ENCODING_U16_LE,
@@ -275,48 +262,105 @@ pub fn encode(
         speed_axis_hz: F64Bytes(spec.speed_axis_hz),
         size_axis_m: F64Bytes(spec.size_axis_m),
     };
+    let needed = out.len() as u32;
     let (preamble, rest) = out.split_at_mut(PREAMBLE_LEN);
-    let header_len = postcard::to_slice(&header, rest).map_err(|_| small)?.len();
+    let header_len = postcard::to_slice(&header, rest).ok()?.len();
     for (dst, src) in preamble.iter_mut().zip(
         MAGIC
             .iter()
             .chain(&FORMAT_VERSION.to_le_bytes())
-            .chain(&(needed as u32).to_le_bytes()),
+            .chain(&needed.to_le_bytes()),
     ) {
         *dst = *src;
     }
+    Some(header_len)
+}
 
-    let payload = rest.get_mut(header_len..).ok_or(small)?;
-    let mut slots = payload.chunks_exact_mut(2);
-    for spec_kind in order.iter().flatten() {
-        for column in 0..nl * ns {
-            let mut prev: Option<u16> = None;
-            for z in 0..nz {
-                let index = (spec_kind * nl * ns + column) * nz + z;
-                let q = match intervals_s.get(index).copied().flatten() {
-                    None if prev.is_some() => return Err(EncodeError::NotMonotoneInSize { index }),
-                    None => SENTINEL,
-                    Some(t) => {
-                        let q = libm::round(e_of(index, t) / resolution_m);
-                        // In range by the choice of resolution; `as` saturates regardless.
-                        let q = (q as u16).min(MAX_Q);
-                        if prev.is_some_and(|p| q < p) {
-                            return Err(EncodeError::NotMonotoneInSize { index });
-                        }
-                        prev = Some(q);
-                        q
-                    }
-                };
-                let slot = slots.next().ok_or(small)?;
-                slot.copy_from_slice(&q.to_le_bytes());
-            }
+/// The grid of a spec's values: its geometry, speed axis and axis lengths.
+struct Grid<'s> {
+    geometry: Geometry,
+    speeds: &'s [f64],
+    nl: usize,
+    ns: usize,
+    nz: usize,
+}
+
+impl<'s> Grid<'s> {
+    fn of(spec: &TableSpec<'s>) -> Self {
+        Self {
+            geometry: spec.geometry,
+            speeds: spec.speed_axis_hz,
+            nl: spec.load_axis_n.len(),
+            ns: spec.speed_axis_hz.len(),
+            nz: spec.size_axis_m.len(),
         }
     }
-    let crc_at = needed - CRC_LEN;
-    let crc = CRC32.checksum(out.get(..crc_at).ok_or(small)?);
-    out.get_mut(crc_at..)
-        .ok_or(small)?
-        .copy_from_slice(&crc.to_le_bytes());
-    Table::from_bytes(out).map_err(EncodeError::Spec)?;
-    Ok(needed)
+
+    /// `e = T · v` (m) of interval `t` (s) at grid point `index` (its speed index is
+    /// `(index / nz) % ns`).
+    fn e_of(&self, index: usize, t: f64) -> f64 {
+        let v = self
+            .speeds
+            .get((index / self.nz) % self.ns)
+            .map_or(f64::NAN, |&n| self.geometry.surface_speed_m_s(n));
+        t * v
+    }
+
+    /// The quantisation step for the largest `e` of `intervals_s` ([`choose_resolution`]).
+    fn resolution_m(&self, intervals_s: &[Option<f64>]) -> Result<f64, EncodeError> {
+        let mut max_e = 0.0f64;
+        let mut max_index = 0;
+        for (index, t) in intervals_s.iter().enumerate() {
+            if let Some(t) = *t {
+                let e = self.e_of(index, t);
+                if !(t.is_finite() && t > 0.0 && e.is_finite()) {
+                    return Err(EncodeError::BadInterval { index });
+                }
+                if e > max_e {
+                    (max_e, max_index) = (e, index);
+                }
+            }
+        }
+        choose_resolution(max_e).ok_or(EncodeError::ValueTooLarge { index: max_index })
+    }
+
+    /// The quantised values, kind by kind in `order`, into `payload` (`u16` little-endian,
+    /// [`SENTINEL`] where the element never unloads); each column must not fall with size.
+    fn write_values(
+        &self,
+        order: &[Option<usize>; 2],
+        intervals_s: &[Option<f64>],
+        resolution_m: f64,
+        payload: &mut [u8],
+        small: EncodeError,
+    ) -> Result<(), EncodeError> {
+        let mut slots = payload.chunks_exact_mut(2);
+        for spec_kind in order.iter().flatten() {
+            for column in 0..self.nl * self.ns {
+                let mut prev: Option<u16> = None;
+                for z in 0..self.nz {
+                    let index = (spec_kind * self.nl * self.ns + column) * self.nz + z;
+                    let q = match intervals_s.get(index).copied().flatten() {
+                        None if prev.is_some() => {
+                            return Err(EncodeError::NotMonotoneInSize { index })
+                        }
+                        None => SENTINEL,
+                        Some(t) => {
+                            let q = libm::round(self.e_of(index, t) / resolution_m);
+                            // In range by the choice of resolution; `as` saturates regardless.
+                            let q = (q as u16).min(MAX_Q);
+                            if prev.is_some_and(|p| q < p) {
+                                return Err(EncodeError::NotMonotoneInSize { index });
+                            }
+                            prev = Some(q);
+                            q
+                        }
+                    };
+                    let slot = slots.next().ok_or(small)?;
+                    slot.copy_from_slice(&q.to_le_bytes());
+                }
+            }
+        }
+        Ok(())
+    }
 }
