@@ -208,6 +208,9 @@ pub struct TimingRing<const W: usize> {
     bandpass: crate::biquad::Cascade<4>,
     /// The first sample not yet filtered (every held sample before it is filtered).
     filtered_to: u64,
+    /// The first sample filtered in the current band ([`TimingRing::rebase`]): a capture
+    /// reaching back before it would mix two bands.
+    clean_from: u64,
 }
 
 impl<const W: usize> TimingRing<W> {
@@ -217,6 +220,7 @@ impl<const W: usize> TimingRing<W> {
             ring: SignalRing::new(),
             bandpass: crate::biquad::Cascade::IDENTITY,
             filtered_to: 0,
+            clean_from: 0,
         }
     }
 
@@ -228,6 +232,15 @@ impl<const W: usize> TimingRing<W> {
             None => crate::biquad::Cascade::IDENTITY,
         };
         self.filtered_to = 0;
+        self.clean_from = 0;
+    }
+
+    /// Band-pass in `bandpass` from the first sample not yet filtered on, keeping what is
+    /// held: the samples before it are in the old band, so no capture reaching back before
+    /// it is served (with no band before, none is filtered and every held sample serves).
+    pub fn rebase(&mut self, bandpass: [crate::biquad::Coeffs; 4]) {
+        self.bandpass = crate::biquad::Cascade::new(bandpass);
+        self.clean_from = self.filtered_to;
     }
 
     /// Append finite raw samples (oldest first).
@@ -245,10 +258,10 @@ impl<const W: usize> TimingRing<W> {
     /// first, filtering what is not yet (`None` if they are no longer all held).
     pub fn banded(&mut self, end: u64, len: usize) -> Option<&[f32]> {
         let first = (end + 1).checked_sub(len as u64)?;
-        if first < self.ring.oldest() || end >= self.ring.count() {
+        if first < self.ring.oldest().max(self.clean_from) || end >= self.ring.count() {
             return None;
         }
-        let oldest = self.ring.oldest();
+        let oldest = self.ring.oldest().max(self.clean_from);
         let continues = self.filtered_to + TIMING_PREROLL as u64 >= first
             && self.filtered_to >= oldest
             && self.filtered_to <= end + 1;
@@ -403,6 +416,41 @@ mod tests {
         // Gone from the ring, or not yet arrived: refused.
         assert_eq!(r.banded(600, 100), None);
         assert_eq!(r.banded(1200, 10), None);
+    }
+
+    /// A band chosen mid-stream ([`TimingRing::rebase`]) serves raw history that was never
+    /// filtered, and refuses a capture reaching back into what the old band filtered.
+    #[test]
+    fn timing_ring_rebased_mid_stream_serves_raw_history_and_never_mixes_bands() {
+        let a = crate::biquad::butterworth_bandpass4(48_000.0, 2_000.0, 6_000.0).unwrap();
+        let b = crate::biquad::butterworth_bandpass4(48_000.0, 7_000.0, 21_000.0).unwrap();
+        let mut rng = crate::testing::Lcg(9);
+        let x: [f32; 1000] = core::array::from_fn(|_| rng.gauss() as f32);
+        let filtered = |c, range: core::ops::Range<usize>| {
+            let mut f = crate::biquad::Cascade::new(c);
+            let mut z = x[range].to_vec();
+            f.process_block(&mut z);
+            z
+        };
+        // No band yet (the demodulation band times): the ring holds raw samples only.
+        let mut r = TimingRing::<256>::new();
+        r.reset(None);
+        r.extend(&x[..400]);
+        r.rebase(a);
+        let got = r.banded(399, 100).unwrap().to_vec();
+        assert_eq!(
+            got,
+            filtered(a, 300 - TIMING_PREROLL..400)[TIMING_PREROLL..].to_vec()
+        );
+        // Another band from sample 400 on: what band `a` filtered is never served again.
+        r.extend(&x[400..700]);
+        r.rebase(b);
+        assert_eq!(r.banded(449, 100), None);
+        let got = r.banded(699, 100).unwrap().to_vec();
+        assert_eq!(
+            got,
+            filtered(b, 600 - TIMING_PREROLL..700)[TIMING_PREROLL..].to_vec()
+        );
     }
 
     #[test]

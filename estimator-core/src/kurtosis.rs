@@ -204,10 +204,8 @@ impl<const B: usize> BandBank<B> {
         }
         // Validates finiteness, ordering and Nyquist for the whole span.
         butterworth_bandpass4(fs_hz, low_hz, high_hz)?;
-        let r = libm::powf(high_hz / low_hz, 1.0 / (B as f32 + 1.0));
         let band = |i: usize| {
-            let lo = low_hz * libm::powf(r, i as f32);
-            let hi = (lo * r * r).min(high_hz);
+            let (lo, hi) = bank_band_hz(low_hz, high_hz, B, i);
             Ok::<_, BankError>(Band {
                 filter: Cascade::new(butterworth_bandpass4(fs_hz, lo, hi)?),
                 env: SquareLawEnvelope::new(fs_hz, 0.5 * lo)?,
@@ -331,6 +329,14 @@ impl<const B: usize> BandBank<B> {
     pub fn kurtosis(&self, i: usize) -> Option<f32> {
         self.bands.get(i).and_then(|b| b.moments.kurtosis())
     }
+}
+
+/// Band `i` of a bank of `bands` spanning `[low_hz, high_hz]` (see the module docs): `[low·rⁱ,
+/// low·rⁱ⁺²]`, its upper edge at most `high_hz`, `r = (high/low)^(1/(bands+1))`, Hz.
+pub fn bank_band_hz(low_hz: f32, high_hz: f32, bands: usize, i: usize) -> (f32, f32) {
+    let r = libm::powf(high_hz / low_hz, 1.0 / (bands as f32 + 1.0));
+    let lo = low_hz * libm::powf(r, i as f32);
+    (lo, (lo * r * r).min(high_hz))
 }
 
 #[cfg(test)]

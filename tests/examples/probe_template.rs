@@ -36,8 +36,8 @@ fn main() {
         .unwrap();
     let cfg = Config::new(c.fs_hz as f32, c.speed_hz as f32, c.load_n as f32);
     // `--timing-apart` (7th argument): each capture timed in the timing band apart
-    // (`Config::timing_band`'s `Auto`: the bank's next band up, or the demodulation band
-    // where that one's average is noise).
+    // (`Config::timing_band`'s `Auto`: the band the evidence asks for where the demodulation
+    // band is `band_limited`, dropped for the demodulation band where its average is noise).
     if a.get(7).is_some_and(|f| f == "--timing-apart") {
         probe::<1024>(cfg, table, &x, t, c.fs_hz);
     } else {

@@ -254,7 +254,8 @@ pub fn run_entry(
 
 /// [`run_entry`]; with `timing_apart`, by an estimator with a raw ring for a timing band
 /// apart from the demodulation band ([`Config::timing_band`]'s default, `Auto`: the band
-/// bank's next band up, dropped where its average is noise).
+/// band the captures' evidence asks for where the demodulation band is `band_limited`,
+/// dropped where its average is noise).
 pub fn run_entry_in(
     table: Table<'_>,
     case: &Case,

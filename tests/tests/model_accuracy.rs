@@ -233,3 +233,42 @@ fn a_table_from_table_gen_new_on_its_own_model_recordings() {
     let _ = std::fs::remove_dir_all(&dir);
     assert!(failures.is_empty(), "{failures:#?}");
 }
+
+/// `TimingBand::Auto` with a raw ring: the HIT-SM model's 3 mm outer fault at 60 N, without
+/// noise, is `band_limited` in the band the kurtogram picks (2.8–8.1 kHz: its lower edge
+/// completes under 1.3 cycles over the short unloading of a light load), and timed in the
+/// grid's band its own evidence asks for (4.8–13.7 kHz) it is sized within 5 %, with its
+/// bounds holding the truth; the default estimator (no raw ring) stays `band_limited`.
+#[test]
+fn a_band_limited_fault_is_timed_in_the_band_its_evidence_asks_for() {
+    use estimator_core::estimator::Status;
+    use estimator_core::table::Table;
+    use estimator_core::FaultKind;
+    use spallgauge_tests::model_suite::{noisy, record, run_entry_in, Case};
+    let bench = benches().into_iter().find(|b| b.name == "HIT-SM").unwrap();
+    let case = Case {
+        kind: FaultKind::Outer,
+        size_mm: 3.0,
+        load_n: 60.0,
+        speed_hz: bench.speed_hz,
+        fs_hz: bench.fs_hz,
+        duration_s: 4.0,
+    };
+    let x = noisy(&record(&bench.definition, &case), None, SEED);
+    let bytes = bench.table_bytes();
+    let table = Table::from_bytes(&bytes).unwrap();
+    let (plain, _) = run_entry_in(table, &case, &x, |_| {}, false);
+    assert_eq!(plain.status, Status::BandLimited, "{plain:?}");
+    assert_eq!(plain.timing_band_hz, plain.band_hz);
+    let (apart, _) = run_entry_in(table, &case, &x, |_| {}, true);
+    assert_eq!(apart.status, Status::Ok, "{apart:?}");
+    let (band, timed) = (apart.band_hz.unwrap(), apart.timing_band_hz.unwrap());
+    assert!(
+        timed.0 > 1.5 * band.0,
+        "timed in {timed:?}, detected in {band:?}"
+    );
+    let size_mm = f64::from(apart.size_m.unwrap()) * 1e3;
+    assert!((size_mm / case.size_mm - 1.0).abs() < 0.05, "{size_mm} mm");
+    let (lo, hi) = (apart.size_low_m.unwrap(), apart.size_high_m.unwrap());
+    assert!(f64::from(lo) * 1e3 <= case.size_mm && case.size_mm <= f64::from(hi) * 1e3);
+}

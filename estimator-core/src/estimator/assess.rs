@@ -87,7 +87,7 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize, const TIM
     /// reading is refused: not configured, bad input, no kind, no pulse behind the kind,
     /// nothing to time, then the interval history's size ([`Estimator::size_history`]).
     #[cfg_attr(feature = "optimize-size", optimize(size))]
-    fn assess(&self) -> Estimate {
+    pub(super) fn assess(&self) -> Estimate {
         let mut est = self.blank_estimate();
         if !self.is_configured() {
             est.status = Status::NotConfigured;

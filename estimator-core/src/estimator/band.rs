@@ -52,35 +52,64 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize, const TIM
             }
             return;
         };
-        if self.cfg.timing_band == TimingBand::Auto && TIMING >= PULSE {
-            self.start_timing_band(sel);
-        }
         self.bank = None;
         self.bandpass = Cascade::new(c);
         self.band_hz = Some((sel.low_hz, sel.high_hz));
         self.set_detection_rate(sel.low_hz, sel.high_hz);
     }
 
-    /// [`TimingBand::Auto`] with a learnt band `sel`: the captures are timed in the bank's
-    /// next band up, which overlaps `sel` by half (its lower edge at `sel`'s geometric
-    /// centre): a lower edge `r` times higher completes `r` times the cycles over the
-    /// unloading, in a band `r` times wider, while half of it still holds what made `sel`
-    /// the most impulsive (`sel` itself where it is the highest band).
+    /// [`TimingBand::Auto`]: where the interval history would be read
+    /// [`Status::BandLimited`] (the timing band's lower edge completes fewer than
+    /// [`MIN_BAND_CYCLES`] over the unloading `L/v − T` of the size read), the captures are
+    /// timed from now on in the lowest band of the bank's grid whose lower edge completes
+    /// them over it (the unloading of the size read there, which reads the entry early: the
+    /// least it can be), or the grid's highest band where none does, if it is above the band
+    /// in use: the
+    /// captures' own evidence chooses the timing band, and a fault the demodulation band
+    /// times is never moved. What was timed in the old band starts over; a band whose average
+    /// shows the impact too little above its floor is dropped ([`MAX_TIMING_FLOOR`]).
     #[cold]
     #[inline(never)]
     #[cfg_attr(feature = "optimize-size", optimize(size))]
-    pub(super) fn start_timing_band(&mut self, sel: Selection) {
-        let top = self
-            .bank
-            .as_ref()
-            .and_then(|bank| bank.band_hz(sel.index + 1));
-        let designed = top.and_then(|(low_hz, high_hz)| {
-            butterworth_bandpass4(self.cfg.fs_hz, low_hz, high_hz)
+    pub(super) fn consider_timing_band(&mut self) {
+        let e = self.assess();
+        let (Status::BandLimited, Some(t), Some(kind), Some((low_hz, _))) =
+            (e.status, e.interval_s, e.kind, self.timed_band_hz())
+        else {
+            return;
+        };
+        let here = sizing::here(&self.table, &self.cfg, kind);
+        let Some(s) = here.ok().and_then(|h| h.size_m(t).ok()) else {
+            return;
+        };
+        let v = self
+            .table
+            .geometry()
+            .surface_speed_m_s(f64::from(self.cfg.shaft_hz)) as f32;
+        let t_off = s.size_m / v - t;
+        let need_hz = if t_off > 0.0 {
+            MIN_BAND_CYCLES / t_off
+        } else {
+            f32::INFINITY
+        };
+        let fs = self.cfg.fs_hz;
+        let grid = |i: usize| bank_band_hz(BANK_LOW_HZ, 0.45 * fs, BANK_BANDS, i);
+        let mut higher = (0..BANK_BANDS).map(grid).filter(|b| b.0 > 1.01 * low_hz);
+        let next = higher
+            .clone()
+            .find(|b| b.0 >= need_hz)
+            .or(higher.next_back());
+        let designed = next.and_then(|(lo, hi)| {
+            butterworth_bandpass4(fs, lo, hi)
                 .ok()
-                .map(|c| ((low_hz, high_hz), c))
+                .map(|c| ((lo, hi), c))
         });
-        self.timing_band_hz = designed.map(|(b, _)| b);
-        self.raw.reset(designed.map(|(_, c)| c));
+        let Some((band, c)) = designed else {
+            return;
+        };
+        self.timing_band_hz = Some(band);
+        self.raw.rebase(c);
+        self.restart_timing();
     }
 
     /// Choose the envelope decimation for the band and rebuild the trigger and the spectrum
@@ -146,6 +175,13 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize, const TIM
     pub(super) fn drop_timing_band(&mut self) {
         self.timing_band_hz = None;
         self.raw.reset(None);
+        self.timing_dropped = true;
+        self.restart_timing();
+    }
+
+    /// What was timed in one band (the template, the intervals, the rise offset) starts over
+    /// in another.
+    fn restart_timing(&mut self) {
         self.template.restart();
         self.entry = Entry::NotReady;
         self.hist_gap = 0.0;

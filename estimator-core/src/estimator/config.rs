@@ -65,12 +65,16 @@ pub enum BandSelect {
 /// after capture from the raw samples ([`crate::capture::TimingRing`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum TimingBand {
-    /// With [`BandSelect::Auto`] and a raw ring (`TIMING ≥ PULSE`), the band bank's next
-    /// band up from the demodulation band, dropped for the demodulation band where its
+    /// With a raw ring (`TIMING ≥ PULSE`), the band the captures' own evidence asks for: the
+    /// demodulation band while it times the fault; where the interval history would be read
+    /// [`Status::BandLimited`](super::Status::BandLimited) (the band's lower edge completes
+    /// too few cycles over the unloading `L/v − T`), the lowest band of the bank's grid whose
+    /// lower edge completes [`MIN_BAND_CYCLES`](super::MIN_BAND_CYCLES) over it (the grid's
+    /// highest where none does), dropped for the demodulation band for good where its
     /// average shows the impact within 5× of its floor
-    /// ([`MAX_TIMING_FLOOR`](super::MAX_TIMING_FLOOR)); otherwise the demodulation band.
-    /// Why: the entry (the loss of compression, the sharp end of a smooth unloading) is
-    /// timed without bias only by a band whose lower edge completes cycles over the
+    /// ([`MAX_TIMING_FLOOR`](super::MAX_TIMING_FLOOR)). Without a raw ring the demodulation
+    /// band. Why: the entry (the loss of compression, the sharp end of a smooth unloading)
+    /// is timed without bias only by a band whose lower edge completes cycles over the
     /// unloading, and the kurtogram, under noise, picks the low band of the seat modes
     /// (docs/design.md, "Detection and timing apart").
     Auto,

@@ -78,7 +78,7 @@ use crate::envelope::HilbertTaps;
 use crate::fault_kind::{FaultAnalyzer, Verdict};
 use crate::impulse::{min_over, refine_log_parabolic, rise, Locate, TimingConfig, Trigger};
 use crate::kinematics::Frequencies;
-use crate::kurtosis::{BandBank, Selection};
+use crate::kurtosis::{bank_band_hz, BandBank, Selection};
 use crate::long_capture::LongCapture;
 use crate::speed::{FaultRatios, SpeedConfig, SpeedFix, SpeedSearch, SpeedSource};
 use crate::stats::{History, MAD_TO_SIGMA};
@@ -137,6 +137,9 @@ pub struct Estimator<
     /// raw samples it band-passes per capture ([`crate::capture::TimingRing`]).
     timing_band_hz: Option<(f32, f32)>,
     raw: TimingRing<TIMING>,
+    /// An automatic timing band was dropped ([`Estimator::drop_timing_band`]): the captures
+    /// are timed in the demodulation band until the estimator is configured again.
+    timing_dropped: bool,
     /// Envelope detection runs on every `decimation`-th sample; `dec_left` samples remain
     /// until the next one.
     decimation: u32,
@@ -245,6 +248,7 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize, const TIM
         ring: SignalRing::new(),
         timing_band_hz: None,
         raw: TimingRing::new(),
+        timing_dropped: false,
         decimation: 1,
         dec_left: 0,
         trigger: Trigger::IDLE,
@@ -369,6 +373,7 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize, const TIM
         self.ring.clear();
         self.timing_band_hz = timing.map(|(b, _)| b);
         self.raw.reset(timing.map(|(_, c)| c));
+        self.timing_dropped = false;
         self.decimation = 1;
         self.dec_left = 0;
         self.trigger = trigger;

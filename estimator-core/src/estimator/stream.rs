@@ -163,7 +163,9 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize, const TIM
             self.armed_samples += xs.len() as u64;
         }
         let first = self.ring.count();
-        if self.timing_band_hz.is_some() {
+        // Every sample, so a timing band chosen later finds the raw history (none at
+        // `TIMING` 0).
+        if TIMING > 0 {
             self.raw.extend(xs);
         }
         let (a, b) = self.ring.append(xs.len());
@@ -355,6 +357,13 @@ impl<'a, const PULSE: usize, const HIST: usize, const TEMPLATE: usize, const TIM
             self.template.timed();
         }
         self.push_interval(end, peak, g);
+        if TIMING >= PULSE
+            && self.cfg.timing_band == TimingBand::Auto
+            && !self.timing_dropped
+            && self.template.count().is_multiple_of(ENTRY_EVERY)
+        {
+            self.consider_timing_band();
+        }
     }
 
     /// The capture's impact (the largest maximum within the anchor's uncertainty,

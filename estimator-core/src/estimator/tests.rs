@@ -166,7 +166,7 @@ fn outer_fault_end_to_end() {
 /// stands out in it and dropped where its average shows the impact within 5× of its floor
 /// (more noise), the captures then timed in the demodulation band.
 #[test]
-fn timing_band_apart_times_in_its_band_or_is_dropped() {
+fn timing_band_apart_times_in_its_band_and_auto_keeps_a_timed_fault() {
     let bytes = table_bytes();
     let table = Table::from_bytes(&bytes).unwrap();
     let (size, _, x) = outer_08mm(&table, 0.03);
@@ -185,24 +185,17 @@ fn timing_band_apart_times_in_its_band_or_is_dropped() {
     assert_ne!(e.band_hz, e.timing_band_hz);
     let s = f64::from(e.size_m.unwrap());
     assert!((s / size - 1.0).abs() < 0.01, "{s}");
-    // Quiet: the next band up ([3.0, 6.24] kHz above [2.08, 4.33]) holds enough of the ring.
-    // Noisier (σ 0.1): its average's floor is over `MAX_TIMING_FLOOR`, and it is dropped.
-    for (noise, kept) in [(0.03, true), (0.1, false)] {
+    // `Auto`: a fault the demodulation band times is never moved to another band, quiet or
+    // noisy (a band-limited reading moved to the band its evidence asks for: the tests
+    // crate's model recordings, `model_accuracy`).
+    for noise in [0.03, 0.1] {
         let (_, _, x) = outer_08mm(&table, noise);
         let mut auto: Estimator<'_, 512, 64, 256, 512> =
             Estimator::new(Config::new(FS, 4.0, 1500.0), table).unwrap();
         auto.process(&x);
         let e = auto.estimate();
         assert_eq!(e.status, Status::Ok, "{e:?}");
-        let (lo, hi) = e.band_hz.unwrap();
-        let next_up = (libm::sqrtf(lo * hi), hi * hi / libm::sqrtf(lo * hi));
-        let timed = e.timing_band_hz.unwrap();
-        if kept {
-            assert!((timed.0 / next_up.0 - 1.0).abs() < 1e-3, "{e:?}");
-            assert!((timed.1 / next_up.1 - 1.0).abs() < 1e-3, "{e:?}");
-        } else {
-            assert_eq!(e.timing_band_hz, e.band_hz, "{e:?}");
-        }
+        assert_eq!(e.timing_band_hz, e.band_hz, "{e:?}");
         let s = f64::from(e.size_m.unwrap());
         assert!((s / size - 1.0).abs() < 0.01, "{noise}: {s}");
     }
