@@ -5,3 +5,4 @@
 pub mod model_suite;
 pub mod real_stream;
 pub mod scenario;
+pub mod soak;
