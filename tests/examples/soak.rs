@@ -30,11 +30,12 @@ fn args() -> Result<(f64, u64), Error> {
     let mut seed = 1;
     let mut it = std::env::args().skip(1);
     while let Some(a) = it.next() {
-        let mut value = || it.next().ok_or_else(|| format!("{a} needs a value"));
+        let v = it.next().ok_or_else(|| format!("{a} needs a value"));
+        let bad = |e: &dyn std::fmt::Display| format!("{a}: {e}");
         match a.as_str() {
-            "--days" => duration_s = value()?.parse::<f64>()? * DAY_S,
-            "--hours" => duration_s = value()?.parse::<f64>()? * 3600.0,
-            "--seed" => seed = value()?.parse()?,
+            "--days" => duration_s = v?.parse::<f64>().map_err(|e| bad(&e))? * DAY_S,
+            "--hours" => duration_s = v?.parse::<f64>().map_err(|e| bad(&e))? * 3600.0,
+            "--seed" => seed = v?.parse().map_err(|e| bad(&e))?,
             _ => {
                 return Err(format!("unknown argument {a} (--days D | --hours H, --seed S)").into())
             }

@@ -47,7 +47,7 @@ pub struct Tally {
     pub changes: u64,
     /// Changes not recovered from within the allowance.
     pub slow: u64,
-    /// Changes not followed (more than [`PENDING`] awaiting at once).
+    /// Changes not followed (more than 64 awaiting at once).
     pub unfollowed: u64,
     /// Largest |error| of an `ok`, relative.
     pub max_error: f64,
