@@ -23,8 +23,9 @@
 # estimator-core/benches/common/mod.rs): a run whose detection broke would count fewer
 # instructions and pass any budget.
 # Exit status 1 if the two counts disagree by > 2 %, if a run's estimate is not its truth, or
-# if MAX_INSTR_PER_SAMPLE is set and a mode of either scenario exceeds it (a CI regression
-# guard, e.g. MAX_INSTR_PER_SAMPLE=300).
+# if MAX_INSTR_PER_SAMPLE is set and a mode of the NU1007 scenario exceeds it, or
+# MAX_BALL_INSTR_PER_SAMPLE and one of the 6205's (CI regression guards, e.g.
+# MAX_INSTR_PER_SAMPLE=150 MAX_BALL_INSTR_PER_SAMPLE=170).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -119,9 +120,17 @@ for mode in fixed auto long ball-fixed ball-auto; do
     status=1
   fi
   per_sample[$mode]=$(awk -v t="$tog" -v n="$samples" 'BEGIN { printf "%.1f", t / n }')
-  if [ -n "${MAX_INSTR_PER_SAMPLE:-}" ] &&
-    ! awk -v t="$tog" -v n="$samples" -v m="$MAX_INSTR_PER_SAMPLE" 'BEGIN { exit !(t / n <= m) }'; then
-    echo "FAIL: $mode instr/smp ${per_sample[$mode]} exceeds MAX_INSTR_PER_SAMPLE=$MAX_INSTR_PER_SAMPLE" >&2
+  # The NU1007's modes are held to MAX_INSTR_PER_SAMPLE, the 6205's to
+  # MAX_BALL_INSTR_PER_SAMPLE (its own guard: the M4F's 200 / 240 over the ratio of M4F to
+  # x86-64 instructions measured on it, 1.4-1.5; docs/cost.md).
+  case $mode in
+  ball-*) budget_var=MAX_BALL_INSTR_PER_SAMPLE ;;
+  *) budget_var=MAX_INSTR_PER_SAMPLE ;;
+  esac
+  budget=${!budget_var:-}
+  if [ -n "$budget" ] &&
+    ! awk -v t="$tog" -v n="$samples" -v m="$budget" 'BEGIN { exit !(t / n <= m) }'; then
+    echo "FAIL: $mode instr/smp ${per_sample[$mode]} exceeds $budget_var=$budget" >&2
     status=1
   fi
 done

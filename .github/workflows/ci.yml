@@ -113,11 +113,11 @@ jobs:
           bash scripts/tables.sh build-shard tables/MFPT.toml 2 2 "$sh"
           bash scripts/tables.sh merge tables/MFPT.toml "$sh/MFPT.tbl" "$sh"/MFPT.shard-*
           bash scripts/tables.sh compare tables/MFPT.toml "$sh/MFPT.tbl"
-      - name: cost per sample (callgrind, NU1007 and 6205; budget 150 instructions/sample, docs/cost.md)
+      - name: cost per sample (callgrind, NU1007 and 6205; budgets 150 and 170 instructions/sample, docs/cost.md)
         run: |
           sudo apt-get update -qq
           sudo env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq valgrind
-          MAX_INSTR_PER_SAMPLE=150 bash scripts/callgrind.sh 10
+          MAX_INSTR_PER_SAMPLE=150 MAX_BALL_INSTR_PER_SAMPLE=170 bash scripts/callgrind.sh 10
 
   python:
     name: python ${{ matrix.python }} (abi3 wheel, installed without cargo, pytest)
