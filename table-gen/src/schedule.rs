@@ -154,7 +154,7 @@ pub enum Event {
 
 impl Event {
     /// Start and length, s.
-    fn span(&self) -> (f64, f64) {
+    pub fn span(&self) -> (f64, f64) {
         match *self {
             Event::Knock {
                 at_s, duration_s, ..

@@ -147,20 +147,6 @@ impl Plan {
     }
 }
 
-/// An event's start and length, s.
-pub fn span(e: &Event) -> (f64, f64) {
-    match *e {
-        Event::Knock {
-            at_s, duration_s, ..
-        }
-        | Event::Dropout { at_s, duration_s }
-        | Event::Nan { at_s, duration_s }
-        | Event::Clip {
-            at_s, duration_s, ..
-        } => (at_s, duration_s),
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -181,7 +167,7 @@ mod tests {
         let p = Plan::new(3.0 * DAY_S, 7);
         for day in 0..3 {
             for e in p.events_of_day(day) {
-                let (a, d) = span(&e);
+                let (a, d) = e.span();
                 assert!(a >= day as f64 * DAY_S && a + d < (day + 1) as f64 * DAY_S);
             }
         }

@@ -9,7 +9,7 @@ use rayon::prelude::*;
 use table_gen::bearing::Bearing;
 use table_gen::schedule::{self, Event, Schedule, Stretch};
 
-use super::plan::{span, Plan, EVENTS_PER_DAY, SHIFTS};
+use super::plan::{Plan, EVENTS_PER_DAY, SHIFTS};
 
 /// Model time per tile, s: a whole number of BPFO periods (the kit renders 4 s by default;
 /// 1 s renders the 105 sizes × 3 shifts in a quarter of the time, and an outer fault's
@@ -220,7 +220,7 @@ impl Source {
         let n1 = n0 + out.len() as u64;
         let g = self.plan.gain(n0 as f64 / fs) as f32;
         for e in &events {
-            let (at_s, duration_s) = span(e);
+            let (at_s, duration_s) = e.span();
             let a = (at_s * fs).round() as u64;
             let b = ((at_s + duration_s) * fs).round() as u64;
             if b <= n0 || a >= n1 {

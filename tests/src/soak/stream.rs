@@ -11,7 +11,7 @@ use estimator_core::table::Table;
 use estimator_core::testing::Lcg64;
 use table_gen::bearing::Bearing;
 
-use super::plan::{span, Plan, SHIFTS};
+use super::plan::{Plan, SHIFTS};
 use super::signal::{Error, Source};
 use super::tally::Tally;
 
@@ -190,7 +190,7 @@ fn consume(
             if day != Some(plan.day_of(t)) {
                 day = Some(plan.day_of(t));
                 for e in plan.events_of_day(plan.day_of(t)) {
-                    let (a, d) = span(&e);
+                    let (a, d) = e.span();
                     tally.change(a + d, plan.truth_at(a + d).speed_hz, &g, "event end");
                 }
             }
