@@ -43,6 +43,8 @@ def test_fleet_dask_writes_the_rows_of_firmware_sim_batch(tmp_path):
             # strings differently: 9.236709594726562 / ...563 are one double).
             same = p == q or (number(p) is not None and number(p) == number(q))
             assert same, f"line {line} ({x[0]}), column {name}: {p!r}, firmware-sim batch {q!r}"
-    # The rows are sized as `batch` sizes them: HIT-SM's 16 `ok`.
-    status = b[0].index("status")
-    assert sum(row[status] == "ok" for row in a[1:]) == 16
+    # The rows are sized as `batch` sizes them: HIT-SM's 16 `ok` and MFPT's inner fault at
+    # vload 3 (1.10 mm; its size is not documented).
+    status, dataset = b[0].index("status"), b[0].index("dataset")
+    oks = [row[dataset] for row in a[1:] if row[status] == "ok"]
+    assert (oks.count("HIT-SM"), oks.count("MFPT"), len(oks)) == (16, 1, 17), oks
