@@ -89,6 +89,7 @@ mod assess;
 mod band;
 mod config;
 mod output;
+mod pulse;
 mod retune;
 mod sizing;
 mod state;
